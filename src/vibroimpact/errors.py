@@ -1,0 +1,53 @@
+"""Exception hierarchy: every error a user can provoke is a :class:`VibroImpactError`.
+
+Messages name the offending argument, its valid range and, where possible, the fix.
+"""
+
+from __future__ import annotations
+
+
+class VibroImpactError(Exception):
+    """Base class of all vibroimpact errors."""
+
+
+class ModelError(VibroImpactError, ValueError):
+    """A model, stop or parameter is ill-defined (unknown name, value out of range, ...)."""
+
+
+class ExpressionError(ModelError):
+    """A user-supplied expression string does not parse or uses a forbidden construct."""
+
+
+class SimulationError(VibroImpactError, ValueError):
+    """Bad simulation input (initial state beyond a stop, t_end <= 0, non-finite values, ...)."""
+
+
+class TransformError(VibroImpactError, ValueError):
+    """A model cannot be brought to the standard form (9)/(58) of the paper."""
+
+
+class AveragingError(VibroImpactError, ValueError):
+    """A standard form cannot be averaged (not 2*pi-periodic, unbounded, ...)."""
+
+
+def check_range(name: str, value: float, low: float | None = None, high: float | None = None,
+                *, low_open: bool = False, high_open: bool = False,
+                error: type[VibroImpactError] = ModelError) -> float:
+    """Return ``float(value)`` if it is finite and inside the interval, else raise ``error``.
+
+    The message states the parameter and the valid range, e.g. ``R = 1.5 is outside (0, 1]``.
+    """
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a real number, got {value!r}") from None
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    interval = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
+    if x != x or x in (float("inf"), float("-inf")):
+        raise error(f"{name} = {value!r} is not finite; valid range is {interval}")
+    bad_low = low is not None and (x <= low if low_open else x < low)
+    bad_high = high is not None and (x >= high if high_open else x > high)
+    if bad_low or bad_high:
+        raise error(f"{name} = {x:g} is outside the valid range {interval}")
+    return x
