@@ -19,8 +19,22 @@ from .errors import (
 
 __version__ = "0.1.0"
 
+from .catalog import model, models  # noqa: E402
+from .model import ImpactOscillator, Parameter, Stop  # noqa: E402
+from .simulate import Impacts, Trajectory, simulate  # noqa: E402
+
 __all__ = [
     "__version__",
+    # model
+    "ImpactOscillator",
+    "Stop",
+    "Parameter",
+    "model",
+    "models",
+    # simulate
+    "simulate",
+    "Trajectory",
+    "Impacts",
     # errors
     "VibroImpactError",
     "ModelError",

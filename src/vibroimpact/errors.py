@@ -41,9 +41,7 @@ def check_range(name: str, value: float, low: float | None = None, high: float |
         x = float(value)
     except (TypeError, ValueError):
         raise error(f"{name} must be a real number, got {value!r}") from None
-    lo = "-inf" if low is None else f"{low:g}"
-    hi = "inf" if high is None else f"{high:g}"
-    interval = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
+    interval = format_interval(low, high, low_open, high_open)
     if x != x or x in (float("inf"), float("-inf")):
         raise error(f"{name} = {value!r} is not finite; valid range is {interval}")
     bad_low = low is not None and (x <= low if low_open else x < low)
@@ -51,3 +49,13 @@ def check_range(name: str, value: float, low: float | None = None, high: float |
     if bad_low or bad_high:
         raise error(f"{name} = {x:g} is outside the valid range {interval}")
     return x
+
+
+def format_interval(low: float | None, high: float | None, low_open: bool = False,
+                    high_open: bool = False) -> str:
+    """``(0, 1]``-style text of an interval; ``None`` bounds are infinite (and open)."""
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    left = "(" if low_open or low is None else "["
+    right = ")" if high_open or high is None else "]"
+    return f"{left}{lo}, {hi}{right}"

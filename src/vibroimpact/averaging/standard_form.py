@@ -1,0 +1,497 @@
+"""The standard form with small jumps, paper Eq. (9) and its higher-order extension Eq. (58).
+
+::
+
+    dx/dphi = eps f1(x, phi) + eps**2 f2(x, phi) + ...          phi != phi0 + j pi
+    x+ - x- = eps g1(x-)     + eps**2 g2(x-)     + ...          phi  = phi0 + j pi
+
+``f_k`` are 2 pi-periodic in phi, bounded on the declared domain, and may be discontinuous in phi
+(``|sin phi|``, ``sgn(sin phi)``, ``sgn(cos phi)``, ``Heaviside``, or explicit ``Piecewise``).
+The paper always has phi0 = 0 except for the clearance problems (Eq. 29, 54), whose jumps sit at
+z = pi/2 + j pi: there ``jump_phase=pi/2`` (or ``-pi/2``) states that directly, without a shift
+of the independent variable.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from vibroimpact.errors import AveragingError
+
+__all__ = ["StandardForm"]
+
+_DISCONTINUOUS = (sp.Abs, sp.sign, sp.Heaviside)
+
+
+def _as_tuple(v) -> tuple:
+    if isinstance(v, (list, tuple)):
+        return tuple(v)
+    return (v,)
+
+
+def _component(expr, phi, phi0):
+    """One component of f_k: an expression, a Piecewise, or a pair (on the two half periods)."""
+    if isinstance(expr, (list, tuple)):
+        if len(expr) != 2:
+            raise AveragingError(
+                "a piecewise term must be given as a pair (on (phi0, phi0+pi), on (phi0+pi, "
+                f"phi0+2pi)), got {len(expr)} entries")
+        a, b = (sp.sympify(e) for e in expr)
+        return sp.Piecewise((a, phi < phi0 + sp.pi), (b, True))
+    try:
+        return sp.sympify(expr)
+    except (sp.SympifyError, TypeError) as exc:
+        raise AveragingError(f"cannot interpret {expr!r} as a sympy expression") from exc
+
+
+@dataclass(frozen=True)
+class StandardForm:
+    r"""A standard form with small jumps, Eq. (9) (first order) and Eq. (58) (any order).
+
+    Parameters
+    ----------
+    x : sympy.Symbol or sequence of sympy.Symbol
+        The state (e.g. ``(A, theta)`` of Eq. 19).  The slow variable x1 of Eq. (59) is written
+        with the same symbols.
+    phi : sympy.Symbol
+        The independent variable (``psi`` in Eq. 19, ``z`` in Eq. 29 and 54).
+    f : sequence
+        ``f[k-1]`` is f_k, the coefficient of ``eps**k`` between jumps: a sequence of ``len(x)``
+        expressions (a bare expression is accepted when ``len(x) == 1``).  A component may
+        contain ``Abs``, ``sign``, ``Heaviside`` of phi-dependent arguments, be a ``Piecewise``
+        in phi on one period ``[phi0, phi0 + 2 pi)``, or be a pair ``(on (phi0, phi0 + pi), on
+        (phi0 + pi, phi0 + 2 pi))``.  The engine splits the period at every zero of those
+        arguments itself.
+    g : sequence, optional
+        ``g[k-1]`` is g_k(x-), the coefficient of ``eps**k`` of the jump ``x+ - x-`` at
+        ``phi = phi0 + j pi``, same shape as ``f``; functions of the state only.  Default: no
+        jumps (standard averaging, Eq. 6).
+    eps : sympy.Symbol, optional
+        Bookkeeping parameter (default ``Symbol('epsilon')``).  It must not appear inside f and g:
+        the ordering is carried by the index k.  To start from an expression with eps (or with
+        scaled small parameters) inside, use :meth:`from_series`.
+    domain : mapping, optional
+        ``{symbol: (low, high)}`` for state variables and parameters (``None`` for an open end).
+        Boundedness is checked on it (e.g. ``Delta/A`` in Eq. 19 needs ``A >= A_min > 0``,
+        the paper's ``A >= |Delta|``); parameter values used by the checks are drawn from it.
+    small : sequence of sympy.Symbol, optional
+        The physical small parameters (e.g. ``beta, Delta``): documentation and provenance only,
+        they remain ordinary symbols.
+    names : sequence of str, optional
+        Display names of the state variables (default: the symbol names).
+    jump_phase : sympy expression, optional
+        phi0, the jumps occur at ``phi0 + j pi`` (default 0; ``pi/2`` for Eq. 29 and 54).
+    validate : bool, optional
+        Check periodicity and boundedness (default True).
+
+    Raises
+    ------
+    AveragingError
+        Shapes do not match, eps appears inside a term, a term is not 2 pi-periodic in phi, a
+        discontinuity cannot be located, a term is unbounded on the domain, or a jump depends on
+        phi.  The message names the term.
+
+    Examples
+    --------
+    Eq. (19), the damped oscillator with a stop (all small parameters at order eps):
+
+    >>> import sympy as sp
+    >>> A, th, psi, beta, Delta, R = sp.symbols("A theta psi beta Delta R")
+    >>> sf = StandardForm(x=(A, th), phi=psi,
+    ...     f=[[-2*beta*A*sp.cos(psi)**2 + Delta*sp.cos(psi)*sp.sign(sp.sin(psi)),
+    ...         2*beta*sp.sin(psi)*sp.cos(psi) - Delta/A*sp.Abs(sp.sin(psi))]],
+    ...     g=[[-(1 - R)*A, 0]], domain={A: (0.1, 10)}, small=(beta, Delta))
+    """
+
+    x: tuple
+    phi: sp.Symbol
+    f: tuple
+    g: tuple = ()
+    eps: sp.Symbol = sp.Symbol("epsilon")
+    domain: tuple = ()
+    small: tuple = ()
+    names: tuple = ()
+    jump_phase: sp.Expr = sp.S.Zero
+    validate: bool = field(default=True, compare=False)
+
+    def __post_init__(self):
+        x = tuple(sp.sympify(v) for v in _as_tuple(self.x))
+        if not x or not all(isinstance(v, sp.Symbol) for v in x):
+            raise AveragingError(f"x must be sympy Symbols, got {self.x!r}")
+        if len(set(x)) != len(x):
+            raise AveragingError(f"x has repeated symbols: {x}")
+        phi = sp.sympify(self.phi)
+        if not isinstance(phi, sp.Symbol) or phi in x:
+            raise AveragingError(f"phi must be a sympy Symbol distinct from x, got {self.phi!r}")
+        eps = sp.sympify(self.eps)
+        if not isinstance(eps, sp.Symbol) or eps in x or eps == phi:
+            raise AveragingError(f"eps must be a sympy Symbol distinct from x and phi, got {eps!r}")
+        phi0 = sp.sympify(self.jump_phase)
+        if phi0.free_symbols:
+            raise AveragingError(f"jump_phase must be a number, got {phi0}")
+        n = len(x)
+
+        def norm(terms, what, allow_phi):
+            terms = tuple(terms) if terms is not None else ()
+            if terms and not isinstance(terms[0], (list, tuple)) and n == 1:
+                terms = tuple((t,) for t in terms)
+            out = []
+            for k, comp in enumerate(terms, start=1):
+                comp = _as_tuple(comp)
+                if n == 1 and len(comp) == 2 and allow_phi and not isinstance(comp[0], (list, tuple)):
+                    # ambiguous for n == 1: a pair is one piecewise component
+                    comp = (comp,)
+                if len(comp) != n:
+                    raise AveragingError(
+                        f"{what}{k} has {len(comp)} components but x has {n} ({x})")
+                row = []
+                for i, c in enumerate(comp):
+                    e = _component(c, phi, phi0) if allow_phi else sp.sympify(c)
+                    if e.has(eps):
+                        raise AveragingError(
+                            f"{what}{k}[{x[i]}] = {e} contains the bookkeeping parameter {eps}; "
+                            f"give each order separately or use StandardForm.from_series")
+                    if not allow_phi and e.has(phi):
+                        raise AveragingError(
+                            f"jump {what}{k}[{x[i]}] = {e} depends on {phi}; jumps are functions "
+                            "of the state before the jump only (Eq. 9)")
+                    row.append(e)
+                out.append(tuple(row))
+            while out and all(e == 0 for e in out[-1]):
+                out.pop()
+            return tuple(out)
+
+        f = norm(self.f, "f", True)
+        g = norm(self.g, "g", False)
+        if isinstance(self.domain, Mapping):
+            dom = self.domain.items()
+        else:
+            dom = tuple(self.domain)
+        domain = []
+        for sym, rng in dom:
+            lo, hi = rng
+            lo = None if lo is None else float(lo)
+            hi = None if hi is None else float(hi)
+            if lo is not None and hi is not None and not lo < hi:
+                raise AveragingError(f"domain of {sym}: low {lo} must be below high {hi}")
+            domain.append((sp.sympify(sym), (lo, hi)))
+        domain = tuple(sorted(domain, key=lambda t: t[0].name))
+        names = tuple(self.names) if self.names else tuple(v.name for v in x)
+        if len(names) != n:
+            raise AveragingError(f"names has {len(names)} entries but x has {n}")
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "phi", phi)
+        object.__setattr__(self, "eps", eps)
+        object.__setattr__(self, "f", f)
+        object.__setattr__(self, "g", g)
+        object.__setattr__(self, "domain", domain)
+        object.__setattr__(self, "small", tuple(sp.sympify(s) for s in _as_tuple(self.small))
+                           if self.small else ())
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "jump_phase", phi0)
+        if self.validate:
+            self._check()
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_series(cls, x, phi, rhs, jump=None, *, eps, order, scaling=None, **kwargs):
+        r"""Build a standard form by expanding exact right-hand sides in powers of eps.
+
+        Parameters
+        ----------
+        x, phi
+            As in the class.
+        rhs : sequence of sympy expressions
+            ``dx/dphi`` between jumps, containing ``eps`` explicitly (e.g. the quotient
+            ``Adot/psidot`` of Eq. 71 with small parameters written as ``eps*h1``), or containing
+            the small parameters listed in ``scaling``.
+        jump : sequence of sympy expressions, optional
+            ``x+ - x-`` as a function of ``x-``.
+        eps : sympy.Symbol
+            The bookkeeping parameter.
+        order : int
+            Highest power of eps kept.
+        scaling : mapping, optional
+            ``{symbol: k}``: substitute ``symbol -> eps**k * symbol`` before expanding, a way to
+            declare ``beta = O(eps)`` without rewriting the expressions.
+        **kwargs
+            Passed to the class (domain, small, names, jump_phase, validate).
+
+        Notes
+        -----
+        Terms of order ``eps**0`` must vanish (the form is a perturbation of dx/dphi = 0).
+        """
+        xs = _as_tuple(x)
+        rhs = [sp.sympify(r) for r in _as_tuple(rhs)]
+        jump = [sp.sympify(j) for j in _as_tuple(jump)] if jump is not None else [0] * len(xs)
+        subs = {s: eps**k * s for s, k in (scaling or {}).items()}
+
+        def coeffs(expr, what):
+            e = sp.sympify(expr).subs(subs, simultaneous=True)
+            ser = sp.series(e, eps, 0, order + 1).removeO() if e.has(eps) else e
+            ser = sp.expand(ser)
+            c0 = ser.coeff(eps, 0)
+            if sp.simplify(c0) != 0:
+                raise AveragingError(
+                    f"{what} has an eps**0 term {c0}; the standard form (58) needs dx/dphi and "
+                    "the jump to be O(eps)")
+            return [ser.coeff(eps, k) for k in range(1, order + 1)]
+
+        fc = [coeffs(r, f"rhs[{i}]") for i, r in enumerate(rhs)]
+        gc = [coeffs(j, f"jump[{i}]") for i, j in enumerate(jump)]
+        f = [[fc[i][k] for i in range(len(xs))] for k in range(order)]
+        g = [[gc[i][k] for i in range(len(xs))] for k in range(order)]
+        small = kwargs.pop("small", tuple((scaling or {}).keys()))
+        return cls(x=xs, phi=phi, f=f, g=g, eps=eps, small=small, **kwargs)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        """Dimension of the state."""
+        return len(self.x)
+
+    @property
+    def max_order(self) -> int:
+        """Highest power of eps present in f or g."""
+        return max(len(self.f), len(self.g))
+
+    def f_k(self, k: int) -> tuple:
+        """f_k (zeros beyond the given orders)."""
+        return self.f[k - 1] if k <= len(self.f) else (sp.S.Zero,) * self.n
+
+    def g_k(self, k: int) -> tuple:
+        """g_k (zeros beyond the given orders)."""
+        return self.g[k - 1] if k <= len(self.g) else (sp.S.Zero,) * self.n
+
+    @cached_property
+    def parameters(self) -> tuple:
+        """All free symbols other than x, phi and eps, sorted by name."""
+        syms = set()
+        for row in self.f + self.g:
+            for e in row:
+                syms |= e.free_symbols
+        syms -= set(self.x) | {self.phi, self.eps}
+        return tuple(sorted(syms, key=lambda s: s.name))
+
+    @property
+    def domain_map(self) -> dict:
+        return dict(self.domain)
+
+    def __str__(self):
+        lines = []
+        for i, name in enumerate(self.names):
+            rhs = " + ".join(f"{self.eps}**{k}*({self.f_k(k)[i]})" for k in range(1, len(self.f) + 1))
+            lines.append(f"d{name}/d{self.phi} = {rhs or 0}")
+        for i, name in enumerate(self.names):
+            rhs = " + ".join(f"{self.eps}**{k}*({self.g_k(k)[i]})" for k in range(1, len(self.g) + 1))
+            lines.append(f"{name}+ - {name}- = {rhs or 0}   at {self.phi} = {self.jump_phase} + j*pi")
+        return "\n".join(lines)
+
+    # ------------------------------------------------------------------ pieces
+    @cached_property
+    def breakpoints(self) -> tuple:
+        """Sorted points of ``[phi0, phi0 + 2 pi]`` bounding the smooth pieces.
+
+        Always contains the jump points phi0 and phi0 + pi, plus every zero of the argument of
+        an ``Abs``/``sign``/``Heaviside`` and every boundary of a ``Piecewise`` condition.
+        """
+        phi, phi0 = self.phi, self.jump_phase
+        period = sp.Interval(phi0, phi0 + 2 * sp.pi)
+        pts = {phi0, phi0 + sp.pi, phi0 + 2 * sp.pi}
+        for k, row in enumerate(self.f, start=1):
+            for i, e in enumerate(row):
+                for arg in _switch_arguments(e, phi):
+                    if arg.free_symbols - {phi}:
+                        raise AveragingError(
+                            f"f{k}[{self.x[i]}]: cannot locate the discontinuity of {arg} in "
+                            f"{phi} because it also depends on {arg.free_symbols - {phi}}; write "
+                            "the sign-defining factor as a function of phi alone")
+                    sol = sp.solveset(arg, phi, period)
+                    if not isinstance(sol, sp.FiniteSet):
+                        raise AveragingError(
+                            f"f{k}[{self.x[i]}]: zeros of {arg} on {period} are {sol}, not a "
+                            "finite set of points")
+                    pts |= set(sol)
+        return tuple(sorted(pts, key=lambda p: float(p)))
+
+    @cached_property
+    def intervals(self) -> tuple:
+        """Consecutive pairs of :attr:`breakpoints`."""
+        b = self.breakpoints
+        return tuple(zip(b[:-1], b[1:], strict=True))
+
+    def pieces(self, k: int) -> tuple:
+        """f_k resolved on every interval: ``pieces(k)[interval][component]`` smooth expressions."""
+        row = self.f_k(k)
+        out = []
+        for lo, hi in self.intervals:
+            mid = (lo + hi) / 2
+            out.append(tuple(_resolve(e, self.phi, mid) for e in row))
+        return tuple(out)
+
+    # ------------------------------------------------------------------ validation
+    def _samples(self, count=4, seed=1234):
+        rnd = random.Random(seed)
+        dom = self.domain_map
+        syms = list(self.x) + list(self.parameters)
+        rows = []
+        for _ in range(count):
+            vals = {}
+            for s in syms:
+                lo, hi = dom.get(s, (None, None))
+                if lo is None and hi is None:
+                    lo, hi = (0.1, 0.9)
+                elif lo is None:
+                    lo = hi - 1.0
+                elif hi is None:
+                    hi = lo + 1.0
+                vals[s] = lo + (hi - lo) * rnd.uniform(0.05, 0.95)
+            rows.append(vals)
+        return rows
+
+    def _check(self):
+        phi, phi0 = self.phi, self.jump_phase
+        _ = self.breakpoints  # locates discontinuities or raises
+        samples = self._samples()
+        rnd = random.Random(99)
+        for k, row in enumerate(self.f, start=1):
+            for i, e in enumerate(row):
+                label = f"f{k}[{self.x[i]}]"
+                if not e.has(sp.Piecewise):
+                    for term in sp.Add.make_args(sp.expand(e, trig=False)):
+                        if not term.has(phi):
+                            continue
+                        for vals in samples[:2]:
+                            p = rnd.uniform(0.1, 6.0)
+                            a = complex(term.subs(vals).subs(phi, p).evalf())
+                            b = complex(term.subs(vals).subs(phi, p + 2 * sp.pi).evalf())
+                            if not abs(a - b) <= 1e-9 * (1 + abs(a)):
+                                raise AveragingError(
+                                    f"{label}: term {term} is not 2*pi-periodic in {phi} "
+                                    f"(value {a.real:.6g} at {phi}={p:.3f}, {b.real:.6g} one "
+                                    "period later); the standard form (9) needs 2*pi-periodic f")
+                self._check_bounded(e, label)
+        for k, row in enumerate(self.g, start=1):
+            for i, e in enumerate(row):
+                self._check_bounded(e, f"g{k}[{self.x[i]}]")
+        del phi0
+
+    def _check_bounded(self, e, label):
+        dom = self.domain_map
+        xs = set(self.x)
+        for term in sp.Add.make_args(sp.expand(e, trig=False)):
+            den = sp.fraction(sp.together(term))[1]
+            if not (den.free_symbols & (xs | {self.phi})):
+                continue
+            for fac in sp.Mul.make_args(sp.factor(den)):
+                base = fac.base if fac.is_Pow else fac
+                if not (base.free_symbols & (xs | {self.phi})):
+                    continue
+                bad = self._vanishes(base, dom)
+                if bad is not None:
+                    where = ", ".join(f"{s} = {v:.4g}" for s, v in bad.items())
+                    hint = ""
+                    if len(base.free_symbols & xs) == 1:
+                        (s,) = base.free_symbols & xs
+                        hint = (f"; restrict the domain of {s} (domain={{{s}: (low, high)}}) "
+                                f"so that {base} stays away from 0")
+                    raise AveragingError(
+                        f"{label}: term {term} is unbounded on the declared domain, its "
+                        f"denominator {base} vanishes near {where}{hint}")
+
+    def _vanishes(self, base, dom):
+        """A point of the domain where ``base`` is (nearly) zero or changes sign, else None."""
+        syms = sorted(base.free_symbols, key=lambda s: s.name)
+        grids = []
+        for s in syms:
+            if s == self.phi:
+                grids.append(np.linspace(float(self.jump_phase), float(self.jump_phase) + 2 * np.pi,
+                                         25))
+                continue
+            lo, hi = dom.get(s, (None, None))
+            if s not in self.x and lo is None and hi is None:
+                lo, hi = 0.1, 0.9
+            lo = -1e3 if lo is None else lo
+            hi = 1e3 if hi is None else hi
+            grid = np.linspace(lo, hi, 9)
+            if lo < 0 < hi:
+                grid = np.union1d(grid, [0.0])
+            grids.append(grid)
+        fn = sp.lambdify(syms, base, "numpy")
+        mesh = np.meshgrid(*grids, indexing="ij")
+        with np.errstate(all="ignore"):
+            vals = np.broadcast_to(np.asarray(fn(*mesh), dtype=float), mesh[0].shape)
+        scale = np.nanmax(np.abs(vals)) if vals.size else 1.0
+        flat = vals.ravel()
+        tiny = np.abs(flat) <= 1e-12 * max(scale, 1.0)
+        idx = None
+        if np.any(tiny) or np.any(~np.isfinite(flat)):
+            idx = int(np.argmax(tiny | ~np.isfinite(flat)))
+        elif np.nanmin(flat) < 0 < np.nanmax(flat):
+            idx = int(np.argmin(np.abs(flat)))
+        if idx is None:
+            return None
+        return {s: float(m.ravel()[idx]) for s, m in zip(syms, mesh, strict=True)}
+
+
+def _switch_arguments(e, phi):
+    """Arguments whose sign switches a branch of ``e`` (Abs, sign, Heaviside, Piecewise)."""
+    args = []
+    for a in e.atoms(*_DISCONTINUOUS):
+        if a.args[0].has(phi):
+            args.append(a.args[0])
+    for pw in e.atoms(sp.Piecewise):
+        for _, cond in pw.args:
+            if cond in (sp.true, sp.false):
+                continue
+            for rel in cond.atoms(sp.core.relational.Relational):
+                if rel.has(phi):
+                    args.append(rel.lhs - rel.rhs)
+    return args
+
+
+def _resolve(e, phi, mid):
+    """Replace every phi-switch in ``e`` by its branch on the interval containing ``mid``."""
+
+    def sgn(arg):
+        v = float(arg.subs(phi, mid))
+        return 1 if v > 0 else -1
+
+    def rep(node):
+        if isinstance(node, sp.Piecewise):
+            for val, cond in node.args:
+                c = cond.subs(phi, mid)
+                if c == sp.true or bool(c):
+                    return val
+            raise AveragingError(f"{node} is undefined at {phi} = {mid}")
+        arg = node.args[0]
+        s = sgn(arg)
+        if isinstance(node, sp.Abs):
+            return s * arg
+        if isinstance(node, sp.sign):
+            return sp.Integer(s)
+        return sp.Integer(1 if s > 0 else 0)  # Heaviside
+
+    def pred(node):
+        return isinstance(node, (*_DISCONTINUOUS, sp.Piecewise)) and node.has(phi)
+
+    out = e
+    # innermost first: repeat until no switch is left
+    for _ in range(20):
+        if not out.has(*_DISCONTINUOUS, sp.Piecewise):
+            break
+        new = out.replace(pred, rep)
+        if new == out:
+            break
+        out = new
+    return out
+
+
+def _is_sequence(v) -> bool:
+    return isinstance(v, Sequence) and not isinstance(v, (str, sp.Basic))

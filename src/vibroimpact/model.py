@@ -1,0 +1,276 @@
+"""Impact oscillators: one degree of freedom s(t) between rigid stops.
+
+Canonical form (paper Eq. 1, 11, 23, 33, 43)::
+
+    s'' = F(s, s', t; p)            while every stop is respected,
+    s+ = s-,  s'+ = -R s'-          at an impact with a stop.
+
+A *lower* stop at position ``d`` keeps ``s >= d``; an *upper* stop keeps ``s <= d``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import sympy as sp
+
+from .errors import ModelError, check_range, format_interval
+
+#: The state symbols of every model: displacement s, velocity v = s', time t.
+s_sym, v_sym, t_sym = sp.symbols("s v t", real=True)
+
+Side = Literal["lower", "upper"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named model parameter with its default value and valid range.
+
+    ``low``/``high`` of ``None`` mean unbounded; ``low_open``/``high_open`` exclude the bound.
+    """
+
+    name: str
+    default: float
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    description: str = ""
+    small: bool = False  # declared small in the paper's ordering (Eq. 12, 34, 46)
+
+    @property
+    def symbol(self) -> sp.Symbol:
+        return sp.Symbol(self.name, real=True)
+
+    def check(self, value: float) -> float:
+        """Return the value as float, or raise :class:`ModelError` naming the valid range."""
+        return check_range(self.name, value, self.low, self.high,
+                           low_open=self.low_open, high_open=self.high_open)
+
+    @property
+    def range_text(self) -> str:
+        return format_interval(self.low, self.high, self.low_open, self.high_open)
+
+
+@dataclass(frozen=True)
+class Stop:
+    """A rigid stop with the kinematic impact law ``s'+ = -R s'-``.
+
+    Parameters
+    ----------
+    position : sympy expression or number
+        Where the stop is; may depend on the model's parameters (e.g. ``-Delta``).
+    side : {"lower", "upper"}
+        A lower stop keeps ``s >= position``, an upper one ``s <= position``.
+    R : sympy expression or number
+        Coefficient of restitution, valid in (0, 1].
+    """
+
+    position: sp.Expr
+    side: Side
+    R: sp.Expr
+
+    def __post_init__(self) -> None:
+        if self.side not in ("lower", "upper"):
+            raise ModelError(f"Stop side must be 'lower' or 'upper', got {self.side!r}")
+        object.__setattr__(self, "position", sp.sympify(self.position))
+        object.__setattr__(self, "R", sp.sympify(self.R))
+
+    @property
+    def sign(self) -> int:
+        """+1 for a lower stop (allowed side s > position), -1 for an upper stop."""
+        return 1 if self.side == "lower" else -1
+
+
+@dataclass(frozen=True)
+class ImpactOscillator:
+    """A one-degree-of-freedom impact oscillator ``s'' = F(s, v, t; p)`` with rigid stops.
+
+    Build one with :func:`vibroimpact.model` (catalogue), :meth:`from_strings` (safe-parsed
+    user equations) or directly from sympy expressions in ``s``, ``v``, ``t`` and the
+    parameters' symbols. Parameter values are bound with :meth:`with_params`.
+
+    Attributes
+    ----------
+    name : str
+    F : sympy.Expr
+        Acceleration between impacts, in :data:`s_sym`, :data:`v_sym`, :data:`t_sym` and the
+        parameter symbols.
+    stops : tuple of Stop
+    parameters : tuple of Parameter
+    values : mapping name -> float
+        Current parameter values (defaults unless overridden).
+    v_limit : sympy.Expr or None
+        The law F holds only while ``v < v_limit`` (pure slip of the friction models, Eq. 33);
+        the simulator ends with status ``"slip_limit"`` when ``v`` reaches it.
+    reference : str
+        Where the model comes from (paper section and equation).
+    """
+
+    name: str
+    F: sp.Expr
+    stops: tuple[Stop, ...]
+    parameters: tuple[Parameter, ...] = ()
+    values: Mapping[str, float] = field(default_factory=dict)
+    v_limit: sp.Expr | None = None
+    reference: str = ""
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        F = sp.sympify(self.F)
+        object.__setattr__(self, "F", F)
+        object.__setattr__(self, "stops", tuple(self.stops))
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+        if not self.stops:
+            raise ModelError(f"model {self.name!r}: an impact oscillator needs at least one Stop")
+        names = [p.name for p in self.parameters]
+        if len(set(names)) != len(names):
+            raise ModelError(f"model {self.name!r}: duplicate parameter names {names}")
+        for reserved in ("s", "v", "t"):
+            if reserved in names:
+                raise ModelError(f"model {self.name!r}: parameter name {reserved!r} is reserved "
+                                 "for the state (s, v = s', t)")
+        allowed = {s_sym, v_sym, t_sym} | {p.symbol for p in self.parameters}
+        exprs = [("F", F)]
+        for i, st in enumerate(self.stops):
+            exprs += [(f"stop {i} position", st.position), (f"stop {i} R", st.R)]
+        if self.v_limit is not None:
+            object.__setattr__(self, "v_limit", sp.sympify(self.v_limit))
+            exprs.append(("v_limit", self.v_limit))
+        for label, e in exprs:
+            extra = {str(x) for x in e.free_symbols} - {str(x) for x in allowed}
+            if extra:
+                raise ModelError(f"model {self.name!r}: {label} uses undeclared symbol(s) "
+                                 f"{sorted(extra)}; declare them as parameters")
+            if label != "F" and e.free_symbols & {s_sym, v_sym, t_sym}:
+                raise ModelError(f"model {self.name!r}: {label} must depend on parameters only")
+        # bind and check values: defaults first, then overrides
+        vals: dict[str, float] = {}
+        by_name = {p.name: p for p in self.parameters}
+        for k in self.values:
+            if k not in by_name:
+                raise ModelError(f"model {self.name!r} has no parameter {k!r}; "
+                                 f"its parameters are: {', '.join(names) or '(none)'}")
+        for p in self.parameters:
+            vals[p.name] = p.check(self.values.get(p.name, p.default))
+        object.__setattr__(self, "values", dict(vals))
+        for i, st in enumerate(self.stops):
+            check_range(f"R (stop {i} of model {self.name!r})", self.numeric_R(i), 0.0, 1.0,
+                        low_open=True)
+            pos = self._num(st.position, f"stop {i} position")
+            if not math.isfinite(pos):
+                raise ModelError(f"model {self.name!r}: stop {i} position is not finite")
+        self._check_stop_layout()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_strings(cls, name: str, equation: str, stops: Sequence[tuple[str, Side, str]],
+                     parameters: Sequence[Parameter], *, v_limit: str | None = None,
+                     values: Mapping[str, float] | None = None, reference: str = "",
+                     description: str = "") -> ImpactOscillator:
+        """Build a model from safe-parsed strings (no ``eval``), e.g.
+        ``from_strings("mine", "-2*beta*v - s", [("-Delta", "lower", "R")], params)``.
+        """
+        from .expressions import parse_expression
+
+        syms = {"s": s_sym, "v": v_sym, "t": t_sym} | {p.name: p.symbol for p in parameters}
+        psyms = {p.name: p.symbol for p in parameters}
+        F = parse_expression(equation, syms, what="equation of motion")
+        st = tuple(Stop(parse_expression(str(pos), psyms, what=f"stop {i} position"), side,
+                        parse_expression(str(R), psyms, what=f"stop {i} R"))
+                   for i, (pos, side, R) in enumerate(stops))
+        vl = None if v_limit is None else parse_expression(str(v_limit), psyms, what="v_limit")
+        return cls(name, F, st, tuple(parameters), dict(values or {}), vl, reference, description)
+
+    def with_params(self, **values: float) -> ImpactOscillator:
+        """A copy with some parameter values replaced (validated against their ranges)."""
+        return replace(self, values={**self.values, **values})
+
+    # ------------------------------------------------------------------ numeric views
+    @property
+    def symbols(self) -> dict[str, sp.Symbol]:
+        return {p.name: p.symbol for p in self.parameters}
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def param_vector(self) -> list[float]:
+        return [float(self.values[p.name]) for p in self.parameters]
+
+    def _subs(self) -> dict[sp.Symbol, float]:
+        return {p.symbol: self.values[p.name] for p in self.parameters}
+
+    def _num(self, expr: sp.Expr, label: str) -> float:
+        val = sp.sympify(expr).xreplace(self._subs())
+        try:
+            return float(val)
+        except TypeError:
+            raise ModelError(f"model {self.name!r}: {label} = {val} is not a number") from None
+
+    def stop_position(self, i: int) -> float:
+        return self._num(self.stops[i].position, f"stop {i} position")
+
+    def numeric_R(self, i: int) -> float:
+        return self._num(self.stops[i].R, f"stop {i} R")
+
+    def numeric_v_limit(self) -> float:
+        return math.inf if self.v_limit is None else self._num(self.v_limit, "v_limit")
+
+    def _check_stop_layout(self) -> None:
+        lows = [self.stop_position(i) for i, st in enumerate(self.stops) if st.side == "lower"]
+        highs = [self.stop_position(i) for i, st in enumerate(self.stops) if st.side == "upper"]
+        if lows and highs and max(lows) >= min(highs):
+            raise ModelError(f"model {self.name!r}: the lower stop at {max(lows):g} is not below "
+                             f"the upper stop at {min(highs):g}; no admissible position is left "
+                             "(check the sign of the clearance parameter)")
+
+    def check_state(self, s0: float, v0: float, *, tol: float = 0.0) -> None:
+        """Raise :class:`ModelError` if ``s0`` lies beyond a stop (by more than ``tol``)."""
+        for i, st in enumerate(self.stops):
+            d = self.stop_position(i)
+            if st.sign * (s0 - d) < -tol:
+                rel = ">=" if st.side == "lower" else "<="
+                raise ModelError(f"initial state s0 = {s0:g} violates stop {i} of model "
+                                 f"{self.name!r}: a {st.side} stop requires s {rel} {d:g}")
+
+    @property
+    def is_autonomous(self) -> bool:
+        return t_sym not in self.F.free_symbols
+
+    def linear_coefficients(self) -> tuple[float, float, float] | None:
+        """``(f0, k, c)`` if ``F = f0 - k s - c v`` exactly (linear flights), else ``None``."""
+        F = sp.expand(self.F.xreplace(self._subs()))
+        if F.has(t_sym):
+            return None
+        try:
+            poly = sp.Poly(F, s_sym, v_sym)
+        except sp.PolynomialError:
+            return None
+        if poly.total_degree() > 1:
+            return None
+        try:
+            f0 = float(poly.coeff_monomial(1))
+            k = -float(poly.coeff_monomial(s_sym))
+            c = -float(poly.coeff_monomial(v_sym))
+        except TypeError:
+            return None
+        return f0, k, c
+
+    def describe(self) -> str:
+        """One paragraph: equation, stops, parameters with values and ranges."""
+        lines = [f"{self.name}: s'' = {self.F}   ({self.reference})" if self.reference
+                 else f"{self.name}: s'' = {self.F}"]
+        for i, st in enumerate(self.stops):
+            rel = ">=" if st.side == "lower" else "<="
+            lines.append(f"  stop {i}: s {rel} {st.position} (= {self.stop_position(i):g}), "
+                         f"R = {st.R} (= {self.numeric_R(i):g})")
+        if self.v_limit is not None:
+            lines.append(f"  holds while v < {self.v_limit} (= {self.numeric_v_limit():g})")
+        for p in self.parameters:
+            lines.append(f"  {p.name} = {self.values[p.name]:g}  in {p.range_text}"
+                         + (f"  {p.description}" if p.description else ""))
+        return "\n".join(lines)

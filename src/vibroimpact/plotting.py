@@ -1,0 +1,42 @@
+"""Plots of results; matplotlib is imported lazily. Each function: f(result, *, ax=None) -> Axes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _axes(ax):
+    if ax is not None:
+        return ax
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        try:
+            import matplotlib.pyplot as plt  # noqa: F401
+        except Exception:  # pragma: no cover - headless fallback
+            matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
+    return ax
+
+
+def plot_trajectory(traj, *, ax=None, velocity=False, n=4000, label=None, **kwargs):
+    """s(t) (or s'(t)) from the dense output, impacts as dots, stops as grey lines."""
+    ax = _axes(ax)
+    t = np.linspace(traj.t[0], traj.t[-1], n)
+    t = np.union1d(t, np.concatenate([traj.impacts.t, np.nextafter(traj.impacts.t, -np.inf)]))
+    t = t[(t >= traj.t[0]) & (t <= traj.t[-1])]
+    s, v = traj(t)
+    y = v if velocity else s
+    ax.plot(t, y, label=label or traj.provenance.get("model", "simulation"), **kwargs)
+    if not velocity and len(traj.impacts):
+        pos = [traj.s[np.searchsorted(traj.t, ti)] for ti in traj.impacts.t]
+        ax.plot(traj.impacts.t, pos, ".", ms=3, color="k", label="impacts")
+    ax.set_xlabel("time t")
+    ax.set_ylabel("velocity ds/dt" if velocity else "displacement s")
+    params = traj.provenance.get("parameters", {})
+    ax.set_title(f"{traj.provenance.get('model', '')}  "
+                 + ", ".join(f"{k}={v:g}" for k, v in params.items()), fontsize=9)
+    ax.legend(loc="upper right", fontsize=8)
+    return ax

@@ -1,0 +1,65 @@
+"""Numba helpers shared by the integrating and the stitching kernels (no Python objects).
+
+Status codes returned by the kernels, and the chatter (Zeno) extrapolation.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+# kernel status codes; the Python layer turns them into Trajectory.status strings
+DONE = 0
+RECORDS_FULL = 1
+IMPACTS_FULL = 2
+STICKING = 3
+SLIP_LIMIT = 4
+MAX_STEPS = 5
+STEP_TOO_SMALL = 6
+NONFINITE = 7
+
+STATUS_NAMES = {
+    DONE: "done",
+    RECORDS_FULL: "records_full",
+    IMPACTS_FULL: "impacts_full",
+    STICKING: "sticking",
+    SLIP_LIMIT: "slip_limit",
+    MAX_STEPS: "max_steps",
+    STEP_TOO_SMALL: "step_too_small",
+    NONFINITE: "nonfinite",
+}
+
+# counters layout (int64 array shared with the kernels)
+C_RECORDS, C_IMPACTS, C_STEPS, C_REJECTED, C_RHS, C_STICK_IMPACT = range(6)
+N_COUNTERS = 6
+
+
+@njit(cache=True)
+def chatter_accumulation_time(v_away: float, a_away: float, R: float) -> float:
+    """Time left until a chatter sequence accumulates, or -1 if it does not.
+
+    After an impact the mass leaves the stop with speed ``v_away > 0`` against a constant
+    acceleration ``a_away < 0`` (pushing it back). Each flight lasts ``2 v / |a|`` and the next
+    impact leaves with ``R v``, so the flights sum to the geometric series
+    ``2 v_away / (|a| (1 - R))``. This is exact for constant contact force, and the error of
+    assuming it over the remaining (short) accumulation time is O(v_away^2).
+    """
+    if a_away >= 0.0 or R >= 1.0 or v_away < 0.0:
+        return -1.0
+    return 2.0 * v_away / ((-a_away) * (1.0 - R))
+
+
+@njit(cache=True)
+def is_finite(x: float) -> bool:
+    return not (math.isnan(x) or math.isinf(x))
+
+
+@njit(cache=True)
+def record(rec, n, t, s, v, a, rest):
+    """Write record n = (t, s, v, a, rest); rest = 1.0: the mass rests on a stop until the next."""
+    rec[n, 0] = t
+    rec[n, 1] = s
+    rec[n, 2] = v
+    rec[n, 3] = a
+    rec[n, 4] = rest

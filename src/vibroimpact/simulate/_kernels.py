@@ -1,0 +1,402 @@
+"""Event-driven Dormand-Prince 5(4) integrator for ``s'' = F(t, s, v; p)`` with rigid stops.
+
+numba only: float64 scalars and arrays in, no Python objects. This file is a *template*: the
+model's right-hand side ``rhs(t, s, v, p)`` is generated from its sympy form and appended to a
+copy of this text in the user's cache directory (see ``codegen.py``), so that the whole kernel is
+compiled and cached on disk once per model (a jitted function passed as an argument would be
+recompiled by every new process). The placeholder ``rhs`` below is replaced there.
+
+Impacts are events ``g_i = sign_i (s - pos_i) = 0`` located on the dense output (Hairer's
+quartic continuous extension of DOPRI5), then re-stepped exactly to the root. Grazing: a step
+whose end points are both admissible is still searched for an interior minimum of ``g_i`` at the
+zero of the velocity interpolant, so a touch-and-leave inside one step is not missed. What can
+still be missed: two separate excursions beyond a stop within one step; steps are limited by
+``h_max`` (default a fraction of the unit period of the non-dimensional models) to exclude that.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from vibroimpact.simulate._impact import (
+    C_IMPACTS,
+    C_RECORDS,
+    C_REJECTED,
+    C_RHS,
+    C_STEPS,
+    DONE,
+    IMPACTS_FULL,
+    MAX_STEPS,
+    NONFINITE,
+    RECORDS_FULL,
+    SLIP_LIMIT,
+    STEP_TOO_SMALL,
+    STICKING,
+    chatter_accumulation_time,
+    is_finite,
+    record,
+)
+
+# Dormand & Prince (1980) coefficients, as in Hairer, Norsett & Wanner, DOPRI5.
+A21 = 1.0 / 5.0
+A31, A32 = 3.0 / 40.0, 9.0 / 40.0
+A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+A61, A62, A63 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0
+A64, A65 = 49.0 / 176.0, -5103.0 / 18656.0
+B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+C2, C3, C4, C5 = 0.2, 0.3, 0.8, 8.0 / 9.0
+E1, E3, E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
+E5, E6, E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
+D1, D3 = -12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0
+D4, D5 = -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0
+D6, D7 = -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0
+
+
+@njit(cache=True)
+def rhs(t, s, v, p):  # pragma: no cover - replaced by the generated model module
+    return 0.0
+
+
+@njit(cache=True)
+def _step(t, s, v, a, h, p, out):
+    """One DOPRI5 step from (s, v) with s' = v, v' = a (FSAL).
+
+    Writes to ``out``: s1, v1, a1, error norm parts (es, ev) and the dense coefficients
+    r2..r5 for s and v (indices 5..12).
+    """
+    # stage derivatives: ks = velocity, kv = acceleration
+    ks1, kv1 = v, a
+    s2 = s + h * A21 * ks1
+    v2 = v + h * A21 * kv1
+    ks2, kv2 = v2, rhs(t + C2 * h, s2, v2, p)
+    s3 = s + h * (A31 * ks1 + A32 * ks2)
+    v3 = v + h * (A31 * kv1 + A32 * kv2)
+    ks3, kv3 = v3, rhs(t + C3 * h, s3, v3, p)
+    s4 = s + h * (A41 * ks1 + A42 * ks2 + A43 * ks3)
+    v4 = v + h * (A41 * kv1 + A42 * kv2 + A43 * kv3)
+    ks4, kv4 = v4, rhs(t + C4 * h, s4, v4, p)
+    s5 = s + h * (A51 * ks1 + A52 * ks2 + A53 * ks3 + A54 * ks4)
+    v5 = v + h * (A51 * kv1 + A52 * kv2 + A53 * kv3 + A54 * kv4)
+    ks5, kv5 = v5, rhs(t + C5 * h, s5, v5, p)
+    s6 = s + h * (A61 * ks1 + A62 * ks2 + A63 * ks3 + A64 * ks4 + A65 * ks5)
+    v6 = v + h * (A61 * kv1 + A62 * kv2 + A63 * kv3 + A64 * kv4 + A65 * kv5)
+    ks6, kv6 = v6, rhs(t + h, s6, v6, p)
+    s1 = s + h * (B1 * ks1 + B3 * ks3 + B4 * ks4 + B5 * ks5 + B6 * ks6)
+    v1 = v + h * (B1 * kv1 + B3 * kv3 + B4 * kv4 + B5 * kv5 + B6 * kv6)
+    ks7, kv7 = v1, rhs(t + h, s1, v1, p)
+    out[0] = s1
+    out[1] = v1
+    out[2] = kv7
+    out[3] = h * (E1 * ks1 + E3 * ks3 + E4 * ks4 + E5 * ks5 + E6 * ks6 + E7 * ks7)
+    out[4] = h * (E1 * kv1 + E3 * kv3 + E4 * kv4 + E5 * kv5 + E6 * kv6 + E7 * kv7)
+    # dense output (Hairer's contd5): y(th) = y0 + th (r2 + (1-th)(r3 + th (r4 + (1-th) r5)))
+    ds = s1 - s
+    bs = h * ks1 - ds
+    out[5] = ds
+    out[6] = bs
+    out[7] = ds - h * ks7 - bs
+    out[8] = h * (D1 * ks1 + D3 * ks3 + D4 * ks4 + D5 * ks5 + D6 * ks6 + D7 * ks7)
+    dv = v1 - v
+    bv = h * kv1 - dv
+    out[9] = dv
+    out[10] = bv
+    out[11] = dv - h * kv7 - bv
+    out[12] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
+
+
+@njit(cache=True)
+def _dense(y0, r2, r3, r4, r5, th):
+    return y0 + th * (r2 + (1.0 - th) * (r3 + th * (r4 + (1.0 - th) * r5)))
+
+
+@njit(cache=True)
+def _dense_deriv(r2, r3, r4, r5, th):
+    """d/dth of :func:`_dense` (divide by h for a time derivative)."""
+    return (r2 + (1.0 - 2.0 * th) * r3 + th * (2.0 - 3.0 * th) * r4
+            + 2.0 * th * (1.0 - th) * (1.0 - 2.0 * th) * r5)
+
+
+@njit(cache=True)
+def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
+    """Root of ``dense(th) - target`` (kind 0) or ``dense_deriv(th)`` (kind 1) in [lo, hi].
+
+    Illinois (modified regula falsi) with a bisection safeguard; f(lo) and f(hi) of opposite
+    sign. Converges to a bracket of width ~1e-16 in th.
+    """
+    side = 0
+    for _ in range(200):
+        if hi - lo <= 4e-16 * max(1.0, abs(hi)):
+            break
+        if fhi != flo:
+            m = (lo * fhi - hi * flo) / (fhi - flo)
+        else:
+            m = 0.5 * (lo + hi)
+        if not (lo < m < hi):
+            m = 0.5 * (lo + hi)
+        if kind == 0:
+            fm = _dense(y0, r2, r3, r4, r5, m) - target
+        else:
+            fm = _dense_deriv(r2, r3, r4, r5, m)
+        if fm == 0.0:
+            return m
+        if (fm > 0.0) == (flo > 0.0):
+            lo, flo = m, fm
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        else:
+            hi, fhi = m, fm
+            if side == 1:
+                flo *= 0.5
+            side = 1
+    return 0.5 * (lo + hi) if flo != 0.0 else lo
+
+
+@njit(cache=True)
+def _first_contact(s0, v0, s1, v1, w, sign, pos):
+    """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
+
+    ``w`` holds the dense coefficients (w[5:9] for s, w[9:13] for v). The velocity towards the
+    stop changes sign at most once per step (h_max keeps steps below a quarter period), so g
+    is monotone on each side of that zero; this catches the grazing case (both end points
+    admissible, interior minimum beyond the stop).
+    """
+    g1 = sign * (s1 - pos)
+    u0 = sign * v0  # > 0: moving away from the stop
+    u1 = sign * v1
+    lo = 0.0
+    hi = 1.0
+    if u0 < 0.0 and u1 >= 0.0:
+        # minimum of g inside: at the zero of the velocity interpolant
+        thv = _root(0, v0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, v0, v1) if u1 > 0.0 else 1.0
+        gm = sign * (_dense(s0, w[5], w[6], w[7], w[8], thv) - pos)
+        if gm >= 0.0:
+            return 2.0
+        hi = thv
+    elif u0 >= 0.0 and u1 < 0.0:
+        # apex of g inside; a crossing needs g1 < 0 and lies after the apex
+        if g1 >= 0.0:
+            return 2.0
+        lo = _root(0, v0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, v0, v1) if u0 > 0.0 else 0.0
+    elif u0 >= 0.0 and u1 >= 0.0:
+        return 2.0
+    else:
+        if g1 >= 0.0:
+            return 2.0
+    glo = sign * (_dense(s0, w[5], w[6], w[7], w[8], lo) - pos)
+    ghi = sign * (_dense(s0, w[5], w[6], w[7], w[8], hi) - pos)
+    if glo <= 0.0:
+        return lo if lo > 0.0 else 2.0
+    if ghi > 0.0:
+        return 2.0
+    return _root(0, s0, w[5], w[6], w[7], w[8], pos, lo, hi, sign * glo, sign * ghi)
+
+
+@njit(cache=True)
+def _first_slip(v0, a0, v1, a1, w, vlim):
+    """Earliest th in (0, 1] where v reaches vlim within the step, or 2.0."""
+    if v1 >= vlim:
+        return _root(0, v0, w[9], w[10], w[11], w[12], vlim, 0.0, 1.0, v0 - vlim, v1 - vlim)
+    if a0 > 0.0 and a1 < 0.0:
+        thm = _root(1, 0.0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, a0, a1)
+        vm = _dense(v0, w[9], w[10], w[11], w[12], thm)
+        if vm >= vlim:
+            return _root(0, v0, w[9], w[10], w[11], w[12], vlim, 0.0, thm, v0 - vlim, vm - vlim)
+    return 2.0
+
+
+@njit(cache=True)
+def _release_time(t, t_end, pos, sign, p, dt):
+    """While resting on a stop: first time the contact force lets go (sign*F(t, pos, 0) > 0).
+
+    Scans with step ``dt`` and refines by bisection; returns t_end if it does not happen.
+    """
+    f0 = sign * rhs(t, pos, 0.0, p)
+    if f0 > 0.0:
+        return t
+    tt = t
+    while tt < t_end:
+        tn = min(tt + dt, t_end)
+        fn = sign * rhs(tn, pos, 0.0, p)
+        if fn > 0.0:
+            lo, hi = tt, tn
+            for _ in range(100):
+                mid = 0.5 * (lo + hi)
+                if sign * rhs(mid, pos, 0.0, p) > 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+                if hi - lo <= 4e-16 * max(1.0, abs(hi)):
+                    break
+            return hi
+        tt = tn
+    return t_end
+
+
+@njit(cache=True)
+def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
+              autonomous, chatter_v, max_steps, rec, imp, cnt, state):
+    """Integrate from (t, s, v) to t_end with impacts; returns a status code.
+
+    rec[:, 0:4] = (t, s, v, a) records (step ends, both sides of impacts); imp[:, 0:4] =
+    (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
+    final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
+    ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
+    """
+    nstop = stop_pos.shape[0]
+    w = np.empty(13)
+    nrec_max = rec.shape[0]
+    nimp_max = imp.shape[0]
+    stuck = int(state[4])
+    a = rhs(t, s, v, p)
+    cnt[C_RHS] += 1
+    while True:
+        if cnt[C_RECORDS] + 4 > nrec_max:
+            status = RECORDS_FULL
+            break
+        if stuck >= 0:
+            # resting on stop `stuck`: s = pos, v = 0 until the force pulls away
+            if autonomous:
+                t_rel = t_end
+            else:
+                t_rel = _release_time(t, t_end, stop_pos[stuck], stop_sign[stuck], p,
+                                      0.05 * h_max)
+            t = t_rel
+            s = stop_pos[stuck]
+            v = 0.0
+            a = rhs(t, s, v, p) if t_rel < t_end else 0.0
+            record(rec, cnt[C_RECORDS], t, s, v, a, 0.0 if t_rel < t_end else 1.0)
+            cnt[C_RECORDS] += 1
+            if t_rel >= t_end:
+                status = STICKING
+                break
+            stuck = -1
+            continue
+        if t >= t_end:
+            status = DONE
+            break
+        if cnt[C_STEPS] >= max_steps:
+            status = MAX_STEPS
+            break
+        h = min(h, h_max, t_end - t)
+        if h <= 1e-14 * max(1.0, abs(t)):
+            if t_end - t <= 1e-14 * max(1.0, abs(t)):
+                status = DONE
+                break
+            status = STEP_TOO_SMALL
+            break
+        _step(t, s, v, a, h, p, w)
+        cnt[C_RHS] += 6
+        sc_s = atol + rtol * max(abs(s), abs(w[0]))
+        sc_v = atol + rtol * max(abs(v), abs(w[1]))
+        err = math.sqrt(0.5 * ((w[3] / sc_s) ** 2 + (w[4] / sc_v) ** 2))
+        if not is_finite(err):
+            if h > 1e-10:
+                h *= 0.1
+                cnt[C_REJECTED] += 1
+                continue
+            status = NONFINITE
+            break
+        fac = 0.9 * err ** -0.2 if err > 0.0 else 10.0
+        fac = min(10.0, max(0.2, fac))
+        if err > 1.0:
+            h *= max(0.2, fac)
+            cnt[C_REJECTED] += 1
+            continue
+        cnt[C_STEPS] += 1
+        s1, v1, a1 = w[0], w[1], w[2]
+        # earliest event in this step: impact with some stop, or the slip limit
+        th_ev = 2.0
+        which = -1
+        for i in range(nstop):
+            thi = _first_contact(s, v, s1, v1, w, stop_sign[i], stop_pos[i])
+            if thi < th_ev:
+                th_ev = thi
+                which = i
+        if vlim < math.inf:
+            ths = _first_slip(v, a, v1, a1, w, vlim)
+            if ths < th_ev:
+                th_ev = ths
+                which = nstop
+        if which < 0:
+            t += h
+            s, v, a = s1, v1, a1
+            record(rec, cnt[C_RECORDS], t, s, v, a, 0.0)
+            cnt[C_RECORDS] += 1
+            h *= fac
+            continue
+        if which < nstop and cnt[C_IMPACTS] >= nimp_max:
+            status = IMPACTS_FULL  # resume from the start of this step with a larger buffer
+            break
+        # re-step exactly to the event (a shorter, hence accurate, step), then polish
+        he = th_ev * h
+        if he > 0.0:
+            _step(t, s, v, a, he, p, w)
+            cnt[C_RHS] += 6
+            te, se, ve = t + he, w[0], w[1]
+        else:
+            te, se, ve = t, s, v
+        if which == nstop:
+            # slip limit: Newton on v = vlim with v' = a
+            ae = rhs(te, se, ve, p)
+            cnt[C_RHS] += 1
+            if ae != 0.0:
+                dt = (vlim - ve) / ae
+                if abs(dt) < 0.5 * h:
+                    te += dt
+                    se += ve * dt
+                    ve = vlim
+            record(rec, cnt[C_RECORDS], te, se, ve, rhs(te, se, ve, p), 0.0)
+            cnt[C_RECORDS] += 1
+            t, s, v = te, se, ve
+            status = SLIP_LIMIT
+            break
+        pos = stop_pos[which]
+        sg = stop_sign[which]
+        # Newton correction of the impact time on the re-stepped state (s' = v)
+        if ve != 0.0:
+            dt = -(se - pos) / ve
+            if abs(dt) < 0.5 * h:
+                ae = rhs(te, se, ve, p)
+                cnt[C_RHS] += 1
+                te += dt
+                ve += ae * dt
+        if sg * ve > 0.0:
+            ve = 0.0  # the re-step put the root a rounding error past the apex
+        am = rhs(te, pos, ve, p)
+        record(rec, cnt[C_RECORDS], te, pos, ve, am, 0.0)
+        cnt[C_RECORDS] += 1
+        R = stop_R[which]
+        vp = -R * ve
+        k = cnt[C_IMPACTS]
+        imp[k, 0] = te
+        imp[k, 1] = ve
+        imp[k, 2] = vp
+        imp[k, 3] = which
+        cnt[C_IMPACTS] += 1
+        t, s, v = te, pos, vp
+        a = rhs(t, s, v, p)
+        cnt[C_RHS] += 2
+        record(rec, cnt[C_RECORDS], t, s, v, a, 0.0)
+        cnt[C_RECORDS] += 1
+        # chatter: a geometric sequence of ever shorter flights ending at rest on the stop
+        a_away = sg * rhs(t, pos, 0.0, p)
+        if sg * vp <= chatter_v:
+            tacc = chatter_accumulation_time(sg * vp, a_away, R)
+            if tacc >= 0.0:
+                t = min(t + tacc, t_end)
+                s, v, a = pos, 0.0, 0.0
+                record(rec, cnt[C_RECORDS], t, s, v, 0.0, 1.0)
+                cnt[C_RECORDS] += 1
+                stuck = which
+                continue
+        if he > 0.0:
+            h = max(he, 0.2 * h)
+    state[0] = t
+    state[1] = s
+    state[2] = v
+    state[3] = h
+    state[4] = stuck
+    return status

@@ -1,0 +1,208 @@
+"""Exact closed-form stitching for flights that are linear: ``s'' = f0 - k s - c s'`` (numba only).
+
+Two flight kinds have closed forms here: the under-damped oscillator (k > 0, c^2 < 4k; the
+oscillator-stop of Eq. 11 and the linear friction-clearance of Eq. 43 with h2 = h3 = 0) and the
+constant-acceleration flight (k = c = 0; the mass in a clearance of Eq. 23). The first impact of a
+flight is found by bracketing on the monotone pieces of s(t) (between consecutive zeros of the
+velocity, known in closed form) and a safeguarded Newton iteration on the closed form, so no impact
+can be missed, grazing ones included.
+"""
+
+import math
+
+from numba import njit
+
+from vibroimpact.simulate._impact import (
+    C_IMPACTS,
+    C_RECORDS,
+    C_STEPS,
+    DONE,
+    IMPACTS_FULL,
+    RECORDS_FULL,
+    STICKING,
+    chatter_accumulation_time,
+    record,
+)
+
+KIND_OSCILLATOR = 0
+KIND_CONSTANT = 1
+
+
+@njit(cache=True)
+def flight(kind, x0, v0, tau, beta, wd, f0):
+    """State after a flight of duration tau. For the oscillator, x0 is s - s_eq."""
+    if kind == KIND_CONSTANT:
+        return x0 + v0 * tau + 0.5 * f0 * tau * tau, v0 + f0 * tau
+    e = math.exp(-beta * tau)
+    c = math.cos(wd * tau)
+    s = math.sin(wd * tau)
+    k = beta * beta + wd * wd
+    x = e * (x0 * c + (v0 + beta * x0) / wd * s)
+    v = e * (v0 * c - (k * x0 + beta * v0) / wd * s)
+    return x, v
+
+
+@njit(cache=True)
+def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
+    """First tau in (0, tmax] with sign*(x(tau) - g_off) = 0, or -1.
+
+    g_off = pos - s_eq. The velocity vanishes at wd*tau = pi/2 - phi + n*pi, phi =
+    atan2(q, v0), q = (k x0 + beta v0)/wd: between those zeros x is monotone.
+    """
+    k = beta * beta + wd * wd
+    q = (k * x0 + beta * v0) / wd
+    phi = math.atan2(q, v0)
+    th1 = (0.5 * math.pi - phi) % math.pi
+    half = math.pi / wd
+    t_lo = 0.0
+    t_hi = th1 / wd
+    if t_hi <= 1e-15 * half:
+        t_hi += half
+    g_lo = sign * (x0 - g_off)
+    # envelope: |x| <= X exp(-beta tau); once the stop is out of reach it stays so (beta >= 0)
+    X = math.sqrt(x0 * x0 + ((v0 + beta * x0) / wd) ** 2)
+    reach = sign * g_off  # g = sign*x - reach; g < 0 needs sign*x < reach
+    while t_lo < tmax:
+        if beta >= 0.0 and -X * math.exp(-beta * t_lo) > reach:
+            return -1.0
+        th = min(t_hi, tmax)
+        xh, _ = flight(KIND_OSCILLATOR, x0, v0, th, beta, wd, 0.0)
+        g_hi = sign * (xh - g_off)
+        if g_hi <= 0.0 and (g_lo > 0.0 or t_lo > 0.0):
+            # safeguarded Newton on the monotone piece [t_lo, th]
+            a, b = t_lo, th
+            t = b if g_hi == 0.0 else 0.5 * (a + b)
+            for _ in range(100):
+                x, v = flight(KIND_OSCILLATOR, x0, v0, t, beta, wd, 0.0)
+                g = sign * (x - g_off)
+                if g > 0.0:
+                    a = t
+                else:
+                    b = t
+                dg = sign * v
+                tn = t - g / dg if dg != 0.0 else 0.5 * (a + b)
+                if not (a < tn < b):
+                    tn = 0.5 * (a + b)
+                if abs(tn - t) <= 2e-16 * max(1.0, t) or b - a <= 4e-16 * max(1.0, b):
+                    t = tn
+                    break
+                t = tn
+            return t
+        t_lo = th
+        g_lo = g_hi
+        t_hi = th + half
+    return -1.0
+
+
+@njit(cache=True)
+def _impact_time_constant(d, v0, a, sign):
+    """First tau > 0 with sign*(d + v0 tau + a tau^2/2) = 0 (d = s0 - pos), or -1."""
+    if d == 0.0:
+        # leaving the stop: the other root of the parabola
+        if a != 0.0:
+            tau = -2.0 * v0 / a
+            if tau > 0.0:
+                return tau
+        return -1.0
+    if a == 0.0:
+        if v0 != 0.0 and -d / v0 > 0.0:
+            return -d / v0
+        return -1.0
+    disc = v0 * v0 - 2.0 * a * d
+    if disc < 0.0:
+        return -1.0
+    sq = math.sqrt(disc)
+    qq = -0.5 * (v0 + (sq if v0 >= 0.0 else -sq))
+    best = -1.0
+    for r in ((qq / (0.5 * a)) if qq != 0.0 else -1.0, (d / qq) if qq != 0.0 else -1.0):
+        if r > 0.0 and (best < 0.0 or r < best):
+            best = r
+    return best
+
+
+@njit(cache=True)
+def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_v,
+           rec, imp, cnt, state):
+    """Stitch exact flights from (t, s, v) to t_end; same outputs as ``_kernels.integrate``."""
+    nstop = stop_pos.shape[0]
+    beta = 0.5 * c
+    wd = math.sqrt(k - beta * beta) if kind == KIND_OSCILLATOR else 0.0
+    seq = f0 / k if kind == KIND_OSCILLATOR else 0.0
+    nrec_max = rec.shape[0]
+    nimp_max = imp.shape[0]
+    stuck = int(state[4])
+    status = DONE
+    while True:
+        if cnt[C_RECORDS] + 4 > nrec_max:
+            status = RECORDS_FULL
+            break
+        if stuck >= 0:
+            # autonomous linear force: resting on the stop lasts for ever
+            t = t_end
+            s = stop_pos[stuck]
+            v = 0.0
+            record(rec, cnt[C_RECORDS], t, s, 0.0, 0.0, 1.0)
+            cnt[C_RECORDS] += 1
+            status = STICKING
+            break
+        if t >= t_end:
+            break
+        cnt[C_STEPS] += 1
+        tmax = t_end - t
+        best = -1.0
+        which = -1
+        for i in range(nstop):
+            if kind == KIND_OSCILLATOR:
+                tau = _impact_time_oscillator(s - seq, v, beta, wd, stop_pos[i] - seq,
+                                              stop_sign[i], tmax)
+            else:
+                tau = _impact_time_constant(s - stop_pos[i], v, f0, stop_sign[i])
+            if tau > 0.0 and tau <= tmax and (which < 0 or tau < best):
+                best = tau
+                which = i
+        if which < 0:
+            if kind == KIND_OSCILLATOR:
+                x, v = flight(kind, s - seq, v, tmax, beta, wd, f0)
+                s = x + seq
+            else:
+                s, v = flight(kind, s, v, tmax, beta, wd, f0)
+            t = t_end
+            record(rec, cnt[C_RECORDS], t, s, v, f0 - k * s - c * v, 0.0)
+            cnt[C_RECORDS] += 1
+            break
+        if cnt[C_IMPACTS] >= nimp_max:
+            status = IMPACTS_FULL  # resume from this state with a larger buffer
+            break
+        if kind == KIND_OSCILLATOR:
+            _, vm = flight(kind, s - seq, v, best, beta, wd, f0)
+        else:
+            _, vm = flight(kind, s, v, best, beta, wd, f0)
+        pos = stop_pos[which]
+        sg = stop_sign[which]
+        if sg * vm > 0.0:
+            vm = 0.0
+        t = t + best
+        record(rec, cnt[C_RECORDS], t, pos, vm, f0 - k * pos - c * vm, 0.0)
+        cnt[C_RECORDS] += 1
+        R = stop_R[which]
+        vp = -R * vm
+        m = cnt[C_IMPACTS]
+        imp[m, 0], imp[m, 1], imp[m, 2], imp[m, 3] = t, vm, vp, which
+        cnt[C_IMPACTS] += 1
+        s, v = pos, vp
+        record(rec, cnt[C_RECORDS], t, s, v, f0 - k * s - c * v, 0.0)
+        cnt[C_RECORDS] += 1
+        if sg * vp <= chatter_v:
+            tacc = chatter_accumulation_time(sg * vp, sg * (f0 - k * pos), R)
+            if tacc >= 0.0:
+                t = min(t + tacc, t_end)
+                v = 0.0
+                record(rec, cnt[C_RECORDS], t, pos, 0.0, 0.0, 1.0)
+                cnt[C_RECORDS] += 1
+                stuck = which
+    state[0] = t
+    state[1] = s
+    state[2] = v
+    state[3] = 0.0
+    state[4] = stuck
+    return status

@@ -1,0 +1,88 @@
+"""Compile a model's right-hand side, from its sympy form, into a disk-cached numba kernel.
+
+The kernel template ``_kernels.py`` and the generated ``rhs(t, s, v, p)`` are written together to
+``<cache>/models/vi_<hash>.py`` and imported; numba's ``cache=True`` then stores the machine code
+beside it, so a second process (or a sweep worker) pays no JIT time. The hash covers the template,
+the generated code and the numba version, so a changed model or kernel never reuses stale code.
+Parameters enter through the flat array ``p`` in the order of ``model.parameters``: one compiled
+kernel serves every parameter value.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+import threading
+from pathlib import Path
+from types import ModuleType
+
+import numba
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+
+_TEMPLATE = Path(__file__).with_name("_kernels.py")
+_LOADED: dict[str, ModuleType] = {}
+_LOCK = threading.Lock()
+
+
+def cache_dir() -> Path:
+    """Where generated kernels live: ``$VIBROIMPACT_CACHE_DIR`` or ``~/.cache/vibroimpact``."""
+    env = os.environ.get("VIBROIMPACT_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "vibroimpact"
+
+
+class _Printer(PythonCodePrinter):
+    """Python/math code that numba compiles: ``math.sin``, ``abs``, ``math.copysign``."""
+
+    def _print_Heaviside(self, expr):  # H(0) = 1/2, as sympy's default
+        x = self._print(expr.args[0])
+        return f"(1.0 if {x} > 0 else (0.0 if {x} < 0 else 0.5))"
+
+
+def rhs_source(model: ImpactOscillator) -> str:
+    """Source of ``rhs(t, s, v, p)`` for ``model.F`` (parameters as ``p[i]``)."""
+    names = {s_sym: sp.Symbol("s"), v_sym: sp.Symbol("v"), t_sym: sp.Symbol("t")}
+    lines = ["@njit(cache=True)", "def rhs(t, s, v, p):"]
+    for i, par in enumerate(model.parameters):
+        local = sp.Symbol(f"_p{i}")
+        names[par.symbol] = local
+        lines.append(f"    {local} = p[{i}]")
+    expr = model.F.xreplace(names)
+    code = _Printer({"fully_qualified_modules": True, "standard": "python3"}).doprint(expr)
+    lines.append(f"    return float({code})")
+    return "\n".join(lines) + "\n"
+
+
+def kernel_module(model: ImpactOscillator) -> ModuleType:
+    """The compiled kernel module for ``model`` (generated and imported once per process)."""
+    body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(model.name) + "\n"
+    body += rhs_source(model)
+    key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
+    with _LOCK:
+        mod = _LOADED.get(key)
+        if mod is not None:
+            return mod
+        folder = cache_dir() / "models"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"vi_{key}.py"
+        if not path.exists():
+            # atomic write: concurrent workers may generate the same file
+            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+            with os.fdopen(fd, "w") as fh:
+                fh.write(body)
+            os.replace(tmp, path)
+        name = f"vibroimpact._generated.vi_{key}"
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+        _LOADED[key] = mod
+        return mod

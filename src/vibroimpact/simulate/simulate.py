@@ -1,0 +1,259 @@
+"""``simulate(model, s0, v0, t_end)``: the event-driven reference simulation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import __version__
+from ..errors import SimulationError, VibroImpactError, check_range
+from ..model import ImpactOscillator
+from . import _impact as K
+from .trajectory import Impacts, Trajectory, _Hermite, _LinearFlight
+
+METHODS = ("auto", "stitch", "dopri5", "scipy")
+
+
+def _stitch_kind(model: ImpactOscillator):
+    """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
+    from ._stitching import KIND_CONSTANT, KIND_OSCILLATOR
+
+    lin = model.linear_coefficients()
+    if lin is None:
+        return None
+    f0, k, c = lin
+    if k == 0.0 and c == 0.0:
+        return KIND_CONSTANT, f0, k, c
+    if k > 0.0 and c * c < 4.0 * k * (1.0 - 1e-12):
+        return KIND_OSCILLATOR, f0, k, c
+    return None
+
+
+def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0: float = 0.0,
+             rtol: float = 1e-10, atol: float | None = None, method: str = "auto",
+             max_step: float | None = None, chatter_velocity: float | None = None,
+             max_impacts: int | None = None, max_steps: int = 100_000_000,
+             scipy_method: str = "RK45") -> Trajectory:
+    """Simulate ``s'' = F(s, s', t)`` with impacts ``s'+ = -R s'-`` from (s0, v0) to t_end.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        E.g. ``vibroimpact.model("oscillator-stop", beta=0.01)``.
+    s0, v0 : float
+        Initial displacement and velocity; ``s0`` must respect every stop. Starting on a stop
+        and moving into it is an impact at ``t0``.
+    t_end : float
+        Final time, > t0.
+    rtol, atol : float
+        Local error tolerances of the integrator (``atol`` defaults to ``rtol``); ignored by
+        exact stitching except for the chatter threshold.
+    method : {"auto", "stitch", "dopri5", "scipy"}
+        ``"stitch"``: exact closed-form flights (models linear between impacts, e.g.
+        oscillator-stop, mass-clearance, friction-clearance with h2 = h3 = 0);
+        ``"dopri5"``: compiled adaptive Dormand-Prince 5(4) with dense output and grazing-safe
+        event location; ``"scipy"``: ``solve_ivp`` with terminal events (cross-checks only);
+        ``"auto"``: stitch where possible, else dopri5.
+    max_step : float, optional
+        Largest integrator step (default 0.5, an eighth of the unit-frequency period; the
+        grazing detection assumes the velocity changes sign at most once per step).
+    chatter_velocity : float, optional
+        Rebound speed below which a chatter sequence (flights shrinking geometrically towards
+        the stop, force pushing into it) is summed in closed form and the mass put at rest on
+        the stop (default ``max(1e-6 * scale, 10 * atol)``, scale = the initial |s|, |v|).
+    max_impacts : int, optional
+        Stop (status ``"max_impacts"``) after this many impacts.
+
+    Returns
+    -------
+    Trajectory
+    """
+    if not isinstance(model, ImpactOscillator):
+        raise SimulationError(f"model must be an ImpactOscillator (see vibroimpact.model), "
+                              f"got {type(model).__name__}")
+    if method not in METHODS:
+        raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
+    s0 = check_range("s0", s0, error=SimulationError)
+    v0 = check_range("v0", v0, error=SimulationError)
+    t0 = check_range("t0", t0, error=SimulationError)
+    t_end = check_range("t_end", t_end, error=SimulationError)
+    if t_end <= t0:
+        raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
+    rtol = check_range("rtol", rtol, 1e-14, 1e-2, error=SimulationError)
+    atol = rtol if atol is None else check_range("atol", atol, 0.0, 1.0, low_open=True,
+                                                 error=SimulationError)
+    h_max = 0.5 if max_step is None else check_range("max_step", max_step, 0.0, None,
+                                                     low_open=True, error=SimulationError)
+    try:
+        model.check_state(s0, v0)
+    except VibroImpactError as exc:
+        raise SimulationError(str(exc)) from None
+    pos = np.array([model.stop_position(i) for i in range(len(model.stops))])
+    sign = np.array([float(st.sign) for st in model.stops])
+    R = np.array([model.numeric_R(i) for i in range(len(model.stops))])
+    vlim = model.numeric_v_limit()
+    if v0 >= vlim:
+        raise SimulationError(f"v0 = {v0:g} must be below v_limit = {vlim:g} (the model's law "
+                              "holds only while s' < v_limit)")
+    scale = max(abs(s0), abs(v0), float(np.max(np.abs(pos))), 1e-3)
+    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
+                 else check_range("chatter_velocity", chatter_velocity, 0.0, None,
+                                  error=SimulationError))
+    if max_impacts is not None and int(max_impacts) < 1:
+        raise SimulationError(f"max_impacts = {max_impacts} must be a positive integer")
+
+    kind = _stitch_kind(model)
+    if method == "auto":
+        method = "stitch" if kind is not None else "dopri5"
+    if method == "stitch" and kind is None:
+        raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
+                              f"coefficients (damped oscillator or free mass); model "
+                              f"{model.name!r} has F = {model.F}; use method='dopri5'")
+    options = {"rtol": rtol, "atol": atol, "method": method, "max_step": h_max,
+               "chatter_velocity": chatter_v}
+    provenance = {"model": model.name, "parameters": dict(model.values), "s0": s0, "v0": v0,
+                  "t0": t0, "t_end": t_end, "options": options, "version": __version__}
+    if method == "scipy":
+        from .reference import simulate_scipy
+
+        return simulate_scipy(model, s0, v0, t0, t_end, rtol=rtol, atol=atol,
+                              method=scipy_method, max_impacts=max_impacts,
+                              provenance=provenance)
+
+    p = np.array(model.param_vector(), dtype=float)
+    # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
+    state = np.array([t0, s0, v0, 0.0, -1.0])
+    for i in range(len(pos)):
+        if s0 == pos[i] and sign[i] * v0 <= 0.0:
+            a_away = sign[i] * _force(model, p, t0, pos[i])
+            if sign[i] * v0 < 0.0:
+                state[2] = -R[i] * v0
+                pre_impact = (t0, v0, state[2], i)
+                break
+            if a_away < 0.0:
+                state[4] = i
+    else:
+        pre_impact = None
+    imp_cap = max_impacts if max_impacts is not None else 1 << 62
+
+    chunks_rec: list[np.ndarray] = []
+    chunks_imp: list[np.ndarray] = []
+    counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
+    first = np.array([[t0, s0, v0, 0.0, 1.0 if state[4] >= 0 else 0.0]])
+    if pre_impact is not None:
+        chunks_imp.append(np.array([pre_impact], dtype=float))
+        first = np.array([[t0, s0, v0, 0.0, 0.0], [t0, s0, state[2], 0.0, 0.0]])
+    chunks_rec.append(first)
+    n_rec_cap = 4096
+    n_imp_done = len(chunks_imp[0]) if chunks_imp else 0
+    h = min(h_max, 0.5 * rtol**0.2)
+    if method == "stitch":
+        kd, f0, k, c = kind
+        from ._stitching import stitch as kernel_stitch
+    else:
+        from .codegen import kernel_module
+
+        integrate = kernel_module(model).integrate
+    while True:
+        rec = np.empty((n_rec_cap, 5))
+        n_imp_cap = int(min(max(256, n_rec_cap // 2), imp_cap - n_imp_done))
+        imp = np.empty((n_imp_cap, 4))
+        cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
+        state[3] = h
+        if method == "stitch":
+            status = kernel_stitch(state[0], state[1], state[2], t_end, kd, f0, k, c, pos, sign,
+                                   R, chatter_v, rec, imp, cnt, state)
+        else:
+            status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
+                               vlim, rtol, atol, h_max, model.is_autonomous, chatter_v,
+                               max_steps - int(counters[K.C_STEPS]), rec, imp, cnt, state)
+        h = state[3] if state[3] > 0 else h
+        chunks_rec.append(rec[: cnt[K.C_RECORDS]].copy())
+        chunks_imp.append(imp[: cnt[K.C_IMPACTS]].copy())
+        counters += cnt
+        n_imp_done += int(cnt[K.C_IMPACTS])
+        if status == K.IMPACTS_FULL and n_imp_done >= imp_cap:
+            status = -1
+            break
+        if status in (K.RECORDS_FULL, K.IMPACTS_FULL):
+            n_rec_cap = min(n_rec_cap * 4, 1 << 22)  # resume where the kernel stopped
+            continue
+        break
+    rec = np.concatenate(chunks_rec)
+    imps = np.concatenate(chunks_imp) if chunks_imp else np.empty((0, 4))
+    # accelerations at the very first record(s)
+    rec[0, 3] = 0.0 if rec[0, 4] > 0 else _force(model, p, rec[0, 0], rec[0, 1], rec[0, 2])
+    if pre_impact is not None:
+        rec[1, 3] = _force(model, p, rec[1, 0], rec[1, 1], rec[1, 2])
+    impacts = Impacts(imps[:, 0].copy(), imps[:, 1].copy(), imps[:, 2].copy(),
+                      imps[:, 3].astype(int))
+    status_name, message, sticking = _describe(status, rec, impacts, model, t_end, vlim)
+    cdict = {"steps": int(counters[K.C_STEPS]), "rejected": int(counters[K.C_REJECTED]),
+             "rhs_evaluations": int(counters[K.C_RHS]), "impacts": len(impacts),
+             "records": int(rec.shape[0])}
+    t, s, v, a, rest = (rec[:, j].copy() for j in range(5))
+    if method == "stitch":
+        interp = _LinearFlight(t, s, v, rest, f0, k, c)
+    else:
+        interp = _Hermite(t, s, v, a, rest)
+    return Trajectory(t, s, v, a, impacts, status_name, message, method, cdict, provenance,
+                      sticking, interp)
+
+
+def _force(model, p, t, s, v=0.0):
+    from .codegen import kernel_module
+
+    return float(kernel_module(model).rhs(t, s, v, p))
+
+
+def _describe(status, rec, impacts, model, t_end, vlim):
+    """Status name, message and sticking intervals from the kernel's status code."""
+    t, rest = rec[:, 0], rec[:, 4]
+    sticking = []
+    j = 0
+    n = t.shape[0]
+    while j < n:
+        if rest[j] > 0:
+            k = j
+            while k + 1 < n and rest[k + 1] > 0:
+                k += 1
+            end = t[k + 1] if k + 1 < n else t[k]
+            stop_idx = _nearest_stop(model, rec[j, 1])
+            sticking.append((float(t[j]), float(end), stop_idx))
+            j = k + 1
+        else:
+            j += 1
+    if status == -1:
+        return ("max_impacts", f"stopped after max_impacts = {len(impacts)} impacts at "
+                f"t = {t[-1]:.6g}", sticking)
+    name = K.STATUS_NAMES[status]
+    if status == K.DONE:
+        msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
+        if sticking:
+            msg += f"; rested on a stop during {len(sticking)} interval(s)"
+    elif status == K.STICKING:
+        t0s, _, k = sticking[-1]
+        msg = (f"chatter accumulated at t = {t0s:.10g}: the mass rests on stop {k} "
+               f"(s = {rec[-1, 1]:g}) from then until t_end = {t_end:g}, the force pressing it "
+               "against the stop")
+    elif status == K.SLIP_LIMIT:
+        msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
+               f"{model.name!r} holds only for pure slip (s' < v_b); stick-slip is not modelled, "
+               "so the simulation ends here")
+    elif status == K.MAX_STEPS:
+        msg = f"step budget exhausted at t = {t[-1]:.6g}; raise max_steps or loosen rtol"
+    elif status == K.STEP_TOO_SMALL:
+        msg = (f"step size underflow at t = {t[-1]:.10g}: the equation is too stiff or singular "
+               "there")
+    else:
+        msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
+    return name, msg, sticking
+
+
+def _nearest_stop(model, s):
+    d = [abs(model.stop_position(i) - s) for i in range(len(model.stops))]
+    return int(np.argmin(d))
+
+
+__all__ = ["simulate", "METHODS", "math"]
