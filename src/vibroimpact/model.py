@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from functools import cached_property, lru_cache
+from typing import Literal, NamedTuple
 
 import sympy as sp
 
@@ -23,6 +24,36 @@ from .errors import ModelError, check_range, format_interval
 s_sym, v_sym, t_sym = sp.symbols("s v t", real=True)
 
 Side = Literal["lower", "upper"]
+
+
+class NumericModel(NamedTuple):
+    """Float view of a model with bound parameters (see :attr:`ImpactOscillator.numeric`)."""
+
+    p: tuple[float, ...]
+    pos: tuple[float, ...]
+    sign: tuple[float, ...]
+    R: tuple[float, ...]
+    v_limit: float
+    autonomous: bool
+    linear: tuple[float, float, float] | None
+
+
+@lru_cache(maxsize=256)
+def _linear_structure(F: sp.Expr):
+    """Symbolic ``(f0, k, c)`` with ``F = f0 - k s - c v`` (coefficients free of s, v, t)."""
+    F = sp.expand(F)
+    if F.has(t_sym):
+        return None
+    try:
+        poly = sp.Poly(F, s_sym, v_sym)
+    except sp.PolynomialError:
+        return None
+    if poly.total_degree() > 1:
+        return None
+    f0, ks, cv = (poly.coeff_monomial(m) for m in (1, s_sym, v_sym))
+    if any(e.has(s_sym, v_sym, t_sym) for e in (f0, ks, cv)):
+        return None
+    return f0, -ks, -cv
 
 
 @dataclass(frozen=True)
@@ -230,8 +261,7 @@ class ImpactOscillator:
 
     def check_state(self, s0: float, v0: float, *, tol: float = 0.0) -> None:
         """Raise :class:`ModelError` if ``s0`` lies beyond a stop (by more than ``tol``)."""
-        for i, st in enumerate(self.stops):
-            d = self.stop_position(i)
+        for i, (st, d) in enumerate(zip(self.stops, self.numeric.pos, strict=True)):
             if st.sign * (s0 - d) < -tol:
                 rel = ">=" if st.side == "lower" else "<="
                 raise ModelError(f"initial state s0 = {s0:g} violates stop {i} of model "
@@ -242,23 +272,31 @@ class ImpactOscillator:
         return t_sym not in self.F.free_symbols
 
     def linear_coefficients(self) -> tuple[float, float, float] | None:
-        """``(f0, k, c)`` if ``F = f0 - k s - c v`` exactly (linear flights), else ``None``."""
-        F = sp.expand(self.F.xreplace(self._subs()))
-        if F.has(t_sym):
-            return None
-        try:
-            poly = sp.Poly(F, s_sym, v_sym)
-        except sp.PolynomialError:
-            return None
-        if poly.total_degree() > 1:
-            return None
-        try:
-            f0 = float(poly.coeff_monomial(1))
-            k = -float(poly.coeff_monomial(s_sym))
-            c = -float(poly.coeff_monomial(v_sym))
-        except TypeError:
-            return None
-        return f0, k, c
+        """``(f0, k, c)`` if ``F = f0 - k s - c v`` with constant coefficients, else ``None``."""
+        return self.numeric.linear
+
+    @cached_property
+    def numeric(self) -> NumericModel:
+        """Numeric view for the simulator, computed once per (immutable) model."""
+        n = len(self.stops)
+        # parameters that are zero may remove nonlinear terms (friction with h2 = h3 = 0)
+        zeros = {p.symbol: 0 for p in self.parameters if self.values[p.name] == 0.0}
+        lin = _linear_structure(self.F.xreplace(zeros) if zeros else self.F)
+        if lin is not None:
+            subs = self._subs()
+            try:
+                lin = tuple(float(e.xreplace(subs)) for e in lin)
+            except TypeError:
+                lin = None
+        return NumericModel(
+            p=tuple(self.param_vector()),
+            pos=tuple(self.stop_position(i) for i in range(n)),
+            sign=tuple(float(st.sign) for st in self.stops),
+            R=tuple(self.numeric_R(i) for i in range(n)),
+            v_limit=self.numeric_v_limit(),
+            autonomous=self.is_autonomous,
+            linear=lin,
+        )
 
     def describe(self) -> str:
         """One paragraph: equation, stops, parameters with values and ranges."""

@@ -10,6 +10,7 @@ kernel serves every parameter value.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import os
@@ -47,24 +48,32 @@ class _Printer(PythonCodePrinter):
         return f"(1.0 if {x} > 0 else (0.0 if {x} < 0 else 0.5))"
 
 
-def rhs_source(model: ImpactOscillator) -> str:
-    """Source of ``rhs(t, s, v, p)`` for ``model.F`` (parameters as ``p[i]``)."""
+def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
+    """Source of ``rhs(t, s, v, p)`` for the acceleration ``F`` (parameter i as ``p[i]``)."""
     names = {s_sym: sp.Symbol("s"), v_sym: sp.Symbol("v"), t_sym: sp.Symbol("t")}
     lines = ["@njit(cache=True)", "def rhs(t, s, v, p):"]
-    for i, par in enumerate(model.parameters):
+    for i, name in enumerate(param_names):
         local = sp.Symbol(f"_p{i}")
-        names[par.symbol] = local
+        names[sp.Symbol(name, real=True)] = local
         lines.append(f"    {local} = p[{i}]")
-    expr = model.F.xreplace(names)
+    expr = F.xreplace(names)
     code = _Printer({"fully_qualified_modules": True, "standard": "python3"}).doprint(expr)
     lines.append(f"    return float({code})")
     return "\n".join(lines) + "\n"
 
 
 def kernel_module(model: ImpactOscillator) -> ModuleType:
-    """The compiled kernel module for ``model`` (generated and imported once per process)."""
-    body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(model.name) + "\n"
-    body += rhs_source(model)
+    """The compiled kernel module for ``model`` (generated and imported once per process).
+
+    Keyed by the symbolic structure (F and the parameter order), not by parameter values.
+    """
+    return _kernel_module(model.F, model.param_names, model.name)
+
+
+@functools.lru_cache(maxsize=128)
+def _kernel_module(F, param_names, name) -> ModuleType:
+    body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(name) + "\n"
+    body += rhs_source(F, param_names)
     key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
     with _LOCK:
         mod = _LOADED.get(key)

@@ -19,7 +19,7 @@ def _stitch_kind(model: ImpactOscillator):
     """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
     from ._stitching import KIND_CONSTANT, KIND_OSCILLATOR
 
-    lin = model.linear_coefficients()
+    lin = model.numeric.linear
     if lin is None:
         return None
     f0, k, c = lin
@@ -89,10 +89,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         model.check_state(s0, v0)
     except VibroImpactError as exc:
         raise SimulationError(str(exc)) from None
-    pos = np.array([model.stop_position(i) for i in range(len(model.stops))])
-    sign = np.array([float(st.sign) for st in model.stops])
-    R = np.array([model.numeric_R(i) for i in range(len(model.stops))])
-    vlim = model.numeric_v_limit()
+    num = model.numeric
+    pos, sign, R = np.array(num.pos), np.array(num.sign), np.array(num.R)
+    vlim = num.v_limit
     if v0 >= vlim:
         raise SimulationError(f"v0 = {v0:g} must be below v_limit = {vlim:g} (the model's law "
                               "holds only while s' < v_limit)")
@@ -121,7 +120,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                               method=scipy_method, max_impacts=max_impacts,
                               provenance=provenance)
 
-    p = np.array(model.param_vector(), dtype=float)
+    p = np.array(num.p, dtype=float)
     # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
     state = np.array([t0, s0, v0, 0.0, -1.0])
     for i in range(len(pos)):
@@ -166,7 +165,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                                    R, chatter_v, rec, imp, cnt, state)
         else:
             status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
-                               vlim, rtol, atol, h_max, model.is_autonomous, chatter_v,
+                               vlim, rtol, atol, h_max, num.autonomous, chatter_v,
                                max_steps - int(counters[K.C_STEPS]), rec, imp, cnt, state)
         h = state[3] if state[3] > 0 else h
         chunks_rec.append(rec[: cnt[K.C_RECORDS]].copy())
@@ -209,21 +208,13 @@ def _force(model, p, t, s, v=0.0):
 
 def _describe(status, rec, impacts, model, t_end, vlim):
     """Status name, message and sticking intervals from the kernel's status code."""
-    t, rest = rec[:, 0], rec[:, 4]
+    t, rest = rec[:, 0], rec[:, 4] > 0
     sticking = []
-    j = 0
-    n = t.shape[0]
-    while j < n:
-        if rest[j] > 0:
-            k = j
-            while k + 1 < n and rest[k + 1] > 0:
-                k += 1
-            end = t[k + 1] if k + 1 < n else t[k]
-            stop_idx = _nearest_stop(model, rec[j, 1])
-            sticking.append((float(t[j]), float(end), stop_idx))
-            j = k + 1
-        else:
-            j += 1
+    # runs of resting records: each run [j, k] rests from t[j] to t[k + 1] (or t[k] at the end)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], rest.astype(np.int8), [0]])))
+    for j, k in zip(edges[::2], edges[1::2] - 1, strict=True):
+        end = t[k + 1] if k + 1 < t.shape[0] else t[k]
+        sticking.append((float(t[j]), float(end), _nearest_stop(model, rec[j, 1])))
     if status == -1:
         return ("max_impacts", f"stopped after max_impacts = {len(impacts)} impacts at "
                 f"t = {t[-1]:.6g}", sticking)
@@ -252,7 +243,7 @@ def _describe(status, rec, impacts, model, t_end, vlim):
 
 
 def _nearest_stop(model, s):
-    d = [abs(model.stop_position(i) - s) for i in range(len(model.stops))]
+    d = [abs(x - s) for x in model.numeric.pos]
     return int(np.argmin(d))
 
 

@@ -1,0 +1,119 @@
+"""Simulator speed and accuracy against scipy's solve_ivp, measured in the same run.
+
+Problems (the simulator issue):
+  P1  s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5), t in [0, 200]
+  P2  s'' + s = -(h1 s' + h2 s'^2 + h3 s'^3) for s < 0.05, R = 0.99,
+      (h1, h2, h3) = (-0.02, -0.1, 0.05), (s0, v0) = (0, 0.1), t in [0, 3000]
+
+Error = max |impact time - reference impact time| over the impacts both runs found (and the
+count difference is printed): the reference is exact stitching for P1 and vibroimpact's dopri5 at
+rtol = 1e-13 for P2 (checked against scipy DOP853 at 1e-13 in tests/test_simulate.py).
+Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impact
+(vibroimpact's method="scipy"). JIT time (first call in a fresh cache) is reported apart.
+
+Run:  python benchmarks/bench_simulate.py [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+
+import numpy as np
+
+import vibroimpact as vi
+from vibroimpact.simulate import _stitching
+from vibroimpact.simulate.codegen import kernel_module
+
+
+def best_time(fn, repeat):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def err(tr, ref):
+    n = min(len(tr.impacts), len(ref.impacts))
+    return float(np.max(np.abs(tr.impacts.t[:n] - ref.impacts.t[:n]))), len(tr.impacts) - len(
+        ref.impacts)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+
+    P1 = (vi.model("oscillator-stop", beta=0.01, R=0.99, Delta=0.01), 0.5, 0.5, 200.0)
+    P2 = (vi.model("friction-stop"), 0.0, 0.1, 3000.0)
+
+    # JIT time, measured in a fresh cache directory (compile + write), then a warm cache
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["VIBROIMPACT_CACHE_DIR"] = tmp
+        t0 = time.perf_counter()
+        vi.simulate(P2[0].with_params(), 0.0, 0.1, 1.0, method="dopri5")
+        jit = time.perf_counter() - t0
+        del os.environ["VIBROIMPACT_CACHE_DIR"]
+    print(f"JIT compile of the dopri5 kernel for a new model (cold cache): {jit:.2f} s")
+    for m in (P1[0], P2[0]):
+        vi.simulate(m, 0.5 if m is P1[0] else 0.0, 0.1, 1.0, method="dopri5")
+    vi.simulate(P1[0], 0.5, 0.5, 1.0, method="stitch")
+    assert kernel_module(P2[0]).integrate.signatures
+
+    refs = {
+        "P1": vi.simulate(*P1, method="stitch"),
+        "P2": vi.simulate(*P2, method="dopri5", rtol=1e-13, atol=1e-13),
+    }
+    print(f"reference impacts: P1 {len(refs['P1'].impacts)}, P2 {len(refs['P2'].impacts)}\n")
+    hdr = (f"{'problem':7} {'rtol':>6} {'method':>14} {'time [s]':>10} {'impacts/s':>11} "
+           f"{'error':>9} {'dN':>3} {'speed-up':>9}")
+    print(hdr)
+    print("-" * len(hdr))
+    for name, prob in (("P1", P1), ("P2", P2)):
+        ref = refs[name]
+        for rtol in (1e-6, 1e-10):
+            ts, sc = best_time(lambda prob=prob, rtol=rtol: vi.simulate(
+                *prob, method="scipy", rtol=rtol, atol=rtol), 2)
+            tv, tr = best_time(lambda prob=prob, rtol=rtol: vi.simulate(
+                *prob, method="dopri5", rtol=rtol, atol=rtol), args.repeat)
+            for label, t, x in (("scipy RK45", ts, sc), ("vi dopri5", tv, tr)):
+                e, dn = err(x, ref)
+                sp = f"{ts / t:9.0f}x" if label != "scipy RK45" else ""
+                print(f"{name:7} {rtol:6.0e} {label:>14} {t:10.4f} {len(x.impacts) / t:11.0f} "
+                      f"{e:9.1e} {dn:3d} {sp:>10}")
+        if name == "P1":
+            tv, tr = best_time(lambda: vi.simulate(*P1, method="stitch"), args.repeat)
+            e, dn = err(tr, ref)
+            rate = len(tr.impacts) / tv
+            print(f"{name:7} {'exact':>6} {'vi stitch':>14} {tv:10.4f} {rate:11.0f} "
+                  f"{e:9.1e} {dn:3d} {ts / tv:9.0f}x  (vs RK45 at 1e-10)")
+    # stitching throughput of the kernel itself on P1 (no Python layer): many impacts
+    m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
+    tv, tr = best_time(lambda: vi.simulate(m, 0.5, 0.5, 2e5 * np.pi, method="stitch"), 2)
+    print(f"\nexact stitching, P1 with beta = 0, R = 1 (no decay), {len(tr.impacts)} impacts: "
+          f"{len(tr.impacts) / tv:,.0f} impacts/s (API call incl. record buffers)")
+    pos = np.array([-0.01])
+    sign = np.array([1.0])
+    R = np.array([0.99])
+
+    def kernel_only():
+        rec = np.empty((400, 5))
+        imp = np.empty((200, 4))
+        n = 0
+        for _ in range(2000):
+            cnt = np.zeros(6, dtype=np.int64)
+            state = np.array([0.0, 0.5, 0.5, 0.0, -1.0])
+            _stitching.stitch(0.0, 0.5, 0.5, 200.0, 0, 0.0, 1.0, 0.02, pos, sign, R, 1e-6, rec,
+                              imp, cnt, state)
+            n += cnt[1]
+        return n
+    tk, n = best_time(kernel_only, 2)
+    print(f"exact stitching kernel on P1 (2000 runs of [0, 200]): {n / tk:,.0f} impacts/s")
+
+
+if __name__ == "__main__":
+    main()
