@@ -1,4 +1,4 @@
-"""Generic symbolic backend: pieces are plain sympy expressions, integrated with ``sympy.integrate``.
+"""Generic symbolic backend: pieces are sympy expressions, integrated with ``sympy.integrate``.
 
 Used (i) as the fallback for terms outside the trigonometric-polynomial class of
 :mod:`~vibroimpact.averaging.piecewise` that sympy can still integrate in closed form (e.g. the

@@ -21,7 +21,7 @@ integration or to quadrature.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 from sympy import QQ
@@ -41,8 +41,8 @@ class NotTrigPolynomial(Exception):
 # phi**p * sin(m phi) (s = 1), m >= 0, never (p, 0, 1).  Coefficients are FracField elements.
 
 
-@lru_cache(maxsize=None)
-def _antiderivative_basis(p: int, m: int, s: int) -> tuple[tuple[tuple[int, int, int], object], ...]:
+@cache
+def _antiderivative_basis(p: int, m: int, s: int) -> tuple:
     """Antiderivative of phi**p cos/sin(m phi) as ((key, rational coefficient), ...).
 
     Integration by parts: int phi^p cos(m phi) = phi^p sin(m phi)/m - (p/m) int phi^(p-1) sin(m phi)
@@ -105,7 +105,8 @@ class TrigBackend:
         try:
             val = self.K.from_expr(expr.subs(sp.pi, PI_SYMBOL))
         except (ValueError, TypeError, sp.PolynomialError, sp.CoercionFailed) as exc:
-            raise NotTrigPolynomial(f"coefficient {expr} is not rational in {self.symbols}") from exc
+            raise NotTrigPolynomial(
+                f"coefficient {expr} is not rational in {self.symbols}") from exc
         self._scalar_cache[expr] = val
         return val
 
@@ -266,7 +267,7 @@ class TrigBackend:
         info = self._point(pt)
         pw = info["pow"].get(p)
         if pw is None:
-            pw = info["phi"] ** p
+            pw = self.K.one if p == 0 else info["phi"] ** p
             info["pow"][p] = pw
         tr = info["trig"].get((m, s))
         if tr is None:

@@ -15,7 +15,7 @@ of the independent variable.
 from __future__ import annotations
 
 import random
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -144,7 +144,8 @@ class StandardForm:
             out = []
             for k, comp in enumerate(terms, start=1):
                 comp = _as_tuple(comp)
-                if n == 1 and len(comp) == 2 and allow_phi and not isinstance(comp[0], (list, tuple)):
+                pair = len(comp) == 2 and not isinstance(comp[0], (list, tuple))
+                if n == 1 and pair and allow_phi:
                     # ambiguous for n == 1: a pair is one piecewise component
                     comp = (comp,)
                 if len(comp) != n:
@@ -286,11 +287,14 @@ class StandardForm:
     def __str__(self):
         lines = []
         for i, name in enumerate(self.names):
-            rhs = " + ".join(f"{self.eps}**{k}*({self.f_k(k)[i]})" for k in range(1, len(self.f) + 1))
+            rhs = " + ".join(f"{self.eps}**{k}*({self.f_k(k)[i]})"
+                             for k in range(1, len(self.f) + 1))
             lines.append(f"d{name}/d{self.phi} = {rhs or 0}")
         for i, name in enumerate(self.names):
-            rhs = " + ".join(f"{self.eps}**{k}*({self.g_k(k)[i]})" for k in range(1, len(self.g) + 1))
-            lines.append(f"{name}+ - {name}- = {rhs or 0}   at {self.phi} = {self.jump_phase} + j*pi")
+            rhs = " + ".join(f"{self.eps}**{k}*({self.g_k(k)[i]})"
+                             for k in range(1, len(self.g) + 1))
+            lines.append(f"{name}+ - {name}- = {rhs or 0}   at {self.phi} = "
+                         f"{self.jump_phase} + j*pi")
         return "\n".join(lines)
 
     # ------------------------------------------------------------------ pieces
@@ -491,7 +495,3 @@ def _resolve(e, phi, mid):
             break
         out = new
     return out
-
-
-def _is_sequence(v) -> bool:
-    return isinstance(v, Sequence) and not isinstance(v, (str, sp.Basic))
