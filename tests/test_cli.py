@@ -1,0 +1,188 @@
+"""The command line: output of each command, files written, one-line errors, exit codes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+import vibroimpact as vi
+from vibroimpact.cli import main
+
+P1 = ["simulate", "oscillator-stop", "--set", "beta=0.01", "--s0", "0.5", "--v0", "0.5",
+      "--t-end", "200"]
+
+
+def run(capsys, argv):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_one_line_error(code, err, expected_code, *fragments):
+    assert code == expected_code
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("vibroimpact: error: ")
+    for frag in fragments:
+        assert frag in lines[0], (frag, lines[0])
+
+
+def test_import_does_nothing(capsys):
+    import vibroimpact.cli  # noqa: F401
+
+    out, err = capsys.readouterr()
+    assert out == err == ""
+
+
+def test_models_lists_all_four(capsys):
+    code, out, err = run(capsys, ["models"])
+    assert code == 0 and err == ""
+    for name in vi.models():
+        assert name in out
+    assert set(vi.models()) == {"oscillator-stop", "mass-clearance", "friction-stop",
+                                "friction-clearance"}
+    assert "(0, 1]" in out  # R's range is shown with the defaults
+
+
+def test_models_json(capsys):
+    code, out, _ = run(capsys, ["models", "--json"])
+    assert code == 0
+    data = json.loads(out)
+    assert set(data) == set(vi.models())
+    params = {p["name"]: p for p in data["oscillator-stop"]["parameters"]}
+    assert params["R"]["default"] == 0.99 and params["R"]["range"] == "(0, 1]"
+    assert set(params) == {"beta", "R", "Delta"}
+
+
+def test_models_one(capsys):
+    code, out, _ = run(capsys, ["models", "mass-clearance"])
+    assert code == 0 and "stop 1" in out
+
+
+def test_simulate_json_p1_has_61_impacts(capsys):
+    # Reference: the exact stitching reference of the issue, "P1 ... t in [0, 200] (61 impacts)"
+    code, out, err = run(capsys, [*P1, "--json"])
+    assert code == 0, err
+    summ = json.loads(out)
+    assert summ["impacts"] == 61
+    assert summ["status"] == "done"
+    assert summ["model"] == "oscillator-stop"
+    assert summ["parameters"]["beta"] == 0.01
+    assert summ["t_end"] == 200
+
+
+def test_simulate_human_summary(capsys):
+    code, out, _ = run(capsys, P1)
+    assert code == 0
+    assert "status     done" in out
+    assert "impacts    61" in out
+    assert "counters" in out and "final" in out
+    assert "..." in out  # first and last impacts, elided in between
+    assert "    61 " in out
+
+
+def test_simulate_writes_csv_and_png(capsys, tmp_path):
+    csv_path, png_path = tmp_path / "traj.csv", tmp_path / "traj.png"
+    code, out, err = run(capsys, [*P1, "--out", str(csv_path), "--plot", str(png_path),
+                                  "--json"])
+    assert code == 0, err
+    assert json.loads(out)["files"] == [str(csv_path), str(png_path)]
+    with open(csv_path) as fh:
+        rows = [r for r in csv.reader(line for line in fh if not line.startswith("#"))]
+    assert rows[0] == ["t", "s", "v", "a", "impact", "stop"]
+    assert len(rows) > 1 + 2 * 61  # header, both sides of every impact, flight ends
+    assert sum(1 for r in rows[1:] if r[4] == "1") == 61
+    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_set_repeats_and_last_wins(capsys):
+    code, out, _ = run(capsys, ["simulate", "oscillator-stop", "--set", "R=0.5", "--set",
+                                "R=0.9", "--set", "Delta=0", "--s0", "0", "--v0", "1",
+                                "--t-end", "1", "--json"])
+    assert code == 0
+    assert json.loads(out)["parameters"] == {"beta": 0.01, "R": 0.9, "Delta": 0.0}
+
+
+@pytest.mark.parametrize("argv, code, fragments", [
+    (["simulate", "no-such-model", "--s0", "0", "--v0", "1", "--t-end", "1"], 1,
+     ["no-such-model", "oscillator-stop"]),
+    (["simulate", "oscillator-stop", "--set", "gamma=1", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], 1, ["gamma", "beta, R, Delta"]),
+    (["simulate", "oscillator-stop", "--set", "R=1.5", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], 1, ["R", "(0, 1]"]),
+    (["simulate", "oscillator-stop", "--set", "beta", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], 2, ["--set", "NAME=VALUE", "'beta'"]),
+    (["simulate", "oscillator-stop", "--set", "beta=abc", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], 2, ["beta", "number", "'abc'"]),
+    # the stop of the default model is at s = -Delta = -0.01
+    (["simulate", "oscillator-stop", "--s0", "-0.5", "--v0", "1", "--t-end", "1"], 1,
+     ["s0", "-0.5", "stop"]),
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "0"], 1,
+     ["t_end"]),
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "-3"], 1,
+     ["t_end"]),
+    (["simulate", "oscillator-stop", "--s0", "zero", "--v0", "1", "--t-end", "1"], 2,
+     ["--s0", "'zero'"]),
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1"], 2, ["--t-end"]),
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "1",
+      "--method", "rk4"], 2, ["--method", "rk4"]),
+    (["frobnicate"], 2, ["frobnicate"]),
+    ([], 2, ["command"]),
+    (["reproduce", "--only", "fig99"], 1, ["fig99", "fig3"]),
+])
+def test_errors_are_one_line(capsys, argv, code, fragments):
+    got, out, err = run(capsys, argv)
+    assert_one_line_error(got, err, code, *fragments)
+    assert out == ""
+
+
+def test_unwritable_output_is_one_line(capsys, tmp_path):
+    target = tmp_path / "missing-dir" / "traj.csv"
+    got, _, err = run(capsys, [*P1, "--out", str(target)])
+    assert_one_line_error(got, err, 1, "missing-dir")
+
+
+def test_version_in_subprocess():
+    res = subprocess.run([sys.executable, "-m", "vibroimpact", "--version"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == f"vibroimpact {vi.__version__}"
+    assert "Traceback" not in res.stderr
+
+
+def test_error_in_subprocess_has_no_traceback():
+    res = subprocess.run([sys.executable, "-m", "vibroimpact", "simulate", "oscillator-stop",
+                          "--set", "R=1.5", "--s0", "0", "--v0", "1", "--t-end", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 1
+    assert res.stderr.strip() == ("vibroimpact: error: R = 1.5 is outside the valid range "
+                                  "(0, 1]")
+
+
+def test_reproduce_one_figure(capsys, tmp_path):
+    code, out, err = run(capsys, ["reproduce", "--out", str(tmp_path), "--only", "fig6",
+                                  "--no-progress"])
+    assert code == 0, err
+    assert out.split() == [str(tmp_path / "fig6.csv"), str(tmp_path / "fig6.png")]
+    assert (tmp_path / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_reproduce_all(capsys, tmp_path):
+    out_dir = tmp_path / "figs"
+    code, out, err = run(capsys, ["reproduce", "--out", str(out_dir)])
+    assert code == 0, err
+    written = out.split()
+    names = {p.rsplit("/", 1)[-1] for p in written}
+    assert {"fig3.png", "fig6.png", "fig9.png", "fig11.png"} <= names
+    assert {"fig3a.csv", "fig3b.csv", "fig3c.csv", "fig3d.csv", "fig6.csv", "fig9.csv",
+            "fig11.csv"} <= names
+    for p in written:
+        assert (out_dir / p.rsplit("/", 1)[-1]).stat().st_size > 0
+    assert "reproduce" in err  # the tqdm progress bar goes to stderr
