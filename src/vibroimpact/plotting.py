@@ -30,6 +30,9 @@ def plot_trajectory(traj, *, ax=None, velocity=False, n=4000, label=None, **kwar
     s, v = traj(t)
     y = v if velocity else s
     ax.plot(t, y, label=label or traj.provenance.get("model", "simulation"), **kwargs)
+    if not velocity:
+        for stop in traj.provenance.get("stops", []):
+            ax.axhline(stop["position"], color="0.6", lw=0.8, ls=":")
     if not velocity and len(traj.impacts):
         pos = [traj.s[np.searchsorted(traj.t, ti)] for ti in traj.impacts.t]
         ax.plot(traj.impacts.t, pos, ".", ms=3, color="k", label="impacts")

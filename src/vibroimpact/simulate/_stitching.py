@@ -43,6 +43,24 @@ def flight(kind, x0, v0, tau, beta, wd, f0):
 
 
 @njit(cache=True)
+def _guess(x0, v0, beta, wd, g_off, a, b):
+    """Start for Newton in [a, b]: x = X exp(-beta tau) sin(wd tau + phi) = g_off with the
+    decay frozen at the middle of the bracket (exact for beta = 0)."""
+    B = (v0 + beta * x0) / wd
+    X = math.hypot(x0, B)
+    phi = math.atan2(x0, B)
+    y = g_off * math.exp(beta * 0.5 * (a + b)) / X
+    y = min(1.0, max(-1.0, y))
+    c1 = math.asin(y)
+    for c in (c1, math.pi - c1):
+        n = math.ceil((a * wd - (c - phi)) / (2.0 * math.pi))
+        tau = (c - phi + 2.0 * math.pi * n) / wd
+        if a < tau < b:
+            return tau
+    return 0.5 * (a + b)
+
+
+@njit(cache=True)
 def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
     """First tau in (0, tmax] with sign*(x(tau) - g_off) = 0, or -1.
 
@@ -71,7 +89,7 @@ def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
         if g_hi <= 0.0 and (g_lo > 0.0 or t_lo > 0.0):
             # safeguarded Newton on the monotone piece [t_lo, th]
             a, b = t_lo, th
-            t = b if g_hi == 0.0 else 0.5 * (a + b)
+            t = b if g_hi == 0.0 else _guess(x0, v0, beta, wd, g_off, a, b)
             for _ in range(100):
                 x, v = flight(KIND_OSCILLATOR, x0, v0, t, beta, wd, 0.0)
                 g = sign * (x - g_off)

@@ -111,7 +111,10 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                               f"{model.name!r} has F = {model.F}; use method='dopri5'")
     options = {"rtol": rtol, "atol": atol, "method": method, "max_step": h_max,
                "chatter_velocity": chatter_v}
-    provenance = {"model": model.name, "parameters": dict(model.values), "s0": s0, "v0": v0,
+    provenance = {"model": model.name, "parameters": dict(model.values),
+                  "stops": [{"position": d, "side": st.side, "R": r}
+                            for st, d, r in zip(model.stops, num.pos, num.R, strict=True)],
+                  "s0": s0, "v0": v0,
                   "t0": t0, "t_end": t_end, "options": options, "version": __version__}
     if method == "scipy":
         from .reference import simulate_scipy
