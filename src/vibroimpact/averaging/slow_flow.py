@@ -130,11 +130,13 @@ class SlowFlow:
         r"""LaTeX ``align`` body: ``\frac{dA_1}{d\psi} &= \varepsilon(...) + ...``."""
         rows = []
         phi_tex = sp.latex(self.phi)
-        for i, name in enumerate(self.standard_form.names):
-            sym = sp.Symbol(f"{name}_1")
+        slow = {x: sp.Symbol(f"{name}_1") for x, name in zip(self.x, self.standard_form.names,
+                                                             strict=True)}
+        for i, x in enumerate(self.x):
+            sym = slow[x]
             terms = []
             for k in range(self.order):
-                ek = self.E[k][i].subs(self.x[i], sym) if not self.numeric else self.E[k][i]
+                ek = self.E[k][i].subs(slow, simultaneous=True)
                 pre = sp.latex(self.eps) + (f"^{{{k + 1}}}" if k else "")
                 terms.append(f"{pre}\\left({sp.latex(ek)}\\right)")
             rows.append(f"\\frac{{d{sp.latex(sym)}}}{{d{phi_tex}}} &= " + " + ".join(terms))
