@@ -41,9 +41,9 @@ def _sf(which, order):
     return scaled_sec52(order) if which == "52" else scaled_sec41(order)
 
 
-def _errors(sf, sl, params, x0):
+def _errors(sf, sl, params, x0, eps_values=EPS):
     errs = []
-    for e in EPS:
+    for e in eps_values:
         L = 1.0 / e
         ph = np.linspace(0.0137, L, 300)  # 0.0137: no output point on a jump
         truth = integrate_with_jumps(sf, x0, L, e, params, ph)
@@ -72,19 +72,24 @@ def test_error_order_sec41_two_variables(order, lo, hi):
 
 def test_printed_eq79_is_only_first_order_accurate():
     # The slow flow with E2 as printed in (79) (scaled: h -> H, Delta -> d, 1-R -> r; every term
-    # of (79) is quadratic in the small parameters) and the paper's own near-identity term
-    # (77)-(78) (gauge="paper").  Its error decays only like eps: the printed E2 is wrong.
+    # of (79) is quadratic in the small parameters), paired with the zero-mean near-identity
+    # term, the gauge in which all other terms of (79) are exact (test_averaging_paper.py).
+    # Its error decays only like eps (measured slope 1.05): the printed E2 is wrong, and the
+    # engine's E2 (slope 2.0) is right.  Smaller eps than elsewhere: the wrong term, of size
+    # eps r^2 A/pi after phi = 1/eps, must dominate the O(eps^2) remainder.
     sf = _sf("52", 2)
-    pg = average(sf, 2, gauge="paper")
+    pg = average(sf, 2)
     PI = sp.pi
     e2_79 = (Delta / PI * (-h1 + h3 * A**2 / 4 + 2 / PI * r) - h1 * h2 * A**2 / PI
              - sp.Rational(7, 20) / PI * h2 * h3 * A**4
              + r / PI * A * (r / 2 - sp.Rational(14, 9) / PI * h2 * A))
     e2_79 = e2_79.subs({h1: H1, h2: H2, h3: H3, Delta: d})
     printed = SlowFlow(standard_form=sf, order=2, E=(pg.E[0], (e2_79,)), u=pg.u,
-                       method="structured", gauge="paper")
-    errs_printed = _errors(sf, printed, P52, [1.0])
-    errs_engine = _errors(sf, pg, P52, [1.0])
-    assert fitted_slope(EPS, errs_printed) < 1.3
-    assert fitted_slope(EPS, errs_engine) > 1.75
-    assert np.all(errs_engine < errs_printed)
+                       method="structured", gauge="zero-mean")
+    eps_values = np.array([0.02, 0.01, 0.005, 0.0025])
+    errs_printed = _errors(sf, printed, P52, [1.0], eps_values)
+    errs_engine = _errors(sf, pg, P52, [1.0], eps_values)
+    assert fitted_slope(eps_values, errs_printed) < 1.3
+    assert fitted_slope(eps_values, errs_engine) > 1.8
+    ratio = errs_printed / errs_engine
+    assert np.all(np.diff(ratio) > 0) and ratio[-1] > 3, ratio
