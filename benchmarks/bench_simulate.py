@@ -28,12 +28,18 @@ from vibroimpact.simulate import _stitching
 from vibroimpact.simulate.codegen import kernel_module
 
 
-def best_time(fn, repeat):
-    best, out = np.inf, None
+def best_time(fn, repeat, min_time=0.05):
+    """Best over ``repeat`` rounds of the mean time per call, each round >= min_time long."""
+    t0 = time.perf_counter()
+    out = fn()
+    once = time.perf_counter() - t0
+    loops = max(1, int(min_time / max(once, 1e-9)))
+    best = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
+        for _ in range(loops):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / loops)
     return best, out
 
 
@@ -101,8 +107,8 @@ def main(argv=None):
     R = np.array([0.99])
 
     def kernel_only():
-        rec = np.empty((400, 5))
-        imp = np.empty((200, 4))
+        rec = np.empty((5, 400))
+        imp = np.empty((4, 200))
         n = 0
         for _ in range(2000):
             cnt = np.zeros(6, dtype=np.int64)

@@ -351,6 +351,16 @@ numbers = st.one_of(
 symbolic_leaf = st.sampled_from(LEAF_SYMBOLS)
 
 
+def _safe(fn):
+    """sympy refuses some combinations (Min of zoo, ...): map them to nan, filtered later."""
+    def build(*args):
+        try:
+            return fn(*args)
+        except (ValueError, TypeError, ZeroDivisionError):
+            return sympy.nan
+    return build
+
+
 def _extend(children):
     return st.one_of(
         st.builds(lambda a, b: a + b, children, children),
@@ -360,9 +370,9 @@ def _extend(children):
         st.builds(lambda a, c: a + c, children, numbers),
         st.builds(lambda a, e: a**e, children, st.sampled_from(EXPONENTS)),
         st.builds(lambda f, a: f(a), st.sampled_from(UNARY), children),
-        st.builds(sympy.atan2, children, children),
-        st.builds(sympy.Min, children, children),
-        st.builds(sympy.Max, children, children),
+        st.builds(_safe(sympy.atan2), children, children),
+        st.builds(_safe(sympy.Min), children, children),
+        st.builds(_safe(sympy.Max), children, children),
         st.builds(lambda a, b: a / b, children, children),
     )
 

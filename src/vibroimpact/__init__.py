@@ -19,6 +19,7 @@ from .errors import (
 
 __version__ = "0.1.0"
 
+from .averaging import SlowFlow, SlowFlowSolution, StandardForm, average  # noqa: E402
 from .catalog import model, models  # noqa: E402
 from .model import ImpactOscillator, Parameter, Stop  # noqa: E402
 from .simulate import Impacts, Trajectory, simulate  # noqa: E402
@@ -35,6 +36,11 @@ __all__ = [
     "simulate",
     "Trajectory",
     "Impacts",
+    # averaging
+    "StandardForm",
+    "average",
+    "SlowFlow",
+    "SlowFlowSolution",
     # errors
     "VibroImpactError",
     "ModelError",

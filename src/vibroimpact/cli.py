@@ -94,7 +94,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", action="append", metavar="FIG",
                    help="only this figure, e.g. fig3 (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    for _name, mod in _plugins():
+        mod.add_parser(sub)
     return parser
+
+
+#: Sub-commands that live in their own module ``vibroimpact.commands.<name>``; each module
+#: defines ``add_parser(subparsers)`` and ``run(args) -> int``. Listed here, loaded when present.
+PLUGINS = ("average", "stationary", "sweep", "response")
+
+
+def _plugins():
+    import importlib
+    import importlib.util
+
+    for name in PLUGINS:
+        if importlib.util.find_spec(f"vibroimpact.commands.{name}") is not None:
+            yield name, importlib.import_module(f"vibroimpact.commands.{name}")
 
 
 # ---------------------------------------------------------------------------------- commands
@@ -254,7 +270,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _error("a command is required: models, simulate or reproduce "
                       f"(see '{PROG} --help')", EXIT_USAGE)
     try:
-        return _COMMANDS[args.command](args)
+        run = _COMMANDS.get(args.command) or dict(_plugins())[args.command].run
+        return run(args)
     except VibroImpactError as exc:
         return _error(str(exc), EXIT_ERROR)
     except BrokenPipeError:  # stdout closed early (| head): stop quietly, as Unix tools do

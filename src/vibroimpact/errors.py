@@ -41,14 +41,15 @@ def check_range(name: str, value: float, low: float | None = None, high: float |
         x = float(value)
     except (TypeError, ValueError):
         raise error(f"{name} must be a real number, got {value!r}") from None
-    interval = format_interval(low, high, low_open, high_open)
-    if x != x or x in (float("inf"), float("-inf")):
-        raise error(f"{name} = {value!r} is not finite; valid range is {interval}")
+    finite = x - x == 0.0  # False for nan and +-inf
     bad_low = low is not None and (x <= low if low_open else x < low)
     bad_high = high is not None and (x >= high if high_open else x > high)
-    if bad_low or bad_high:
-        raise error(f"{name} = {x:g} is outside the valid range {interval}")
-    return x
+    if finite and not (bad_low or bad_high):
+        return x
+    interval = format_interval(low, high, low_open, high_open)
+    if not finite:
+        raise error(f"{name} = {value!r} is not finite; valid range is {interval}")
+    raise error(f"{name} = {x:g} is outside the valid range {interval}")
 
 
 def format_interval(low: float | None, high: float | None, low_open: bool = False,

@@ -35,7 +35,7 @@ C_RECORDS, C_IMPACTS, C_STEPS, C_REJECTED, C_RHS, C_STICK_IMPACT = range(6)
 N_COUNTERS = 6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chatter_accumulation_time(v_away: float, a_away: float, R: float) -> float:
     """Time left until a chatter sequence accumulates, or -1 if it does not.
 
@@ -50,16 +50,25 @@ def chatter_accumulation_time(v_away: float, a_away: float, R: float) -> float:
     return 2.0 * v_away / ((-a_away) * (1.0 - R))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def is_finite(x: float) -> bool:
     return not (math.isnan(x) or math.isinf(x))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def record(rec, n, t, s, v, a, rest):
-    """Write record n = (t, s, v, a, rest); rest = 1.0: the mass rests on a stop until the next."""
-    rec[n, 0] = t
-    rec[n, 1] = s
-    rec[n, 2] = v
-    rec[n, 3] = a
-    rec[n, 4] = rest
+    """Write column n of rec: (t, s, v, a, rest); rest = 1: at rest on a stop until the next."""
+    rec[0, n] = t
+    rec[1, n] = s
+    rec[2, n] = v
+    rec[3, n] = a
+    rec[4, n] = rest
+
+
+@njit(cache=True, error_model="numpy")
+def record_impact(imp, n, t, v_minus, v_plus, stop):
+    """Write impact n = column n of imp: (t, v-, v+, stop index)."""
+    imp[0, n] = t
+    imp[1, n] = v_minus
+    imp[2, n] = v_plus
+    imp[3, n] = stop

@@ -36,6 +36,7 @@ from vibroimpact.simulate._impact import (
     chatter_accumulation_time,
     is_finite,
     record,
+    record_impact,
 )
 
 # Dormand & Prince (1980) coefficients, as in Hairer, Norsett & Wanner, DOPRI5.
@@ -54,12 +55,12 @@ D4, D5 = -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0
 D6, D7 = -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t, s, v, p):  # pragma: no cover - replaced by the generated model module
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step(t, s, v, a, h, p, out):
     """One DOPRI5 step from (s, v) with s' = v, v' = a (FSAL).
 
@@ -106,19 +107,19 @@ def _step(t, s, v, a, h, p, out):
     out[12] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense(y0, r2, r3, r4, r5, th):
     return y0 + th * (r2 + (1.0 - th) * (r3 + th * (r4 + (1.0 - th) * r5)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense_deriv(r2, r3, r4, r5, th):
     """d/dth of :func:`_dense` (divide by h for a time derivative)."""
     return (r2 + (1.0 - 2.0 * th) * r3 + th * (2.0 - 3.0 * th) * r4
             + 2.0 * th * (1.0 - th) * (1.0 - 2.0 * th) * r5)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
     """Root of ``dense(th) - target`` (kind 0) or ``dense_deriv(th)`` (kind 1) in [lo, hi].
 
@@ -154,7 +155,7 @@ def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
     return 0.5 * (lo + hi) if flo != 0.0 else lo
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_contact(s0, v0, s1, v1, w, sign, pos):
     """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
 
@@ -194,7 +195,7 @@ def _first_contact(s0, v0, s1, v1, w, sign, pos):
     return _root(0, s0, w[5], w[6], w[7], w[8], pos, lo, hi, sign * glo, sign * ghi)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_slip(v0, a0, v1, a1, w, vlim):
     """Earliest th in (0, 1] where v reaches vlim within the step, or 2.0."""
     if v1 >= vlim:
@@ -207,7 +208,7 @@ def _first_slip(v0, a0, v1, a1, w, vlim):
     return 2.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _release_time(t, t_end, pos, sign, p, dt):
     """While resting on a stop: first time the contact force lets go (sign*F(t, pos, 0) > 0).
 
@@ -235,20 +236,20 @@ def _release_time(t, t_end, pos, sign, p, dt):
     return t_end
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
               autonomous, chatter_v, max_steps, rec, imp, cnt, state):
     """Integrate from (t, s, v) to t_end with impacts; returns a status code.
 
-    rec[:, 0:4] = (t, s, v, a) records (step ends, both sides of impacts); imp[:, 0:4] =
+    rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
     (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
     final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
     ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
     """
     nstop = stop_pos.shape[0]
     w = np.empty(13)
-    nrec_max = rec.shape[0]
-    nimp_max = imp.shape[0]
+    nrec_max = rec.shape[1]
+    nimp_max = imp.shape[1]
     stuck = int(state[4])
     a = rhs(t, s, v, p)
     cnt[C_RHS] += 1
@@ -370,11 +371,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         cnt[C_RECORDS] += 1
         R = stop_R[which]
         vp = -R * ve
-        k = cnt[C_IMPACTS]
-        imp[k, 0] = te
-        imp[k, 1] = ve
-        imp[k, 2] = vp
-        imp[k, 3] = which
+        record_impact(imp, cnt[C_IMPACTS], te, ve, vp, which)
         cnt[C_IMPACTS] += 1
         t, s, v = te, pos, vp
         a = rhs(t, s, v, p)

@@ -22,13 +22,14 @@ from vibroimpact.simulate._impact import (
     STICKING,
     chatter_accumulation_time,
     record,
+    record_impact,
 )
 
 KIND_OSCILLATOR = 0
 KIND_CONSTANT = 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flight(kind, x0, v0, tau, beta, wd, f0):
     """State after a flight of duration tau. For the oscillator, x0 is s - s_eq."""
     if kind == KIND_CONSTANT:
@@ -42,7 +43,7 @@ def flight(kind, x0, v0, tau, beta, wd, f0):
     return x, v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _guess(x0, v0, beta, wd, g_off, a, b):
     """Start for Newton in [a, b]: x = X exp(-beta tau) sin(wd tau + phi) = g_off with the
     decay frozen at the middle of the bracket (exact for beta = 0)."""
@@ -60,7 +61,7 @@ def _guess(x0, v0, beta, wd, g_off, a, b):
     return 0.5 * (a + b)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
     """First tau in (0, tmax] with sign*(x(tau) - g_off) = 0, or -1.
 
@@ -112,7 +113,7 @@ def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
     return -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _impact_time_constant(d, v0, a, sign):
     """First tau > 0 with sign*(d + v0 tau + a tau^2/2) = 0 (d = s0 - pos), or -1."""
     if d == 0.0:
@@ -138,7 +139,7 @@ def _impact_time_constant(d, v0, a, sign):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_v,
            rec, imp, cnt, state):
     """Stitch exact flights from (t, s, v) to t_end; same outputs as ``_kernels.integrate``."""
@@ -146,8 +147,8 @@ def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_
     beta = 0.5 * c
     wd = math.sqrt(k - beta * beta) if kind == KIND_OSCILLATOR else 0.0
     seq = f0 / k if kind == KIND_OSCILLATOR else 0.0
-    nrec_max = rec.shape[0]
-    nimp_max = imp.shape[0]
+    nrec_max = rec.shape[1]
+    nimp_max = imp.shape[1]
     stuck = int(state[4])
     status = DONE
     while True:
@@ -204,8 +205,7 @@ def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_
         cnt[C_RECORDS] += 1
         R = stop_R[which]
         vp = -R * vm
-        m = cnt[C_IMPACTS]
-        imp[m, 0], imp[m, 1], imp[m, 2], imp[m, 3] = t, vm, vp, which
+        record_impact(imp, cnt[C_IMPACTS], t, vm, vp, which)
         cnt[C_IMPACTS] += 1
         s, v = pos, vp
         record(rec, cnt[C_RECORDS], t, s, v, f0 - k * s - c * v, 0.0)

@@ -51,7 +51,7 @@ class _Printer(PythonCodePrinter):
 def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
     """Source of ``rhs(t, s, v, p)`` for the acceleration ``F`` (parameter i as ``p[i]``)."""
     names = {s_sym: sp.Symbol("s"), v_sym: sp.Symbol("v"), t_sym: sp.Symbol("t")}
-    lines = ["@njit(cache=True)", "def rhs(t, s, v, p):"]
+    lines = ["@njit(cache=True, error_model=\"numpy\")", "def rhs(t, s, v, p):"]
     for i, name in enumerate(param_names):
         local = sp.Symbol(f"_p{i}")
         names[sp.Symbol(name, real=True)] = local

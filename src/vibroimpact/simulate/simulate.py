@@ -95,7 +95,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     if v0 >= vlim:
         raise SimulationError(f"v0 = {v0:g} must be below v_limit = {vlim:g} (the model's law "
                               "holds only while s' < v_limit)")
-    scale = max(abs(s0), abs(v0), float(np.max(np.abs(pos))), 1e-3)
+    scale = max(abs(s0), abs(v0), *(abs(d) for d in num.pos), 1e-3)
     chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
                  else check_range("chatter_velocity", chatter_velocity, 0.0, None,
                                   error=SimulationError))
@@ -139,29 +139,27 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         pre_impact = None
     imp_cap = max_impacts if max_impacts is not None else 1 << 62
 
-    chunks_rec: list[np.ndarray] = []
-    chunks_imp: list[np.ndarray] = []
-    counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
-    first = np.array([[t0, s0, v0, 0.0, 1.0 if state[4] >= 0 else 0.0]])
+    # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
+    if method == "stitch":
+        n_cap = 1024
+    else:
+        n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 2.0 * rtol**0.2) + 64))
+    rec = np.empty((5, n_cap))
+    imp = np.empty((4, int(min(256, imp_cap))))
+    cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
+    rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if state[4] >= 0 else 0.0)
+    cnt[K.C_RECORDS] = 1
     if pre_impact is not None:
-        chunks_imp.append(np.array([pre_impact], dtype=float))
-        first = np.array([[t0, s0, v0, 0.0, 0.0], [t0, s0, state[2], 0.0, 0.0]])
-    chunks_rec.append(first)
-    n_rec_cap = 4096
-    n_imp_done = len(chunks_imp[0]) if chunks_imp else 0
+        rec[:, 1] = (t0, s0, state[2], 0.0, 0.0)
+        imp[:, 0] = pre_impact
+        cnt[K.C_RECORDS], cnt[K.C_IMPACTS] = 2, 1
     h = min(h_max, 0.5 * rtol**0.2)
     if method == "stitch":
         kd, f0, k, c = kind
         from ._stitching import stitch as kernel_stitch
     else:
-        from .codegen import kernel_module
-
-        integrate = kernel_module(model).integrate
+        integrate = _kernels(model).integrate
     while True:
-        rec = np.empty((n_rec_cap, 5))
-        n_imp_cap = int(min(max(256, n_rec_cap // 2), imp_cap - n_imp_done))
-        imp = np.empty((n_imp_cap, 4))
-        cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
         state[3] = h
         if method == "stitch":
             status = kernel_stitch(state[0], state[1], state[2], t_end, kd, f0, k, c, pos, sign,
@@ -169,32 +167,30 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         else:
             status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
                                vlim, rtol, atol, h_max, num.autonomous, chatter_v,
-                               max_steps - int(counters[K.C_STEPS]), rec, imp, cnt, state)
+                               max_steps, rec, imp, cnt, state)
         h = state[3] if state[3] > 0 else h
-        chunks_rec.append(rec[: cnt[K.C_RECORDS]].copy())
-        chunks_imp.append(imp[: cnt[K.C_IMPACTS]].copy())
-        counters += cnt
-        n_imp_done += int(cnt[K.C_IMPACTS])
-        if status == K.IMPACTS_FULL and n_imp_done >= imp_cap:
-            status = -1
+        if status == K.RECORDS_FULL:
+            rec = _grow(rec, cnt[K.C_RECORDS], 4 * rec.shape[1])
+        elif status == K.IMPACTS_FULL:
+            if cnt[K.C_IMPACTS] >= imp_cap:
+                status = -1
+                break
+            imp = _grow(imp, cnt[K.C_IMPACTS], int(min(4 * imp.shape[1], imp_cap)))
+        else:
             break
-        if status in (K.RECORDS_FULL, K.IMPACTS_FULL):
-            n_rec_cap = min(n_rec_cap * 4, 1 << 22)  # resume where the kernel stopped
-            continue
-        break
-    rec = np.concatenate(chunks_rec)
-    imps = np.concatenate(chunks_imp) if chunks_imp else np.empty((0, 4))
-    # accelerations at the very first record(s)
-    rec[0, 3] = 0.0 if rec[0, 4] > 0 else _force(model, p, rec[0, 0], rec[0, 1], rec[0, 2])
-    if pre_impact is not None:
-        rec[1, 3] = _force(model, p, rec[1, 0], rec[1, 1], rec[1, 2])
-    impacts = Impacts(imps[:, 0].copy(), imps[:, 1].copy(), imps[:, 2].copy(),
-                      imps[:, 3].astype(int))
+    n, m = int(cnt[K.C_RECORDS]), int(cnt[K.C_IMPACTS])
+    rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+    # accelerations at the initial record(s), before and after an impact at t0
+    for j in range(2 if pre_impact is not None else 1):
+        if rec[4, j] == 0.0:
+            rec[3, j] = _force(model, p, rec[0, j], rec[1, j], rec[2, j])
+    impacts = Impacts(imp[0, :m].copy(), imp[1, :m].copy(), imp[2, :m].copy(),
+                      imp[3, :m].astype(int))
     status_name, message, sticking = _describe(status, rec, impacts, model, t_end, vlim)
-    cdict = {"steps": int(counters[K.C_STEPS]), "rejected": int(counters[K.C_REJECTED]),
-             "rhs_evaluations": int(counters[K.C_RHS]), "impacts": len(impacts),
-             "records": int(rec.shape[0])}
-    t, s, v, a, rest = (rec[:, j].copy() for j in range(5))
+    cdict = {"steps": int(cnt[K.C_STEPS]), "rejected": int(cnt[K.C_REJECTED]),
+             "rhs_evaluations": int(cnt[K.C_RHS]), "impacts": len(impacts),
+             "records": n}
+    t, s, v, a, rest = rec
     if method == "stitch":
         interp = _LinearFlight(t, s, v, rest, f0, k, c)
     else:
@@ -203,21 +199,36 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                       sticking, interp)
 
 
-def _force(model, p, t, s, v=0.0):
-    from .codegen import kernel_module
+def _grow(buf, n, cap):
+    """A larger copy of buf with its first n columns."""
+    new = np.empty((buf.shape[0], cap))
+    new[:, :n] = buf[:, :n]
+    return new
 
-    return float(kernel_module(model).rhs(t, s, v, p))
+
+def _kernels(model):
+    """The compiled kernel module of ``model``, memoised on the (immutable) instance."""
+    mod = model.__dict__.get("_vi_kernels")
+    if mod is None:
+        from .codegen import kernel_module
+
+        mod = kernel_module(model)
+        model.__dict__["_vi_kernels"] = mod
+    return mod
+
+
+def _force(model, p, t, s, v=0.0):
+    """F(t, s, v) of the model (the stitching kinds are linear: no compilation needed)."""
+    lin = model.numeric.linear
+    if lin is not None:
+        return lin[0] - lin[1] * s - lin[2] * v
+    return float(_kernels(model).rhs(t, s, v, p))
 
 
 def _describe(status, rec, impacts, model, t_end, vlim):
     """Status name, message and sticking intervals from the kernel's status code."""
-    t, rest = rec[:, 0], rec[:, 4] > 0
-    sticking = []
-    # runs of resting records: each run [j, k] rests from t[j] to t[k + 1] (or t[k] at the end)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], rest.astype(np.int8), [0]])))
-    for j, k in zip(edges[::2], edges[1::2] - 1, strict=True):
-        end = t[k + 1] if k + 1 < t.shape[0] else t[k]
-        sticking.append((float(t[j]), float(end), _nearest_stop(model, rec[j, 1])))
+    t = rec[0]
+    sticking = _rest_intervals(rec, model) if rec[4].any() else []
     if status == -1:
         return ("max_impacts", f"stopped after max_impacts = {len(impacts)} impacts at "
                 f"t = {t[-1]:.6g}", sticking)
@@ -229,7 +240,7 @@ def _describe(status, rec, impacts, model, t_end, vlim):
     elif status == K.STICKING:
         t0s, _, k = sticking[-1]
         msg = (f"chatter accumulated at t = {t0s:.10g}: the mass rests on stop {k} "
-               f"(s = {rec[-1, 1]:g}) from then until t_end = {t_end:g}, the force pressing it "
+               f"(s = {rec[1, -1]:g}) from then until t_end = {t_end:g}, the force pressing it "
                "against the stop")
     elif status == K.SLIP_LIMIT:
         msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
@@ -243,6 +254,17 @@ def _describe(status, rec, impacts, model, t_end, vlim):
     else:
         msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
     return name, msg, sticking
+
+
+def _rest_intervals(rec, model):
+    """(t_start, t_end, stop) of each run of resting records (rest flag = rec[4])."""
+    t = rec[0]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], (rec[4] > 0).astype(np.int8), [0]])))
+    out = []
+    for j, k in zip(edges[::2], edges[1::2] - 1, strict=True):
+        end = t[k + 1] if k + 1 < t.shape[0] else t[k]
+        out.append((float(t[j]), float(end), _nearest_stop(model, rec[1, j])))
+    return out
 
 
 def _nearest_stop(model, s):
