@@ -251,10 +251,13 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
     stuck = int(state[4])
+    # counters live in registers during the loop; written back to cnt on exit
+    nrec, nimp, nsteps = cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS]
+    nrej, nrhs = cnt[C_REJECTED], cnt[C_RHS]
     a = rhs(t, s, v, p)
-    cnt[C_RHS] += 1
+    nrhs += 1
     while True:
-        if cnt[C_RECORDS] + 4 > nrec_max:
+        if nrec + 4 > nrec_max:
             status = RECORDS_FULL
             break
         if stuck >= 0:
@@ -268,8 +271,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             s = stop_pos[stuck]
             v = 0.0
             a = rhs(t, s, v, p) if t_rel < t_end else 0.0
-            record(rec, cnt[C_RECORDS], t, s, v, a, 0.0 if t_rel < t_end else 1.0)
-            cnt[C_RECORDS] += 1
+            record(rec, nrec, t, s, v, a, 0.0 if t_rel < t_end else 1.0)
+            nrec += 1
             if t_rel >= t_end:
                 status = STICKING
                 break
@@ -278,7 +281,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         if t >= t_end:
             status = DONE
             break
-        if cnt[C_STEPS] >= max_steps:
+        if nsteps >= max_steps:
             status = MAX_STEPS
             break
         h = min(h, h_max, t_end - t)
@@ -289,14 +292,14 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             status = STEP_TOO_SMALL
             break
         _step(t, s, v, a, h, p, w)
-        cnt[C_RHS] += 6
+        nrhs += 6
         sc_s = atol + rtol * max(abs(s), abs(w[0]))
         sc_v = atol + rtol * max(abs(v), abs(w[1]))
         err = math.sqrt(0.5 * ((w[3] / sc_s) ** 2 + (w[4] / sc_v) ** 2))
         if not is_finite(err):
             if h > 1e-10:
                 h *= 0.1
-                cnt[C_REJECTED] += 1
+                nrej += 1
                 continue
             status = NONFINITE
             break
@@ -304,9 +307,9 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         fac = min(10.0, max(0.2, fac))
         if err > 1.0:
             h *= max(0.2, fac)
-            cnt[C_REJECTED] += 1
+            nrej += 1
             continue
-        cnt[C_STEPS] += 1
+        nsteps += 1
         s1, v1, a1 = w[0], w[1], w[2]
         # earliest event in this step: impact with some stop, or the slip limit
         th_ev = 2.0
@@ -324,33 +327,33 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         if which < 0:
             t += h
             s, v, a = s1, v1, a1
-            record(rec, cnt[C_RECORDS], t, s, v, a, 0.0)
-            cnt[C_RECORDS] += 1
+            record(rec, nrec, t, s, v, a, 0.0)
+            nrec += 1
             h *= fac
             continue
-        if which < nstop and cnt[C_IMPACTS] >= nimp_max:
+        if which < nstop and nimp >= nimp_max:
             status = IMPACTS_FULL  # resume from the start of this step with a larger buffer
             break
         # re-step exactly to the event (a shorter, hence accurate, step), then polish
         he = th_ev * h
         if he > 0.0:
             _step(t, s, v, a, he, p, w)
-            cnt[C_RHS] += 6
+            nrhs += 6
             te, se, ve = t + he, w[0], w[1]
         else:
             te, se, ve = t, s, v
         if which == nstop:
             # slip limit: Newton on v = vlim with v' = a
             ae = rhs(te, se, ve, p)
-            cnt[C_RHS] += 1
+            nrhs += 1
             if ae != 0.0:
                 dt = (vlim - ve) / ae
                 if abs(dt) < 0.5 * h:
                     te += dt
                     se += ve * dt
                     ve = vlim
-            record(rec, cnt[C_RECORDS], te, se, ve, rhs(te, se, ve, p), 0.0)
-            cnt[C_RECORDS] += 1
+            record(rec, nrec, te, se, ve, rhs(te, se, ve, p), 0.0)
+            nrec += 1
             t, s, v = te, se, ve
             status = SLIP_LIMIT
             break
@@ -361,23 +364,23 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             dt = -(se - pos) / ve
             if abs(dt) < 0.5 * h:
                 ae = rhs(te, se, ve, p)
-                cnt[C_RHS] += 1
+                nrhs += 1
                 te += dt
                 ve += ae * dt
         if sg * ve > 0.0:
             ve = 0.0  # the re-step put the root a rounding error past the apex
         am = rhs(te, pos, ve, p)
-        record(rec, cnt[C_RECORDS], te, pos, ve, am, 0.0)
-        cnt[C_RECORDS] += 1
+        record(rec, nrec, te, pos, ve, am, 0.0)
+        nrec += 1
         R = stop_R[which]
         vp = -R * ve
-        record_impact(imp, cnt[C_IMPACTS], te, ve, vp, which)
-        cnt[C_IMPACTS] += 1
+        record_impact(imp, nimp, te, ve, vp, which)
+        nimp += 1
         t, s, v = te, pos, vp
         a = rhs(t, s, v, p)
-        cnt[C_RHS] += 2
-        record(rec, cnt[C_RECORDS], t, s, v, a, 0.0)
-        cnt[C_RECORDS] += 1
+        nrhs += 2
+        record(rec, nrec, t, s, v, a, 0.0)
+        nrec += 1
         # chatter: a geometric sequence of ever shorter flights ending at rest on the stop
         a_away = sg * rhs(t, pos, 0.0, p)
         if sg * vp <= chatter_v:
@@ -385,12 +388,14 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             if tacc >= 0.0:
                 t = min(t + tacc, t_end)
                 s, v, a = pos, 0.0, 0.0
-                record(rec, cnt[C_RECORDS], t, s, v, 0.0, 1.0)
-                cnt[C_RECORDS] += 1
+                record(rec, nrec, t, s, v, 0.0, 1.0)
+                nrec += 1
                 stuck = which
                 continue
         if he > 0.0:
             h = max(he, 0.2 * h)
+    cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS] = nrec, nimp, nsteps
+    cnt[C_REJECTED], cnt[C_RHS] = nrej, nrhs
     state[0] = t
     state[1] = s
     state[2] = v
