@@ -49,3 +49,8 @@ __all__ = [
     "TransformError",
     "AveragingError",
 ]
+
+# analysis: measurement of simulated stationary motions (appended)
+from .analysis.measure import Measurement, measure, simulate_to_stationarity  # noqa: E402
+
+__all__ += ["Measurement", "measure", "simulate_to_stationarity"]
