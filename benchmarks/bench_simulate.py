@@ -6,8 +6,8 @@ Problems (the simulator issue):
       (h1, h2, h3) = (-0.02, -0.1, 0.05), (s0, v0) = (0, 0.1), t in [0, 3000]
 
 Error = max |impact time - reference impact time| over the impacts both runs found (and the
-count difference is printed): the reference is exact stitching for P1 and vibroimpact's dopri5 at
-rtol = 1e-13 for P2 (checked against scipy DOP853 at 1e-13 in tests/test_simulate.py).
+count difference is printed): the reference is exact stitching for P1 and vibroimpact's dop853 at
+rtol = 1e-14 for P2 (checked against scipy DOP853 at 1e-13 in tests/test_simulate.py).
 Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impact
 (vibroimpact's method="scipy"). JIT time (first call in a fresh cache) is reported apart.
 
@@ -66,13 +66,14 @@ def main(argv=None):
         del os.environ["VIBROIMPACT_CACHE_DIR"]
     print(f"JIT compile of the dopri5 kernel for a new model (cold cache): {jit:.2f} s")
     for m in (P1[0], P2[0]):
-        vi.simulate(m, 0.5 if m is P1[0] else 0.0, 0.1, 1.0, method="dopri5")
+        for meth in ("dopri5", "dop853"):
+            vi.simulate(m, 0.5 if m is P1[0] else 0.0, 0.1, 1.0, method=meth)
     vi.simulate(P1[0], 0.5, 0.5, 1.0, method="stitch")
     assert kernel_module(P2[0]).integrate.signatures
 
     refs = {
         "P1": vi.simulate(*P1, method="stitch"),
-        "P2": vi.simulate(*P2, method="dopri5", rtol=1e-13, atol=1e-13),
+        "P2": vi.simulate(*P2, method="dop853", rtol=1e-14, atol=1e-14),
     }
     print(f"reference impacts: P1 {len(refs['P1'].impacts)}, P2 {len(refs['P2'].impacts)}\n")
     hdr = (f"{'problem':7} {'rtol':>6} {'method':>14} {'time [s]':>10} {'impacts/s':>11} "
@@ -84,9 +85,12 @@ def main(argv=None):
         for rtol in (1e-6, 1e-10):
             ts, sc = best_time(lambda prob=prob, rtol=rtol: vi.simulate(
                 *prob, method="scipy", rtol=rtol, atol=rtol), 2)
-            tv, tr = best_time(lambda prob=prob, rtol=rtol: vi.simulate(
-                *prob, method="dopri5", rtol=rtol, atol=rtol), args.repeat)
-            for label, t, x in (("scipy RK45", ts, sc), ("vi dopri5", tv, tr)):
+            rows = [("scipy RK45", ts, sc)]
+            for meth in ("dopri5", "dop853"):
+                tv, tr = best_time(lambda prob=prob, rtol=rtol, meth=meth: vi.simulate(
+                    *prob, method=meth, rtol=rtol, atol=rtol), args.repeat)
+                rows.append((f"vi {meth}", tv, tr))
+            for label, t, x in rows:
                 e, dn = err(x, ref)
                 sp = f"{ts / t:9.0f}x" if label != "scipy RK45" else ""
                 print(f"{name:7} {rtol:6.0e} {label:>14} {t:10.4f} {len(x.impacts) / t:11.0f} "

@@ -73,28 +73,32 @@ def test_p1_near_grazing_impacts_found_at_loose_tolerance():
     m = vi.model("oscillator-stop", **P1)
     ex = vi.simulate(m, 0.5, 0.5, 320.0, method="stitch")
     assert len(ex.impacts) == 89
-    for rtol in (1e-6, 1e-8, 1e-10):
-        tr = vi.simulate(m, 0.5, 0.5, 320.0, method="dopri5", rtol=rtol)
-        assert len(tr.impacts) == 89, rtol
+    for method in ("dopri5", "dop853"):
+        for rtol in (1e-6, 1e-8, 1e-10):
+            tr = vi.simulate(m, 0.5, 0.5, 320.0, method=method, rtol=rtol)
+            assert len(tr.impacts) == 89, (method, rtol)
     sc = vi.simulate(m, 0.5, 0.5, 320.0, method="scipy", rtol=1e-6)
     assert len(sc.impacts) < 89  # documents the baseline's miss (not a property we rely on)
 
 
-def test_dopri5_converges_to_stitching():
+@pytest.mark.parametrize("method, rtols", [("dopri5", (1e-7, 1e-9, 1e-11)),
+                                           ("dop853", (1e-9, 1e-11, 1e-13))])
+def test_integrators_converge_to_stitching(method, rtols):
     m = vi.model("oscillator-stop", **P1)
     ex = vi.simulate(m, 0.5, 0.5, 200.0, method="stitch")
     errs = []
-    for rtol in (1e-7, 1e-9, 1e-11):
-        tr = vi.simulate(m, 0.5, 0.5, 200.0, method="dopri5", rtol=rtol)
+    for rtol in rtols:
+        tr = vi.simulate(m, 0.5, 0.5, 200.0, method=method, rtol=rtol)
         errs.append(np.max(np.abs(tr.impacts.t - ex.impacts.t)))
     # global error proportional to the tolerance: two decades per two decades of rtol
     assert errs[0] / errs[1] > 30 and errs[1] / errs[2] > 30
 
 
-def test_numba_and_scipy_agree_on_friction_stop():
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
+def test_numba_and_scipy_agree_on_friction_stop(method):
     # P2 of the issue, shortened; scipy DOP853 at a tight tolerance is the independent check
     m = vi.model("friction-stop")
-    a = vi.simulate(m, 0.0, 0.1, 400.0, method="dopri5", rtol=1e-11)
+    a = vi.simulate(m, 0.0, 0.1, 400.0, method=method, rtol=1e-11)
     b = vi.simulate(m, 0.0, 0.1, 400.0, method="scipy", scipy_method="DOP853", rtol=1e-12,
                     atol=1e-12)
     assert len(a.impacts) == len(b.impacts) > 50
@@ -107,7 +111,21 @@ def test_numba_and_scipy_agree_on_friction_stop():
 def test_p2_impact_count():
     # P2 of the issue: 913 impacts on [0, 3000]
     tr = vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 3000.0)
-    assert tr.method == "dopri5" and len(tr.impacts) == 913 and tr.status == "done"
+    assert tr.method == "dop853" and len(tr.impacts) == 913 and tr.status == "done"
+    assert len(vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 3000.0, method="dopri5",
+                           rtol=1e-6).impacts) == 913
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_energy_kept_at_R1_over_1e5_impacts_nonlinear_dop853():
+    # s'' = -s - s^3/10 above a stop at -0.01, R = 1: E = v^2/2 + s^2/2 + s^4/40 is invariant.
+    # No closed form: the dop853 integrator at its tightest tolerance (dopri5 drifts ~1e-7 here)
+    m = ImpactOscillator("duffing-stop", -s_sym - s_sym**3 / 10, (Stop(-0.01, "lower", 1),))
+    tr = vi.simulate(m, 0.5, 0.5, 1.01e5 * math.pi, method="dop853", rtol=1e-14)
+    assert len(tr.impacts) >= 100_000
+    E = 0.5 * tr.v**2 + 0.5 * tr.s**2 + tr.s**4 / 40
+    assert np.max(np.abs(E / E[0] - 1)) < 1e-9
 
 
 @pytest.mark.slow
@@ -126,7 +144,7 @@ def test_bouncing_ball_chatter_accumulates_in_closed_form():
     # sqrt(2); the flights sum to t_inf = t1 + 2 R sqrt(2) / (1 - R) (geometric series)
     ball = ImpactOscillator("ball", sp.Integer(-1), (Stop(0, "lower", 0.8),))
     t_inf = math.sqrt(2) + 2 * 0.8 * math.sqrt(2) / 0.2
-    for method in ("stitch", "dopri5"):
+    for method in ("stitch", "dopri5", "dop853"):
         tr = vi.simulate(ball, 1.0, 0.0, 20.0, method=method)
         assert tr.status == "sticking"
         assert tr.sticking[0][0] == pytest.approx(t_inf, rel=1e-9)
@@ -204,7 +222,8 @@ def test_auto_chooses_stitching_for_linear_models():
     assert vi.simulate(vi.model("mass-clearance"), 0.0, 1.0, 5.0).method == "stitch"
     lin = vi.model("friction-clearance", h2=0.0, h3=0.0)
     assert vi.simulate(lin, 0.0, 1.0, 5.0).method == "stitch"
-    assert vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 5.0).method == "dopri5"
+    assert vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 5.0).method == "dop853"
+    assert vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 5.0, rtol=1e-6).method == "dopri5"
 
 
 def test_mass_clearance_exact():
@@ -268,9 +287,10 @@ def test_no_sample_beyond_the_stop(beta, R, Delta, A, th):
     assert s.min() >= -Delta - 1e-7
 
 
-@settings(max_examples=30, deadline=None)
-@given(A=st.floats(0.05, 1.0), factor=st.floats(0.0, 1.0), rtol=st.sampled_from([1e-6, 1e-8]))
-def test_grazing_impacts_are_found(A, factor, rtol):
+@settings(max_examples=40, deadline=None)
+@given(A=st.floats(0.05, 1.0), factor=st.floats(0.0, 1.0), rtol=st.sampled_from([1e-6, 1e-8]),
+       method=st.sampled_from(["dopri5", "dop853"]))
+def test_grazing_impacts_are_found(A, factor, rtol, method):
     # s'' + s = 0 from (0, A): s = A sin t reaches -A at t = 3 pi / 2; a stop at -Delta with
     # Delta = A - d is hit (barely) at t = pi + asin(Delta / A). The penetration d ranges
     # from 30 times the integrator's local tolerance (rtol A + atol, atol = rtol; below that
@@ -279,7 +299,7 @@ def test_grazing_impacts_are_found(A, factor, rtol):
     d = d_min * (d_max / d_min) ** factor
     Delta = A - d
     m = vi.model("oscillator-stop", beta=0.0, R=0.9, Delta=Delta)
-    tr = vi.simulate(m, 0.0, A, 6.0, method="dopri5", rtol=rtol)
+    tr = vi.simulate(m, 0.0, A, 6.0, method=method, rtol=rtol)
     assert len(tr.impacts) >= 1
     t_exact = math.pi + math.asin(Delta / A)
     # the impact time of a grazing contact is ill-conditioned: dt ~ ds / |v-|

@@ -19,6 +19,12 @@ import math
 import numpy as np
 from numba import njit
 
+from vibroimpact.simulate._dop853 import E3 as DE3
+from vibroimpact.simulate._dop853 import E5 as DE5
+from vibroimpact.simulate._dop853 import A as DA
+from vibroimpact.simulate._dop853 import B as DB
+from vibroimpact.simulate._dop853 import C as DC
+from vibroimpact.simulate._dop853 import D as DD
 from vibroimpact.simulate._impact import (
     C_IMPACTS,
     C_RECORDS,
@@ -60,14 +66,15 @@ def rhs(t, s, v, p):  # pragma: no cover - replaced by the generated model modul
     return 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def _step(t, s, v, a, h, p, out):
-    """One DOPRI5 step from (s, v) with s' = v, v' = a (FSAL).
+# Layout of the step output w: s1, v1, a1, error norm, then the m dense coefficients of s and
+# the m of v (m = 4 for DOPRI5, 7 for DOP853); the dense output of both methods is
+#   y(th) = y0 + th (c0 + (1-th) (c1 + th (c2 + (1-th) (c3 + ...))))
+W_DENSE = 4
 
-    Writes to ``out``: s1, v1, a1, error norm parts (es, ev) and the dense coefficients
-    r2..r5 for s and v (indices 5..12).
-    """
-    # stage derivatives: ks = velocity, kv = acceleration
+
+@njit(cache=True, error_model="numpy")
+def _step5(t, s, v, a, h, p, rtol, atol, w):
+    """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE)."""
     ks1, kv1 = v, a
     s2 = s + h * A21 * ks1
     v2 = v + h * A21 * kv1
@@ -87,40 +94,127 @@ def _step(t, s, v, a, h, p, out):
     s1 = s + h * (B1 * ks1 + B3 * ks3 + B4 * ks4 + B5 * ks5 + B6 * ks6)
     v1 = v + h * (B1 * kv1 + B3 * kv3 + B4 * kv4 + B5 * kv5 + B6 * kv6)
     ks7, kv7 = v1, rhs(t + h, s1, v1, p)
-    out[0] = s1
-    out[1] = v1
-    out[2] = kv7
-    out[3] = h * (E1 * ks1 + E3 * ks3 + E4 * ks4 + E5 * ks5 + E6 * ks6 + E7 * ks7)
-    out[4] = h * (E1 * kv1 + E3 * kv3 + E4 * kv4 + E5 * kv5 + E6 * kv6 + E7 * kv7)
-    # dense output (Hairer's contd5): y(th) = y0 + th (r2 + (1-th)(r3 + th (r4 + (1-th) r5)))
+    es = h * (E1 * ks1 + E3 * ks3 + E4 * ks4 + E5 * ks5 + E6 * ks6 + E7 * ks7)
+    ev = h * (E1 * kv1 + E3 * kv3 + E4 * kv4 + E5 * kv5 + E6 * kv6 + E7 * kv7)
+    sc_s = atol + rtol * max(abs(s), abs(s1))
+    sc_v = atol + rtol * max(abs(v), abs(v1))
+    w[0] = s1
+    w[1] = v1
+    w[2] = kv7
+    w[3] = math.sqrt(0.5 * ((es / sc_s) ** 2 + (ev / sc_v) ** 2))
+    # Hairer's contd5
     ds = s1 - s
     bs = h * ks1 - ds
-    out[5] = ds
-    out[6] = bs
-    out[7] = ds - h * ks7 - bs
-    out[8] = h * (D1 * ks1 + D3 * ks3 + D4 * ks4 + D5 * ks5 + D6 * ks6 + D7 * ks7)
+    w[4] = ds
+    w[5] = bs
+    w[6] = ds - h * ks7 - bs
+    w[7] = h * (D1 * ks1 + D3 * ks3 + D4 * ks4 + D5 * ks5 + D6 * ks6 + D7 * ks7)
     dv = v1 - v
     bv = h * kv1 - dv
-    out[9] = dv
-    out[10] = bv
-    out[11] = dv - h * kv7 - bv
-    out[12] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
+    w[8] = dv
+    w[9] = bv
+    w[10] = dv - h * kv7 - bv
+    w[11] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
 
 
 @njit(cache=True, error_model="numpy")
-def _dense(y0, r2, r3, r4, r5, th):
-    return y0 + th * (r2 + (1.0 - th) * (r3 + th * (r4 + (1.0 - th) * r5)))
+def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
+    """One DOP853 step (12 stages + FSAL, 3 more for the 7th-order dense output); fills w.
+
+    Error norm as Hairer's DOP853 (and scipy): the 5th- and 3rd-order estimates combined.
+    ``ks``, ``kv`` are work arrays of length 16 (stage derivatives of s and v).
+    """
+    ks[0] = v
+    kv[0] = a
+    for i in range(1, 12):
+        ds = 0.0
+        dv = 0.0
+        for j in range(i):
+            ds += DA[i, j] * ks[j]
+            dv += DA[i, j] * kv[j]
+        vi = v + h * dv
+        ks[i] = vi
+        kv[i] = rhs(t + DC[i] * h, s + h * ds, vi, p)
+    ds = 0.0
+    dv = 0.0
+    for j in range(12):
+        ds += DB[j] * ks[j]
+        dv += DB[j] * kv[j]
+    s1 = s + h * ds
+    v1 = v + h * dv
+    ks[12] = v1
+    kv[12] = rhs(t + h, s1, v1, p)
+    sc_s = atol + rtol * max(abs(s), abs(s1))
+    sc_v = atol + rtol * max(abs(v), abs(v1))
+    e5s = 0.0
+    e5v = 0.0
+    e3s = 0.0
+    e3v = 0.0
+    for j in range(13):
+        e5s += DE5[j] * ks[j]
+        e5v += DE5[j] * kv[j]
+        e3s += DE3[j] * ks[j]
+        e3v += DE3[j] * kv[j]
+    n5 = (e5s / sc_s) ** 2 + (e5v / sc_v) ** 2
+    n3 = (e3s / sc_s) ** 2 + (e3v / sc_v) ** 2
+    w[0] = s1
+    w[1] = v1
+    w[2] = kv[12]
+    w[3] = 0.0 if n5 == 0.0 and n3 == 0.0 else abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * 2.0)
+    for i in range(13, 16):
+        ds = 0.0
+        dv = 0.0
+        for j in range(i):
+            ds += DA[i, j] * ks[j]
+            dv += DA[i, j] * kv[j]
+        vi = v + h * dv
+        ks[i] = vi
+        kv[i] = rhs(t + DC[i] * h, s + h * ds, vi, p)
+    dsy = s1 - s
+    dvy = v1 - v
+    w[4] = dsy
+    w[5] = h * ks[0] - dsy
+    w[6] = 2.0 * dsy - h * (ks[12] + ks[0])
+    w[11] = dvy
+    w[12] = h * kv[0] - dvy
+    w[13] = 2.0 * dvy - h * (kv[12] + kv[0])
+    for k in range(4):
+        fs = 0.0
+        fv = 0.0
+        for j in range(16):
+            fs += DD[k, j] * ks[j]
+            fv += DD[k, j] * kv[j]
+        w[7 + k] = h * fs
+        w[14 + k] = h * fv
 
 
 @njit(cache=True, error_model="numpy")
-def _dense_deriv(r2, r3, r4, r5, th):
+def _dense(y0, w, off, m, th):
+    """Dense output at th in [0, 1] from the m coefficients w[off:off+m]."""
+    val = w[off + m - 1]
+    for i in range(m - 2, -1, -1):
+        f = (1.0 - th) if i % 2 == 0 else th
+        val = w[off + i] + f * val
+    return y0 + th * val
+
+
+@njit(cache=True, error_model="numpy")
+def _dense_deriv(w, off, m, th):
     """d/dth of :func:`_dense` (divide by h for a time derivative)."""
-    return (r2 + (1.0 - 2.0 * th) * r3 + th * (2.0 - 3.0 * th) * r4
-            + 2.0 * th * (1.0 - th) * (1.0 - 2.0 * th) * r5)
+    val = w[off + m - 1]
+    dval = 0.0
+    for i in range(m - 2, -1, -1):
+        if i % 2 == 0:
+            f, df = 1.0 - th, -1.0
+        else:
+            f, df = th, 1.0
+        dval = df * val + f * dval
+        val = w[off + i] + f * val
+    return val + th * dval
 
 
 @njit(cache=True, error_model="numpy")
-def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
+def _root(kind, y0, w, off, m, target, lo, hi, flo, fhi):
     """Root of ``dense(th) - target`` (kind 0) or ``dense_deriv(th)`` (kind 1) in [lo, hi].
 
     Illinois (modified regula falsi) with a bisection safeguard; f(lo) and f(hi) of opposite
@@ -131,24 +225,24 @@ def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
         if hi - lo <= 4e-16 * max(1.0, abs(hi)):
             break
         if fhi != flo:
-            m = (lo * fhi - hi * flo) / (fhi - flo)
+            mid = (lo * fhi - hi * flo) / (fhi - flo)
         else:
-            m = 0.5 * (lo + hi)
-        if not (lo < m < hi):
-            m = 0.5 * (lo + hi)
+            mid = 0.5 * (lo + hi)
+        if not (lo < mid < hi):
+            mid = 0.5 * (lo + hi)
         if kind == 0:
-            fm = _dense(y0, r2, r3, r4, r5, m) - target
+            fm = _dense(y0, w, off, m, mid) - target
         else:
-            fm = _dense_deriv(r2, r3, r4, r5, m)
+            fm = _dense_deriv(w, off, m, mid)
         if fm == 0.0:
-            return m
+            return mid
         if (fm > 0.0) == (flo > 0.0):
-            lo, flo = m, fm
+            lo, flo = mid, fm
             if side == -1:
                 fhi *= 0.5
             side = -1
         else:
-            hi, fhi = m, fm
+            hi, fhi = mid, fm
             if side == 1:
                 flo *= 0.5
             side = 1
@@ -156,14 +250,14 @@ def _root(kind, y0, r2, r3, r4, r5, target, lo, hi, flo, fhi):
 
 
 @njit(cache=True, error_model="numpy")
-def _first_contact(s0, v0, s1, v1, w, sign, pos):
+def _first_contact(s0, v0, s1, v1, w, m, sign, pos):
     """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
 
-    ``w`` holds the dense coefficients (w[5:9] for s, w[9:13] for v). The velocity towards the
-    stop changes sign at most once per step (h_max keeps steps below a quarter period), so g
-    is monotone on each side of that zero; this catches the grazing case (both end points
-    admissible, interior minimum beyond the stop).
+    The velocity towards the stop changes sign at most once per step (h_max keeps steps well
+    below a half period), so g is monotone on each side of that zero; this catches the grazing
+    case (both end points admissible, interior minimum beyond the stop).
     """
+    os_, ov = W_DENSE, W_DENSE + m
     g1 = sign * (s1 - pos)
     u0 = sign * v0  # > 0: moving away from the stop
     u1 = sign * v1
@@ -171,8 +265,8 @@ def _first_contact(s0, v0, s1, v1, w, sign, pos):
     hi = 1.0
     if u0 < 0.0 and u1 >= 0.0:
         # minimum of g inside: at the zero of the velocity interpolant
-        thv = _root(0, v0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, v0, v1) if u1 > 0.0 else 1.0
-        gm = sign * (_dense(s0, w[5], w[6], w[7], w[8], thv) - pos)
+        thv = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u1 > 0.0 else 1.0
+        gm = sign * (_dense(s0, w, os_, m, thv) - pos)
         if gm >= 0.0:
             return 2.0
         hi = thv
@@ -180,31 +274,32 @@ def _first_contact(s0, v0, s1, v1, w, sign, pos):
         # apex of g inside; a crossing needs g1 < 0 and lies after the apex
         if g1 >= 0.0:
             return 2.0
-        lo = _root(0, v0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, v0, v1) if u0 > 0.0 else 0.0
+        lo = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u0 > 0.0 else 0.0
     elif u0 >= 0.0 and u1 >= 0.0:
         return 2.0
     else:
         if g1 >= 0.0:
             return 2.0
-    glo = sign * (_dense(s0, w[5], w[6], w[7], w[8], lo) - pos)
-    ghi = sign * (_dense(s0, w[5], w[6], w[7], w[8], hi) - pos)
+    glo = sign * (_dense(s0, w, os_, m, lo) - pos)
+    ghi = sign * (_dense(s0, w, os_, m, hi) - pos)
     if glo <= 0.0:
         return lo if lo > 0.0 else 2.0
     if ghi > 0.0:
         return 2.0
-    return _root(0, s0, w[5], w[6], w[7], w[8], pos, lo, hi, sign * glo, sign * ghi)
+    return _root(0, s0, w, os_, m, pos, lo, hi, sign * glo, sign * ghi)
 
 
 @njit(cache=True, error_model="numpy")
-def _first_slip(v0, a0, v1, a1, w, vlim):
+def _first_slip(v0, a0, v1, a1, w, m, vlim):
     """Earliest th in (0, 1] where v reaches vlim within the step, or 2.0."""
+    ov = W_DENSE + m
     if v1 >= vlim:
-        return _root(0, v0, w[9], w[10], w[11], w[12], vlim, 0.0, 1.0, v0 - vlim, v1 - vlim)
+        return _root(0, v0, w, ov, m, vlim, 0.0, 1.0, v0 - vlim, v1 - vlim)
     if a0 > 0.0 and a1 < 0.0:
-        thm = _root(1, 0.0, w[9], w[10], w[11], w[12], 0.0, 0.0, 1.0, a0, a1)
-        vm = _dense(v0, w[9], w[10], w[11], w[12], thm)
+        thm = _root(1, 0.0, w, ov, m, 0.0, 0.0, 1.0, a0, a1)
+        vm = _dense(v0, w, ov, m, thm)
         if vm >= vlim:
-            return _root(0, v0, w[9], w[10], w[11], w[12], vlim, 0.0, thm, v0 - vlim, vm - vlim)
+            return _root(0, v0, w, ov, m, vlim, 0.0, thm, v0 - vlim, vm - vlim)
     return 2.0
 
 
@@ -238,16 +333,22 @@ def _release_time(t, t_end, pos, sign, p, dt):
 
 @njit(cache=True, error_model="numpy")
 def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
-              autonomous, chatter_v, max_steps, rec, imp, cnt, state):
+              autonomous, chatter_v, max_steps, order, rec, imp, cnt, state):
     """Integrate from (t, s, v) to t_end with impacts; returns a status code.
 
     rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
     (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
     final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
     ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
+    ``order`` 5: DOPRI5; 8: DOP853.
     """
     nstop = stop_pos.shape[0]
-    w = np.empty(13)
+    m = 7 if order == 8 else 4
+    w = np.empty(W_DENSE + 2 * m)
+    ks = np.empty(16)
+    kv = np.empty(16)
+    n_eval = 15 if order == 8 else 6
+    expo = -1.0 / 8.0 if order == 8 else -0.2
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
     stuck = int(state[4])
@@ -291,11 +392,12 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 break
             status = STEP_TOO_SMALL
             break
-        _step(t, s, v, a, h, p, w)
-        nrhs += 6
-        sc_s = atol + rtol * max(abs(s), abs(w[0]))
-        sc_v = atol + rtol * max(abs(v), abs(w[1]))
-        err = math.sqrt(0.5 * ((w[3] / sc_s) ** 2 + (w[4] / sc_v) ** 2))
+        if order == 8:
+            _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv)
+        else:
+            _step5(t, s, v, a, h, p, rtol, atol, w)
+        nrhs += n_eval
+        err = w[3]
         if not is_finite(err):
             if h > 1e-10:
                 h *= 0.1
@@ -303,7 +405,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 continue
             status = NONFINITE
             break
-        fac = 0.9 * err ** -0.2 if err > 0.0 else 10.0
+        fac = 0.9 * err**expo if err > 0.0 else 10.0
         fac = min(10.0, max(0.2, fac))
         if err > 1.0:
             h *= max(0.2, fac)
@@ -315,12 +417,12 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         th_ev = 2.0
         which = -1
         for i in range(nstop):
-            thi = _first_contact(s, v, s1, v1, w, stop_sign[i], stop_pos[i])
+            thi = _first_contact(s, v, s1, v1, w, m, stop_sign[i], stop_pos[i])
             if thi < th_ev:
                 th_ev = thi
                 which = i
         if vlim < math.inf:
-            ths = _first_slip(v, a, v1, a1, w, vlim)
+            ths = _first_slip(v, a, v1, a1, w, m, vlim)
             if ths < th_ev:
                 th_ev = ths
                 which = nstop
@@ -337,8 +439,11 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         # re-step exactly to the event (a shorter, hence accurate, step), then polish
         he = th_ev * h
         if he > 0.0:
-            _step(t, s, v, a, he, p, w)
-            nrhs += 6
+            if order == 8:
+                _step8(t, s, v, a, he, p, rtol, atol, w, ks, kv)
+            else:
+                _step5(t, s, v, a, he, p, rtol, atol, w)
+            nrhs += n_eval
             te, se, ve = t + he, w[0], w[1]
         else:
             te, se, ve = t, s, v

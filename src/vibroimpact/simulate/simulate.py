@@ -12,7 +12,7 @@ from ..model import ImpactOscillator
 from . import _impact as K
 from .trajectory import Impacts, Trajectory, _Hermite, _LinearFlight
 
-METHODS = ("auto", "stitch", "dopri5", "scipy")
+METHODS = ("auto", "stitch", "dopri5", "dop853", "scipy")
 
 
 def _stitch_kind(model: ImpactOscillator):
@@ -49,12 +49,14 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     rtol, atol : float
         Local error tolerances of the integrator (``atol`` defaults to ``rtol``); ignored by
         exact stitching except for the chatter threshold.
-    method : {"auto", "stitch", "dopri5", "scipy"}
+    method : {"auto", "stitch", "dopri5", "dop853", "scipy"}
         ``"stitch"``: exact closed-form flights (models linear between impacts, e.g.
         oscillator-stop, mass-clearance, friction-clearance with h2 = h3 = 0);
         ``"dopri5"``: compiled adaptive Dormand-Prince 5(4) with dense output and grazing-safe
-        event location; ``"scipy"``: ``solve_ivp`` with terminal events (cross-checks only);
-        ``"auto"``: stitch where possible, else dopri5.
+        event location; ``"dop853"``: the same with Dormand-Prince 8(5,3) and its 7th-order
+        dense output, for tight tolerances and long runs; ``"scipy"``: ``solve_ivp`` with
+        terminal events (cross-checks only); ``"auto"``: stitch where possible, else dop853
+        for rtol < 1e-8 and dopri5 otherwise.
     max_step : float, optional
         Largest integrator step (default 0.5, an eighth of the unit-frequency period; the
         grazing detection assumes the velocity changes sign at most once per step).
@@ -104,7 +106,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
 
     kind = _stitch_kind(model)
     if method == "auto":
-        method = "stitch" if kind is not None else "dopri5"
+        method = "stitch" if kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
     if method == "stitch" and kind is None:
         raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
                               f"coefficients (damped oscillator or free mass); model "
@@ -143,7 +145,8 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     if method == "stitch":
         n_cap = 1024
     else:
-        n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 2.0 * rtol**0.2) + 64))
+        q = 0.125 if method == "dop853" else 0.2  # step ~ tolerance^(1/(order+1))
+        n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 2.0 * rtol**q) + 64))
     rec = np.empty((5, n_cap))
     imp = np.empty((4, int(min(256, imp_cap))))
     cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
@@ -153,7 +156,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         rec[:, 1] = (t0, s0, state[2], 0.0, 0.0)
         imp[:, 0] = pre_impact
         cnt[K.C_RECORDS], cnt[K.C_IMPACTS] = 2, 1
-    h = min(h_max, 0.5 * rtol**0.2)
+    h = min(h_max, 0.5 * rtol ** (0.125 if method == "dop853" else 0.2))
     if method == "stitch":
         kd, f0, k, c = kind
         from ._stitching import stitch as kernel_stitch
@@ -167,7 +170,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         else:
             status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
                                vlim, rtol, atol, h_max, num.autonomous, chatter_v,
-                               max_steps, rec, imp, cnt, state)
+                               max_steps, 8 if method == "dop853" else 5, rec, imp, cnt, state)
         h = state[3] if state[3] > 0 else h
         if status == K.RECORDS_FULL:
             rec = _grow(rec, cnt[K.C_RECORDS], 4 * rec.shape[1])
