@@ -3,3 +3,11 @@
 from .measure import Measurement, measure, simulate_to_stationarity
 
 __all__ = ["Measurement", "measure", "simulate_to_stationarity"]
+
+# issue 5: stationary solutions, predictions, comparison with simulation
+from .compare import Comparison, compare, fit_order  # noqa: E402
+from .predict import Prediction, predict, transformed  # noqa: E402
+from .stationary import Stationary, StationarySolution, stationary  # noqa: E402
+
+__all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Prediction",
+            "transformed", "compare", "Comparison", "fit_order"]

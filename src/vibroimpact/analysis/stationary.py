@@ -1,0 +1,294 @@
+"""Stationary solutions of a slow flow: amplitudes/energies, stability and frequency (Sec. 4.3-5.2).
+
+``stationary(model | slow_flow, order=1 | 2)`` finds every stationary point of the slow flow
+``dx1/dphi = eps E1(x1) + eps^2 E2(x1)`` (Eq. 60) on the valid domain:
+
+* the components on which no E_k depends are *phases* (theta of the van der Pol form); the others
+  (A, or the energy E of Sec. 4.4) are the *amplitudes*, and a stationary solution is a root of
+  their E (the trivial A1 = 0 and the nontrivial A1_inf of Eq. 40; E~ of Sec. 4.4);
+* stability: eigenvalues of the Jacobian d(E1 + eps E2)/dx1 of the amplitude part (Eq. 40's
+  dA1dot/dA1 < 0);
+* frequency, computed from the transformation, never transcribed: for the van der Pol form
+  t = psi - theta, so over one period of psi, T = 2 pi (1 - sum_k eps^k E_k[theta]) and
+  omega = 2 pi / T (the exact reading of Eq. 41-42 whose first-order Taylor form is
+  1 + E1[theta]); for the energy form T = int_0^{2 pi} dt/dz dz = 2 int dz / sqrt(2(E - V))
+  (Eq. 56-57), by quadrature;
+* second order, both ways (Eq. 80-84): ``"perturbative"`` A11 + eps A12 with
+  A12 = -E2(A11)/E1'(A11) (Eq. 84, the paper's), and ``"root"`` the root of E1 + eps E2 near A11.
+  ``Stationary.x`` holds the one selected by ``second_order=`` (default perturbative).
+
+The amplitude that a simulation can measure is the one at the impacts, A(psi = j pi-) =
+|s'-| (z = 0 there): :attr:`StationarySolution.impact_speed` is x1 + eps x2(x1, j pi-) at second
+order and x1 at first order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from ..errors import VibroImpactError
+
+__all__ = ["StationarySolution", "Stationary", "stationary"]
+
+
+@dataclass(frozen=True)
+class StationarySolution:
+    """One stationary point of the slow flow.
+
+    Attributes
+    ----------
+    kind : str
+        ``"trivial"`` (A1 = 0) or ``"nontrivial"``.
+    x : dict
+        Amplitude-like components, name -> value (e.g. ``{"A": 0.60}`` or ``{"E": 2.1}``).
+    x_first : dict
+        The first-order value (root of E1) the solution continues.
+    x_root : dict or None
+        Second order: the root of E1 + eps E2 (None at first order or if none is found).
+    x_perturbative : dict or None
+        Second order: A11 + eps A12 of Eq. (81), (84).
+    eigenvalues : tuple of float
+        Of the Jacobian of the amplitude part at x (per unit phi).
+    stable : bool
+    frequency : float
+        Angular frequency omega of the motion (oscillation period in s is pi/omega for one
+        impact per period of psi, Eq. 42; 2 pi/omega for the two-stop form, Eq. 57).
+    impact_speed : float
+        |s'-| at the impacts predicted for this solution (van der Pol: A(j pi-); energy:
+        (2 Delta / pi) sqrt(2 (E - V(pi/2)))).
+    valid : bool
+    conditions : tuple of str
+        Validity conditions that fail or are marginal.
+    """
+
+    kind: str
+    x: dict
+    x_first: dict
+    eigenvalues: tuple
+    stable: bool
+    frequency: float
+    impact_speed: float
+    valid: bool
+    conditions: tuple = ()
+    x_root: dict | None = None
+    x_perturbative: dict | None = None
+
+
+@dataclass(frozen=True)
+class Stationary:
+    """All stationary solutions of a model's slow flow at one order.
+
+    Attributes
+    ----------
+    model : str
+    params : dict
+    order : int
+    second_order : str
+        ``"perturbative"`` or ``"root"`` (which value ``solutions[i].x`` holds at order 2).
+    solutions : tuple of StationarySolution
+    slow_flow : SlowFlow
+    status, message : str
+    """
+
+    model: str
+    params: dict
+    order: int
+    second_order: str
+    solutions: tuple
+    slow_flow: object = field(repr=False, compare=False)
+    status: str = "ok"
+    message: str = ""
+
+    @property
+    def nontrivial(self) -> tuple:
+        return tuple(s for s in self.solutions if s.kind == "nontrivial")
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "params": self.params, "order": self.order,
+                "second_order": self.second_order, "status": self.status,
+                "message": self.message,
+                "solutions": [{k: getattr(s, k) for k in StationarySolution.__dataclass_fields__}
+                              for s in self.solutions]}
+
+
+def _roots_1d(fun, lo, hi, n=400, logscale=True):
+    from scipy.optimize import brentq
+
+    grid = np.geomspace(lo, hi, n) if logscale else np.linspace(lo, hi, n)
+    vals = np.array([fun(g) for g in grid])
+    out = []
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if not (np.isfinite(fa) and np.isfinite(fb)):
+            continue
+        if fa == 0:
+            out.append(float(a))
+        elif fa * fb < 0:
+            out.append(float(brentq(fun, a, b, xtol=1e-14, rtol=1e-13)))
+    return out
+
+
+def stationary(model, order: int = 1, *, second_order: str = "perturbative",
+               domain: tuple[float, float] | None = None) -> Stationary:
+    """Every stationary solution of the model's slow flow of ``order`` on the valid domain.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        With bound parameter values (the transformation and averaging are derived from it).
+    order : {1, 2}
+    second_order : {"perturbative", "root"}
+        How the second-order amplitude is formed (Eq. 81-84 or the root of E1 + eps E2).
+    domain : (low, high), optional
+        Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), 50
+        V(pi/2)) or the slip limit of Eq. 49).
+
+    Returns
+    -------
+    Stationary
+    """
+    from ..averaging import average
+    from .predict import transformed
+
+    if order not in (1, 2):
+        raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
+    if second_order not in ("perturbative", "root"):
+        raise VibroImpactError("second_order must be 'perturbative' or 'root', "
+                               f"got {second_order!r}")
+    tr = transformed(model, order)
+    sl = average(tr.standard_form, order)
+    params = {s.name: float(model.values[s.name]) for s in sl.parameters}
+    pv = [params[s.name] for s in sl.parameters]
+    xs = sl.x
+    n = len(xs)
+    amp = [i for i in range(n) if any(sl.E[k][j].has(xs[i]) for k in range(order)
+                                      for j in range(n))]
+    phase = [i for i in range(n) if i not in amp]
+    if len(amp) != 1:
+        raise VibroImpactError("stationary() handles one amplitude-like slow variable "
+                               f"(found {len(amp)}: {[str(xs[i]) for i in amp]})")
+    ia = amp[0]
+    fn = sl.lambdify()
+    x_dummy = np.zeros(n)
+
+    def E_k(val, upto):
+        x = x_dummy.copy()
+        x[ia] = val
+        if sl.numeric:
+            return float(fn(0.0, x, 1.0, *pv)[ia])
+        tot = 0.0
+        for k in range(upto):
+            e = sl.E[k][ia]
+            tot += float(sp.lambdify((xs, *sl.parameters), e, "math")(x, *pv))
+        return tot
+
+    # compiled component functions
+    syms = (xs[ia], *sl.parameters)
+    if not sl.numeric:
+        Ek = [sp.lambdify(syms, sl.E[k][ia], "math") for k in range(order)]
+        dEk = [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)]
+        Eph = [[sp.lambdify(syms, sl.E[k][i], "math") for k in range(order)] for i in phase]
+
+        def E1(a):
+            return Ek[0](a, *pv)
+
+        def Etot(a):
+            return sum(f(a, *pv) for f in Ek)
+
+        def dE(a, upto):
+            return sum(dEk[k](a, *pv) for k in range(upto))
+    else:
+        def E1(a):
+            return E_k(a, 1)
+
+        Etot = E1
+
+        def dE(a, upto, h=1e-6):
+            return (E1(a * (1 + h)) - E1(a * (1 - h))) / (2 * a * h)
+
+    kind = getattr(tr, "kind", "vdp")
+    if kind == "vdp":
+        lo, hi = domain or (1e-3, 50.0)
+    else:
+        vmax = float(tr.extra["V"](np.asarray(np.pi / 2)))
+        if kind == "speed":
+            lo, hi = domain or (1e-3, 50.0)
+        else:
+            top = 50 * max(vmax, 1.0)
+            if "v_b" in model.values and "Delta" in model.values:
+                top = min(top, vmax * (1 + (model.values["v_b"] / model.values["Delta"]) ** 2))
+            lo, hi = domain or (vmax * (1 + 1e-9), top)
+    sols = []
+    first_roots = _roots_1d(E1, lo, hi)
+    # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
+    if kind == "vdp" and not sl.numeric:
+        e10 = sp.limit(sl.E[0][ia].subs(dict(zip(sl.parameters, pv, strict=True))), xs[ia], 0)
+        if e10 == 0:
+            lam = float(sp.limit(sp.diff(sl.E[0][ia], xs[ia]).subs(
+                dict(zip(sl.parameters, pv, strict=True))), xs[ia], 0))
+            conds = ("A1 = 0 is outside the domain of the averaging theorem (A >> |Delta| fails); "
+                     "it is the slow flow's trivial solution: for Delta > 0 the mass rests at "
+                     "its equilibrium s = 0 without touching the stop",)
+            sols.append(StationarySolution(
+                kind="trivial", x={str(xs[ia]): 0.0}, x_first={str(xs[ia]): 0.0},
+                eigenvalues=(lam,), stable=lam < 0, frequency=math.nan, impact_speed=0.0,
+                valid=False, conditions=conds))
+    name = str(xs[ia])
+    for a11 in first_roots:
+        x_first = {name: a11}
+        x_root = x_pert = None
+        a = a11
+        if order == 2:
+            d1 = dE(a11, 1)
+            e2 = Ek[1](a11, *pv)
+            x_pert = {name: a11 - e2 / d1}  # Eq. (84)
+            rr = _roots_1d(Etot, max(lo, 0.5 * a11), min(hi, 2 * a11), n=200)
+            if rr:
+                x_root = {name: min(rr, key=lambda r: abs(r - a11))}
+            a = x_pert[name] if second_order == "perturbative" or x_root is None \
+                else x_root[name]
+        lam = dE(a, order)
+        x = x_dummy.copy()
+        x[ia] = a
+        # frequency
+        if kind == "vdp":
+            rate_th = sum(Eph[0][k](a, *pv) for k in range(order))
+            omega = 1.0 / (1.0 - rate_th)
+            if order == 2:
+                x_imp = sl.to_x(x.reshape(n, 1), np.array([np.pi - 1e-12]), params=params)
+                imp = float(x_imp[ia, 0])
+            else:
+                imp = a
+        else:
+            from scipy.integrate import quad
+
+            def rate(z, _x=x):
+                xx = _x.copy()
+                if order == 2 and sl.u:
+                    xx = sl.to_x(xx.reshape(n, 1), np.array([z]), params=params)[:, 0]
+                return float(tr.rate(xx.reshape(n, 1), np.array([z]))[0])
+
+            T = quad(rate, -np.pi / 2, np.pi / 2, limit=200)[0] \
+                + quad(rate, np.pi / 2, 3 * np.pi / 2, limit=200)[0]
+            omega = 2 * np.pi / T
+            D = model.values["Delta"]
+            vmax = float(tr.extra["V"](np.asarray(np.pi / 2)))
+            e_val = 0.5 * a * a if kind == "speed" else a
+            imp = 2 * D / np.pi * math.sqrt(max(2 * (e_val - vmax), 0.0))
+        conds = list(tr.validity(x.reshape(n, 1)))
+        valid = not any("fails" in c or "no impacts" in c for c in conds)
+        sols.append(StationarySolution(
+            kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
+            stable=bool(lam < 0), frequency=float(omega), impact_speed=float(imp), valid=valid,
+            conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
+    msgs = [c for s in sols for c in s.conditions if s.kind == "nontrivial"]
+    status = "ok" if not msgs else "warning"
+    if not any(s.kind == "nontrivial" for s in sols):
+        status, msgs = "none", ["no nontrivial stationary solution on the domain "
+                                f"[{lo:.3g}, {hi:.3g}]"]
+    return Stationary(model=model.name, params=dict(model.values), order=order,
+                      second_order=second_order, solutions=tuple(sols), slow_flow=sl,
+                      status=status, message="; ".join(dict.fromkeys(msgs)) or "ok")

@@ -1,0 +1,123 @@
+"""Stationary solutions (Sec. 4.3, 4.4, 5.2) derived from the models, against long simulations.
+
+References:
+* Eq. (40) A1inf = sqrt(-8 beta_hat/(3 h3)), beta_hat = h1/2 + (1-R)/pi, and Eq. (42)
+  omega = 1 - 2/(pi A)(Delta + h2 A^2/3), typed in from the paper (first order);
+* Eq. (84) A12 = -E2/E1' with the corrected E2 (docs/errata.md item 1);
+* the simulated stationary motion itself (vibroimpact.simulate_to_stationarity + measure):
+  impact speed |v-| = A(psi = j pi-) and frequency pi/<impact interval> (measure.py docstring).
+Tolerances: the averaging theorem bounds the first-order error by C eps and the second-order
+error by C eps^2 on the slow time scale; eps is the largest small parameter.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import vibroimpact as vi
+from vibroimpact.analysis import simulate_to_stationarity, stationary
+
+FIG9 = dict(h1=-0.02, h2=-0.1, h3=0.05, R=0.99, Delta=0.05)  # Fig. 9 caption
+
+
+@pytest.fixture(scope="module")
+def fig9_sim():
+    m = vi.model("friction-stop", **FIG9)
+    _, meas = simulate_to_stationarity(m, FIG9["Delta"], -0.6, t_chunk=500.0, t_max=6000.0,
+                                       tol=1e-6, window=100)
+    assert meas.stationary, meas.message
+    return meas
+
+
+@pytest.fixture(scope="module")
+def fig9_orders():
+    m = vi.model("friction-stop", **FIG9)
+    return stationary(m, 1), stationary(m, 2)
+
+
+def test_first_order_amplitude_is_eq40(fig9_orders):
+    st1, _ = fig9_orders
+    (nt,) = st1.nontrivial
+    beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38)
+    assert nt.x["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])), rel=1e-12)
+    assert nt.x["A"] == pytest.approx(0.60, abs=0.005)  # the paper's value below Eq. (42)
+    assert nt.stable and nt.eigenvalues[0] < 0
+    triv = [s for s in st1.solutions if s.kind == "trivial"]
+    assert len(triv) == 1 and not triv[0].stable and not triv[0].valid  # Sec. 4.3 text
+
+
+def test_first_order_frequency_is_eq42_to_second_order(fig9_orders):
+    st1, _ = fig9_orders
+    (nt,) = st1.nontrivial
+    A = nt.x["A"]
+    omega42 = 1 - 2 / (math.pi * A) * (FIG9["Delta"] + FIG9["h2"] * A**2 / 3)
+    # ours is 1/(1 - E1[theta]) (t = psi - theta), Eq. (42) its Taylor form: differ at O(eps^2)
+    assert abs(nt.frequency - omega42) < (1 - omega42) ** 2 * 1.01
+
+
+def test_second_order_perturbative_is_eq84(fig9_orders):
+    st1, st2 = fig9_orders
+    (n1,), (n2,) = st1.nontrivial, st2.nontrivial
+    A, h1, h2, h3, R, D = n1.x["A"], FIG9["h1"], FIG9["h2"], FIG9["h3"], FIG9["R"], FIG9["Delta"]
+    pi = math.pi
+    e2 = (D / pi * (-h1 + h3 * A**2 / 4 + 2 / pi * (1 - R)) - h1 * h2 * A**2 / pi
+          - 7 / (20 * pi) * h2 * h3 * A**4 - (1 - R) ** 2 * A / (2 * pi)
+          - 14 / (9 * pi**2) * (1 - R) * h2 * A**2)  # corrected Eq. (79), docs/errata.md
+    de1 = -(h1 / 2 + (1 - R) / pi + 9 / 8 * h3 * A**2)  # Eq. (86)
+    assert n2.x_perturbative["A"] == pytest.approx(A - e2 / de1, rel=1e-10)
+    assert n2.x["A"] == n2.x_perturbative["A"]
+    assert abs(n2.x_root["A"] - n2.x_perturbative["A"]) < 0.1 ** 2 * A  # both O(eps^2) apart
+
+
+def test_sec43_amplitude_and_frequency_against_simulation(fig9_sim, fig9_orders):
+    st1, st2 = fig9_orders
+    (n1,), (n2,) = st1.nontrivial, st2.nontrivial
+    eps = max(abs(FIG9[k]) for k in ("h1", "h2", "h3", "Delta")) + (1 - FIG9["R"])  # 0.11
+    err1 = abs(n1.impact_speed - fig9_sim.impact_speed)
+    err2 = abs(n2.impact_speed - fig9_sim.impact_speed)
+    assert err1 < eps * n1.x["A"]          # O(eps)
+    assert err2 < eps**2 * n1.x["A"]       # O(eps^2)
+    assert err2 < err1 / 5                 # clearly smaller (measured ratio ~ 10)
+    f1 = abs(n1.frequency - fig9_sim.frequency)
+    f2 = abs(n2.frequency - fig9_sim.frequency)
+    assert f1 < eps**2 and f2 < f1 / 2     # frequency correction is itself O(eps)
+
+
+@pytest.mark.parametrize("h1", [-0.02, -0.05, -0.1])
+def test_sec44_frequency_against_simulation(h1):
+    m = vi.model("friction-clearance", Delta=1.0, R=0.95, h2=0.0, h3=0.0, h1=h1)  # Fig. 11
+    st = stationary(m, 1)
+    (nt,) = st.nontrivial
+    assert nt.stable
+    _, meas = simulate_to_stationarity(m, 0.0, 1.0, t_chunk=500.0, t_max=5000.0, tol=1e-6,
+                                       window=100)
+    assert meas.stationary, meas.message
+    rel = abs(nt.frequency - meas.frequency) / meas.frequency
+    eps = (1 - 0.95**2) + abs(h1)  # small parameters of Eq. (46): 1 - R^2, |h1_bar|
+    assert rel < eps
+
+
+def test_sec44_frequency_is_eq57_of_the_energy():
+    m = vi.model("friction-clearance", h1=-0.05)
+    (nt,) = stationary(m, 1).nontrivial
+    E = nt.x["E"]
+    omega57 = 1 / (2 / math.pi * math.asin(math.pi / 2 / math.sqrt(2 * E)))  # Eq. (57)
+    assert nt.frequency == pytest.approx(omega57, rel=1e-8)
+
+
+def test_no_nontrivial_solution_when_dissipation_wins():
+    m = vi.model("friction-stop", h1=0.02)  # beta_hat > 0: only the trivial solution
+    st = stationary(m, 1)
+    assert st.status == "none" and not st.nontrivial
+
+
+def test_results_are_immutable_and_serialisable(fig9_orders):
+    st1, _ = fig9_orders
+    with pytest.raises(AttributeError):
+        st1.order = 3
+    d = st1.to_dict()
+    assert d["solutions"][1]["kind"] == "nontrivial"
+    assert np.isfinite(d["solutions"][1]["frequency"])
