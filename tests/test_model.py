@@ -1,0 +1,95 @@
+"""Models: construction from sympy and from safe-parsed strings, validation, numeric views."""
+
+from __future__ import annotations
+
+import pytest
+import sympy as sp
+
+import vibroimpact as vi
+from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym, t_sym, v_sym
+
+BETA = Parameter("beta", 0.02, 0.0, None)
+DELTA = Parameter("Delta", 0.05)
+R = Parameter("R", 0.9, 0.0, 1.0, low_open=True)
+
+
+def test_from_strings_builds_the_same_model_as_sympy():
+    m = ImpactOscillator.from_strings("mine", "-2*beta*v - s", [("-Delta", "lower", "R")],
+                                      [BETA, DELTA, R])
+    assert sp.simplify(m.F - (-2 * BETA.symbol * v_sym - s_sym)) == 0
+    assert m.stops[0].position == -DELTA.symbol and m.stop_position(0) == -0.05
+    assert m.numeric_R(0) == 0.9
+    # the same simulation as the catalogue model with those values (exact stitching both)
+    cat = vi.model("oscillator-stop", beta=0.02, R=0.9, Delta=0.05)
+    a = vi.simulate(m, 0.3, 0.0, 50.0)
+    b = vi.simulate(cat, 0.3, 0.0, 50.0)
+    assert len(a.impacts) == len(b.impacts) > 5
+    assert abs(a.impacts.t - b.impacts.t).max() < 1e-13
+
+
+@pytest.mark.parametrize("text", [
+    "__import__('os').system('echo hi')",
+    "s.__class__",
+    "eval('1')",
+    "open('f')",
+    "lambda: s",
+])
+def test_from_strings_rejects_unsafe_text(text):
+    with pytest.raises(vi.ExpressionError, match="equation of motion"):
+        ImpactOscillator.from_strings("bad", text, [("-Delta", "lower", "R")], [DELTA, R])
+
+
+def test_from_strings_rejects_state_in_stop_position():
+    with pytest.raises(vi.ExpressionError, match="stop 0 position"):
+        ImpactOscillator.from_strings("bad", "-s", [("s - Delta", "lower", "R")], [DELTA, R])
+
+
+def test_undeclared_symbol():
+    k = sp.Symbol("k", real=True)
+    with pytest.raises(vi.ModelError, match=r"undeclared symbol\(s\) \['k'\]"):
+        ImpactOscillator("bad", -k * s_sym, (Stop(0, "lower", 1),))
+
+
+def test_stops_that_leave_no_room():
+    with pytest.raises(vi.ModelError, match="lower stop at 1 is not below the upper stop at -1"):
+        ImpactOscillator("bad", sp.Integer(0), (Stop(1, "lower", 1), Stop(-1, "upper", 1)))
+
+
+def test_reserved_and_duplicate_parameter_names():
+    with pytest.raises(vi.ModelError, match="reserved"):
+        ImpactOscillator("bad", -s_sym, (Stop(0, "lower", 1),), (Parameter("s", 1.0),))
+    with pytest.raises(vi.ModelError, match="duplicate"):
+        ImpactOscillator("bad", -s_sym, (Stop(0, "lower", 1),), (BETA, BETA))
+
+
+def test_restitution_range_on_a_fixed_stop():
+    with pytest.raises(vi.ModelError, match=r"R \(stop 0 of model 'bad'\) = 1.2 is outside .*"
+                                            r"\(0, 1\]"):
+        ImpactOscillator("bad", -s_sym, (Stop(0, "lower", 1.2),))
+
+
+def test_linear_coefficients_detect_linear_flights():
+    assert vi.model("oscillator-stop", beta=0.05).linear_coefficients() == (0.0, 1.0, 0.1)
+    assert vi.model("friction-stop").linear_coefficients() is None
+    assert vi.model("friction-clearance", h1=-0.1, h2=0.0, h3=0.0).linear_coefficients() == (
+        0.0, 1.0, -0.1)
+    forced = ImpactOscillator("f", -s_sym + sp.cos(t_sym), (Stop(-1, "lower", 1),))
+    assert forced.linear_coefficients() is None and not forced.is_autonomous
+
+
+def test_with_params_validates_and_is_a_copy():
+    m = vi.model("oscillator-stop")
+    m2 = m.with_params(beta=0.2)
+    assert m.values["beta"] == 0.01 and m2.values["beta"] == 0.2
+    with pytest.raises(vi.ModelError, match="beta = -1 is outside"):
+        m.with_params(beta=-1)
+
+
+def test_catalogue_lists_all_models_with_references():
+    names = vi.models()
+    assert set(names) == {"oscillator-stop", "mass-clearance", "friction-stop",
+                          "friction-clearance"}
+    for name in names:
+        m = vi.model(name)
+        assert "Thomsen & Fidlin 2008" in m.reference and "Eq." in m.reference
+        assert name in m.describe()
