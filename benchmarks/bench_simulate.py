@@ -9,7 +9,9 @@ Error = max |impact time - reference impact time| over the impacts both runs fou
 count difference is printed): the reference is exact stitching for P1 and vibroimpact's dop853 at
 rtol = 1e-14 for P2 (checked against scipy DOP853 at 1e-13 in tests/test_simulate.py).
 Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impact
-(vibroimpact's method="scipy"). JIT time (first call in a fresh cache) is reported apart.
+(vibroimpact's method="scipy"). Rows "=err M@TOL" are the fastest vibroimpact run (method M at
+tolerance TOL, searched over rtol x 10^(k/2)) whose error is no larger than scipy's: the
+speed-up at equal error. JIT time (first call in a fresh cache) is reported apart.
 
 Run:  python benchmarks/bench_simulate.py [--repeat N]
 """
@@ -76,7 +78,7 @@ def main(argv=None):
         "P2": vi.simulate(*P2, method="dop853", rtol=1e-14, atol=1e-14),
     }
     print(f"reference impacts: P1 {len(refs['P1'].impacts)}, P2 {len(refs['P2'].impacts)}\n")
-    hdr = (f"{'problem':7} {'rtol':>6} {'method':>14} {'time [s]':>10} {'impacts/s':>11} "
+    hdr = (f"{'problem':7} {'rtol':>6} {'method':>20} {'time [s]':>10} {'impacts/s':>11} "
            f"{'error':>9} {'dN':>3} {'speed-up':>9}")
     print(hdr)
     print("-" * len(hdr))
@@ -90,16 +92,31 @@ def main(argv=None):
                 tv, tr = best_time(lambda prob=prob, rtol=rtol, meth=meth: vi.simulate(
                     *prob, method=meth, rtol=rtol, atol=rtol), args.repeat)
                 rows.append((f"vi {meth}", tv, tr))
+            # at equal error: the fastest vibroimpact run whose error is no larger than scipy's
+            e_sc, dn_sc = err(sc, ref)
+            best = None
+            for meth in ("dopri5", "dop853"):
+                for k in range(-2, 7):
+                    tol = min(rtol * 10 ** (k / 2), 1e-3)
+                    x = vi.simulate(*prob, method=meth, rtol=tol, atol=tol)
+                    e_x, dn_x = err(x, ref)
+                    if e_x <= e_sc and dn_x == 0:
+                        tx, _ = best_time(lambda prob=prob, tol=tol, meth=meth: vi.simulate(
+                            *prob, method=meth, rtol=tol, atol=tol), args.repeat)
+                        if best is None or tx < best[1]:
+                            best = (f"{meth}@{tol:.0e}", tx, x)
+            if best is not None:
+                rows.append(("=err " + best[0], best[1], best[2]))
             for label, t, x in rows:
                 e, dn = err(x, ref)
                 sp = f"{ts / t:9.0f}x" if label != "scipy RK45" else ""
-                print(f"{name:7} {rtol:6.0e} {label:>14} {t:10.4f} {len(x.impacts) / t:11.0f} "
+                print(f"{name:7} {rtol:6.0e} {label:>20} {t:10.4f} {len(x.impacts) / t:11.0f} "
                       f"{e:9.1e} {dn:3d} {sp:>10}")
         if name == "P1":
             tv, tr = best_time(lambda: vi.simulate(*P1, method="stitch"), args.repeat)
             e, dn = err(tr, ref)
             rate = len(tr.impacts) / tv
-            print(f"{name:7} {'exact':>6} {'vi stitch':>14} {tv:10.4f} {rate:11.0f} "
+            print(f"{name:7} {'exact':>6} {'vi stitch':>20} {tv:10.4f} {rate:11.0f} "
                   f"{e:9.1e} {dn:3d} {ts / tv:9.0f}x  (vs RK45 at 1e-10)")
     # stitching throughput of the kernel itself on P1 (no Python layer): many impacts
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)

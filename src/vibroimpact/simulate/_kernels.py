@@ -11,7 +11,8 @@ quartic continuous extension of DOPRI5), then re-stepped exactly to the root. Gr
 whose end points are both admissible is still searched for an interior minimum of ``g_i`` at the
 zero of the velocity interpolant, so a touch-and-leave inside one step is not missed. What can
 still be missed: two separate excursions beyond a stop within one step; steps are limited by
-``h_max`` (default a fraction of the unit period of the non-dimensional models) to exclude that.
+the local rate sqrt|dF/ds| + |dF/dv| (at most about a radian of the motion per step) to exclude
+that.
 """
 
 import math
@@ -63,6 +64,11 @@ D6, D7 = -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0
 
 @njit(cache=True, error_model="numpy")
 def rhs(t, s, v, p):  # pragma: no cover - replaced by the generated model module
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def rate(t, s, v, p):  # pragma: no cover - replaced by the generated model module
     return 0.0
 
 
@@ -253,9 +259,9 @@ def _root(kind, y0, w, off, m, target, lo, hi, flo, fhi):
 def _first_contact(s0, v0, s1, v1, w, m, sign, pos):
     """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
 
-    The velocity towards the stop changes sign at most once per step (h_max keeps steps well
-    below a half period), so g is monotone on each side of that zero; this catches the grazing
-    case (both end points admissible, interior minimum beyond the stop).
+    The velocity towards the stop changes sign at most once per step (steps are kept below
+    about a radian of the local motion), so g is monotone on each side of that zero; this
+    catches the grazing case (both end points admissible, interior minimum beyond the stop).
     """
     os_, ov = W_DENSE, W_DENSE + m
     g1 = sign * (s1 - pos)
@@ -366,8 +372,9 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             if autonomous:
                 t_rel = t_end
             else:
+                # scan the contact force at 0.01 time units (or h_max/20) for its sign change
                 t_rel = _release_time(t, t_end, stop_pos[stuck], stop_sign[stuck], p,
-                                      0.05 * h_max)
+                                      min(0.01, 0.05 * h_max))
             t = t_rel
             s = stop_pos[stuck]
             v = 0.0
@@ -385,7 +392,9 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         if nsteps >= max_steps:
             status = MAX_STEPS
             break
-        h = min(h, h_max, t_end - t)
+        # at most ~1 rad of the local motion per step (see rate() in codegen)
+        r = rate(t, s, v, p)
+        h = min(h, h_max, t_end - t, 1.0 / r if r > 0.0 else h_max)
         if h <= 1e-14 * max(1.0, abs(t)):
             if t_end - t <= 1e-14 * max(1.0, abs(t)):
                 status = DONE

@@ -49,16 +49,25 @@ class _Printer(PythonCodePrinter):
 
 
 def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
-    """Source of ``rhs(t, s, v, p)`` for the acceleration ``F`` (parameter i as ``p[i]``)."""
+    """Source of ``rhs(t, s, v, p)`` for the acceleration ``F`` (parameter i as ``p[i]``), and of
+    ``rate(t, s, v, p)``, the local time scale that bounds the integrator's step."""
     names = {s_sym: sp.Symbol("s"), v_sym: sp.Symbol("v"), t_sym: sp.Symbol("t")}
     lines = ["@njit(cache=True, error_model=\"numpy\")", "def rhs(t, s, v, p):"]
     for i, name in enumerate(param_names):
         local = sp.Symbol(f"_p{i}")
         names[sp.Symbol(name, real=True)] = local
         lines.append(f"    {local} = p[{i}]")
-    expr = F.xreplace(names)
-    code = _Printer({"fully_qualified_modules": True, "standard": "python3"}).doprint(expr)
-    lines.append(f"    return float({code})")
+    printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
+    body = lines[2:]
+    lines.append(f"    return float({printer.doprint(F.xreplace(names))})")
+    # local rate sqrt|dF/ds| + |dF/dv|: the kernel keeps rate * h <= 1, so the motion turns
+    # through at most about a radian per step (one velocity zero at most: grazing detection)
+    dFs = sp.diff(F, s_sym).replace(sp.DiracDelta, lambda *a: sp.Integer(0))
+    dFv = sp.diff(F, v_sym).replace(sp.DiracDelta, lambda *a: sp.Integer(0))
+    rate = sp.sqrt(sp.Abs(dFs)) + sp.Abs(dFv)
+    lines += ["", "", '@njit(cache=True, error_model="numpy")', "def rate(t, s, v, p):"]
+    lines += body
+    lines.append(f"    return float({printer.doprint(rate.xreplace(names))})")
     return "\n".join(lines) + "\n"
 
 

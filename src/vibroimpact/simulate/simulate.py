@@ -58,8 +58,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         terminal events (cross-checks only); ``"auto"``: stitch where possible, else dop853
         for rtol < 1e-8 and dopri5 otherwise.
     max_step : float, optional
-        Largest integrator step (default 0.5, an eighth of the unit-frequency period; the
-        grazing detection assumes the velocity changes sign at most once per step).
+        Largest integrator step (default: none). Independently, every step is kept below
+        1 / (sqrt|dF/ds| + |dF/dv|), about a radian of the local motion, because the grazing
+        detection assumes the velocity changes sign at most once per step.
     chatter_velocity : float, optional
         Rebound speed below which a chatter sequence (flights shrinking geometrically towards
         the stop, force pushing into it) is summed in closed form and the mass put at rest on
@@ -85,8 +86,8 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     rtol = check_range("rtol", rtol, 1e-14, 1e-2, error=SimulationError)
     atol = rtol if atol is None else check_range("atol", atol, 0.0, 1.0, low_open=True,
                                                  error=SimulationError)
-    h_max = 0.5 if max_step is None else check_range("max_step", max_step, 0.0, None,
-                                                     low_open=True, error=SimulationError)
+    h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
+                                                          low_open=True, error=SimulationError)
     try:
         model.check_state(s0, v0)
     except VibroImpactError as exc:
@@ -146,7 +147,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         n_cap = 1024
     else:
         q = 0.125 if method == "dop853" else 0.2  # step ~ tolerance^(1/(order+1))
-        n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 2.0 * rtol**q) + 64))
+        n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 1.0, 2.0 * rtol**q) + 64))
     rec = np.empty((5, n_cap))
     imp = np.empty((4, int(min(256, imp_cap))))
     cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
@@ -156,7 +157,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         rec[:, 1] = (t0, s0, state[2], 0.0, 0.0)
         imp[:, 0] = pre_impact
         cnt[K.C_RECORDS], cnt[K.C_IMPACTS] = 2, 1
-    h = min(h_max, 0.5 * rtol ** (0.125 if method == "dop853" else 0.2))
+    h = min(h_max, 0.5 * rtol ** (0.125 if method == "dop853" else 0.2))  # first trial step
     if method == "stitch":
         kd, f0, k, c = kind
         from ._stitching import stitch as kernel_stitch
