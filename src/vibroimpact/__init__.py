@@ -54,3 +54,8 @@ __all__ = [
 from .analysis.measure import Measurement, measure, simulate_to_stationarity  # noqa: E402
 
 __all__ += ["Measurement", "measure", "simulate_to_stationarity"]
+
+# transform: from a model to its standard form (appended)
+from .transform import Transformed, transform  # noqa: E402
+
+__all__ += ["transform", "Transformed"]

@@ -1,0 +1,395 @@
+"""``transform(model)``: from an impact oscillator to the standard form (9)/(58) and back.
+
+A chain is an unfolding (``unfold-lower``, ``unfold-upper``, ``clearance``) followed by a
+slow-variable transformation (``van-der-pol``, ``velocity``, ``energy``); see
+:mod:`~vibroimpact.transform.unfold` and :mod:`~vibroimpact.transform.slow_variables`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from ..averaging import StandardForm
+from ..errors import TransformError
+from ..model import ImpactOscillator, s_sym, v_sym
+from .slow_variables import BUILDERS, SLOW_FORMS, Ordering, SlowForm, make_standard_form
+from .unfold import UNFOLDINGS, Unfolded, unfold
+
+__all__ = ["Transformed", "transform", "CHAINS"]
+
+#: the chains that make sense, with the model class each is meant for
+CHAINS = {
+    ("unfold-lower", "van-der-pol"): "one lower stop near the equilibrium, quasi-linear flight "
+                                     "(Sec. 4.1)",
+    ("unfold-upper", "van-der-pol"): "one upper stop near the equilibrium, quasi-linear flight "
+                                     "(Sec. 4.3, 5.2)",
+    ("clearance", "velocity"): "symmetric clearance, (nearly) free flight (Sec. 4.2)",
+    ("clearance", "energy"): "symmetric clearance, quasi-conservative flight (Sec. 4.4)",
+}
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+@dataclass(frozen=True, eq=False)
+class Transformed:
+    """A model brought to the standard form (9)/(58), with the maps back to (t, s, s').
+
+    Attributes
+    ----------
+    model : ImpactOscillator
+    chain : tuple of str
+        E.g. ``("unfold-lower", "van-der-pol")``.
+    standard_form : StandardForm
+        ``dx/dphi = eps f1 + eps**2 f2 + ...``, ``x+ - x- = eps g1 + ...`` at phi0 + j pi, in the
+        model's parameter symbols ``Symbol(name, real=True)`` (evaluate with eps = 1).
+    eps : sympy.Symbol
+        The bookkeeping symbol.
+    small : tuple of str
+        The parameters declared small (a restitution name R means 1 - R is small).
+    z_system : Unfolded
+        The unfolded system: ``z_system.unfolding`` (s = ...), ``z_system.equation`` (z''),
+        ``z_system.jump`` (z'+ - z'-), ``z_system.text()``.
+    inverse : dict
+        ``{"s": ..., "v": ...}``: s and s' as sympy expressions of x and phi.
+    time : tuple
+        ``("explicit", t(x, phi))`` or ``("rate", dt/dphi(x, phi))``.
+    rhs, jump : tuple of sympy.Expr
+        The *exact* transformed system (before the eps-expansion): ``dx/dphi = rhs`` between
+        jumps and ``x+ - x- = jump(x-)`` at ``phi = jump_phase + j pi``.
+    jump_phase : sympy.Expr
+    order : int
+        Number of eps-orders kept in the standard form.
+    details : dict
+        Intermediate results for display (A', theta', V(z), ...).
+    """
+
+    model: ImpactOscillator
+    chain: tuple
+    standard_form: StandardForm
+    eps: sp.Symbol
+    small: tuple
+    z_system: Unfolded
+    inverse: dict
+    time: tuple
+    rhs: tuple
+    jump: tuple
+    jump_phase: sp.Expr
+    order: int
+    details: dict = field(default_factory=dict)
+    _form: SlowForm | None = field(default=None, repr=False)
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # ------------------------------------------------------------------ numeric helpers
+    @property
+    def x(self) -> tuple:
+        return self.standard_form.x
+
+    @property
+    def phi(self) -> sp.Symbol:
+        return self.standard_form.phi
+
+    def _values(self) -> dict:
+        return {p.symbol: float(self.model.values[p.name]) for p in self.model.parameters}
+
+    def _fn(self, key, expr):
+        if key not in self._cache:
+            e = sp.sympify(expr).xreplace(self._values())
+            self._cache[key] = sp.lambdify((*self.x, self.phi), e, modules=["numpy"])
+        return self._cache[key]
+
+    def _eval(self, key, expr, x, phi):
+        out = self._fn(key, expr)(*x, phi)
+        return np.broadcast_to(np.asarray(out, dtype=float), np.shape(phi)).copy()
+
+    def numeric_rhs(self):
+        """``f(phi, x) -> dx/dphi`` of the exact transformed system (parameters bound)."""
+        fs = [self._fn(("rhs", i), r) for i, r in enumerate(self.rhs)]
+
+        def f(phi, x):
+            return np.array([float(fi(*x, phi)) for fi in fs])
+
+        return f
+
+    def numeric_jump(self):
+        """``j(x-) -> x+ - x-`` of the exact transformed system (parameters bound)."""
+        fs = [self._fn(("jump", i), r) for i, r in enumerate(self.jump)]
+
+        def j(x):
+            return np.array([float(fi(*x, 0.0)) for fi in fs])
+
+        return j
+
+    def to_original(self, x, phi, t0: float = 0.0):
+        """Map standard-form states back to ``(t, s, v)`` of the model (parameters bound).
+
+        Parameters
+        ----------
+        x : array_like, shape (n_state, N)
+        phi : array_like, shape (N,), monotone
+        t0 : float
+            Time at ``phi[0]`` for the "rate" kind (ignored by the "explicit" kind).
+
+        Returns
+        -------
+        t, s, v : ndarray, shape (N,)
+
+        Notes
+        -----
+        For the "rate" kind, ``t = t0 + int dt/dphi`` with 8-point Gauss-Legendre on every
+        sample interval, x interpolated (cubic spline) inside every smooth piece between the
+        jumps; a sample interval that contains a jump is split at it.  Accuracy needs at least a
+        few samples per piece; exact when x is constant on each piece.
+        """
+        phi = np.atleast_1d(np.asarray(phi, dtype=float))
+        x = np.asarray(x, dtype=float).reshape(len(self.x), -1)
+        if x.shape[1] != phi.shape[0]:
+            raise TransformError(f"x has {x.shape[1]} samples but phi has {phi.shape[0]}")
+        s = self._eval("s", self.inverse["s"], x, phi)
+        v = self._eval("v", self.inverse["v"], x, phi)
+        kind, expr = self.time
+        if kind == "explicit":
+            t = self._eval("t", expr, x, phi)
+        else:
+            t = self._integrate_time(x, phi, float(t0))
+        return t, s, v
+
+    def _integrate_time(self, x, phi, t0):
+        n = phi.shape[0]
+        if n == 1:
+            return np.array([t0])
+        d = np.diff(phi)
+        if np.all(d >= 0):
+            return t0 + self._time_increasing(x, phi)
+        if np.all(d <= 0):
+            tr = self._time_increasing(x[:, ::-1], phi[::-1])[::-1]
+            return t0 - (tr[0] - tr)
+        raise TransformError("phi must be monotone for to_original")
+
+    def _time_increasing(self, x, phi):
+        from scipy.interpolate import CubicSpline
+
+        phi0 = float(self.jump_phase)
+        rate = self._fn("rate", self.time[1])
+        piece = np.floor((phi - phi0) / np.pi + 1e-12).astype(int)
+        interps = {}
+        for j in np.unique(piece):
+            idx = np.nonzero(piece == j)[0]
+            pj, xj = phi[idx], x[:, idx]
+            keep = np.concatenate(([True], np.diff(pj) > 0))
+            pj, xj = pj[keep], xj[:, keep]
+            if len(pj) >= 4:
+                interps[j] = CubicSpline(pj, xj, axis=1, extrapolate=True)
+            elif len(pj) >= 2:
+                interps[j] = _Linear(pj, xj)
+            else:
+                interps[j] = (lambda p, c=xj[:, 0]: np.repeat(c[:, None], np.size(p), axis=1))
+
+        def quad(j, a, b):
+            """int_a^b rate(x_j(phi), phi) dphi, vectorized over arrays a, b."""
+            a, b = np.atleast_1d(a), np.atleast_1d(b)
+            nodes = (a[:, None] + (b - a)[:, None] * (_GL_X[None, :] + 1) / 2).ravel()
+            xs = np.asarray(interps[j](nodes)).reshape(x.shape[0], -1)
+            r = np.broadcast_to(np.asarray(rate(*xs, nodes), dtype=float), nodes.shape)
+            return ((b - a) / 2) * (r.reshape(len(a), -1) @ _GL_W)
+
+        dt = np.zeros(len(phi) - 1)
+        same = piece[1:] == piece[:-1]
+        for j in np.unique(piece[:-1][same]):
+            sel = np.nonzero(same & (piece[:-1] == j))[0]
+            dt[sel] = quad(j, phi[sel], phi[sel + 1])
+        for i in np.nonzero(~same)[0]:
+            ja, jb = piece[i], piece[i + 1]
+            b1 = phi0 + (ja + 1) * np.pi
+            bm = phi0 + jb * np.pi
+            tot = quad(ja, phi[i], b1)[0] + quad(jb, bm, phi[i + 1])[0]
+            if jb > ja + 1:  # whole pieces without samples: x of the left sample, frozen
+                tot += quad(ja, b1, bm)[0]
+            dt[i] = tot
+        return np.concatenate(([0.0], np.cumsum(dt)))
+
+    def from_original(self, t, s, v, *, phi_ref=None):
+        """Map model states ``(t, s, s')`` to standard-form ``(x, phi)`` (parameters bound).
+
+        The branch: for a one-sided unfolding z >= 0 (psi in [0, pi]) unless ``phi_ref`` is
+        given, then the branch psi + k pi nearest to ``phi_ref`` (k odd flips the sign of z,
+        keeping z- z+ < 0 at impacts); for the clearance z' > 0 (z increases), z in
+        [-pi/2, 3pi/2) or the 2 pi-shift nearest to ``phi_ref``.
+
+        Returns
+        -------
+        x : ndarray, shape (n_state, N); shape (n_state,) for scalar inputs
+        phi : ndarray, shape (N,); float for scalar inputs
+        """
+        scalar = all(np.ndim(a) == 0 for a in (t, s, v))
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        v = np.atleast_1d(np.asarray(v, dtype=float))
+        t, s, v = np.broadcast_arrays(t, s, v)
+        if phi_ref is not None:
+            phi_ref = np.broadcast_to(np.asarray(phi_ref, dtype=float), t.shape)
+        x, phi = self._form.forward(self._values(), t, s, v, phi_ref)
+        x = np.asarray(x, dtype=float).reshape(len(self.x), -1)
+        phi = np.asarray(phi, dtype=float).reshape(-1)
+        if scalar:
+            return x[:, 0], float(phi[0])
+        return x, phi
+
+    def rate(self, x, phi):
+        """dt/dphi at ``(x, phi)`` (numeric, parameters bound), for the "rate" kind of time."""
+        if self.time[0] != "rate":
+            raise TransformError(f"chain {self.chain}: time is explicit, t = {self.time[1]}")
+        x = np.asarray(x, dtype=float)
+        return self._eval("rate", self.time[1], x.reshape(len(self.x), -1), np.asarray(phi))
+
+    def validity(self, x) -> list[str]:
+        """Messages for the states ``x`` (shape (n_state,) or (n_state, N)) where an assumption
+        of the transformation fails (A not >> |Delta|, energy outside Eq. 49, s' >= v_b, ...);
+        empty when all hold."""
+        x = np.asarray(x, dtype=float).reshape(len(self.x), -1)
+        return list(self._form.checks(self._values(), x))
+
+    # ------------------------------------------------------------------ display
+    def text(self) -> str:
+        lines = [f"model      {self.model.name}", f"chain      {' -> '.join(self.chain)}",
+                 f"small      {', '.join(self.small)}"]
+        lines += ["", "unfolded system:", *("  " + ln for ln in self.z_system.text().splitlines())]
+        lines += ["", "standard form:", *("  " + ln for ln in str(self.standard_form).splitlines())]
+        lines += ["", "inverse:"] + [f"  {k} = {e}" for k, e in self.inverse.items()]
+        lines.append(f"  {'t' if self.time[0] == 'explicit' else 'dt/d' + str(self.phi)} = "
+                     f"{self.time[1]}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.text()
+
+
+class _Linear:
+    """Linear interpolation of the rows of ``xj`` over ``pj``, extrapolated linearly."""
+
+    def __init__(self, pj, xj):
+        self.pj, self.xj = pj, xj
+
+    def __call__(self, p):
+        p = np.asarray(p, dtype=float)
+        pj, xj = self.pj, self.xj
+        i = np.clip(np.searchsorted(pj, p) - 1, 0, len(pj) - 2)
+        w = (p - pj[i]) / (pj[i + 1] - pj[i])
+        return xj[:, i] * (1 - w) + xj[:, i + 1] * w
+
+
+def _auto_chain(m: ImpactOscillator, ordering: Ordering) -> tuple:
+    if len(m.stops) == 1:
+        return ("unfold-lower" if m.stops[0].side == "lower" else "unfold-upper", "van-der-pol")
+    if len(m.stops) == 2:
+        if not m.F.has(s_sym, v_sym):
+            return ("clearance", "velocity")
+        return ("clearance", "energy")
+    raise TransformError(f"model {m.name!r} has {len(m.stops)} stops; the transformations handle "
+                         "one stop (unfolding) or two (a clearance)")
+
+
+def _ordering(m: ImpactOscillator, small, eps) -> Ordering:
+    names = {p.name: p for p in m.parameters}
+    R = m.stops[0].R
+    r_names = sorted({str(s) for st in m.stops for s in st.R.free_symbols})
+    if small is None:
+        chosen = [p.name for p in m.parameters if p.small]
+        chosen += [n for n in r_names if n not in chosen]
+    else:
+        if isinstance(small, str):
+            small = [small]
+        chosen = list(dict.fromkeys(small))
+        bad = [n for n in chosen if n not in names]
+        if bad:
+            raise TransformError(f"small: model {m.name!r} has no parameter(s) {bad}; its "
+                                 f"parameters are {list(names)}")
+    restitution_small = False
+    if isinstance(R, sp.Symbol) and R.name in names:
+        restitution_small = R.name in chosen
+        if not restitution_small:
+            raise TransformError(
+                f"small: the restitution {R.name} is not declared small, so the jump "
+                f"z'+ - z'- = -(1 - {R.name}) z'- is O(1) and no standard form (9) exists; add "
+                f"{R.name!r} to small (it means 1 - {R.name} << 1)")
+    elif R.free_symbols:
+        raise TransformError(
+            f"model {m.name!r}: the restitution R = {R} is an expression of parameters; write it "
+            "as one parameter so that 1 - R can be declared small")
+    else:
+        rv = float(R)
+        if not 0.5 < rv <= 1.0:
+            raise TransformError(f"model {m.name!r}: R = {rv:g} is not near-elastic "
+                                 "(the standard form needs 1 - R small)")
+    scaled = tuple(names[n].symbol for n in chosen
+                   if not (restitution_small and n == getattr(R, "name", None))
+                   and n not in r_names)
+    return Ordering(eps=eps, small=scaled, restitution=R, restitution_small=restitution_small,
+                    names=tuple(chosen))
+
+
+def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
+              chain: Sequence[str] | None = None, order: int = 2) -> Transformed:
+    r"""Bring an impact oscillator to the standard form with small jumps (Eq. 9, 58).
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        A catalogue model or a user model (e.g. :func:`vibroimpact.load_model`).
+    small : sequence of str, optional
+        The parameters that are small (the eps-ordering).  Default: the parameters the model
+        marks ``small=True`` plus the restitution R of the stops (meaning 1 - R << 1).
+    chain : pair of str, optional
+        ``(unfolding, slow variables)``, one of :data:`CHAINS`; default chosen from the model:
+        one stop -> (unfold-lower/upper, van-der-pol); two stops and F free of s, s' ->
+        (clearance, velocity); two stops otherwise -> (clearance, energy).
+    order : int, optional
+        Number of eps-orders kept in the standard form (default 2: enough for
+        ``average(sf, 2)``, which needs the factor 1/(1 + theta') of Eq. 71-72; use
+        ``order=1`` for the printed first-order forms (19), (29), (37), (54)).  Averaging to
+        order N needs ``order >= N``.
+
+    Returns
+    -------
+    Transformed
+
+    Raises
+    ------
+    TransformError
+        With the reason: wrong stop layout for the chain, a stop far from the equilibrium for
+        the one-sided unfolding, a flight that is not quasi-linear/quasi-conservative, an
+        asymmetric clearance, a restitution not declared small, a forced (t-dependent) model...
+
+    Examples
+    --------
+    >>> import vibroimpact as vi
+    >>> tr = vi.transform(vi.model("oscillator-stop"), order=1)
+    >>> tr.chain
+    ('unfold-lower', 'van-der-pol')
+    >>> sl = vi.average(tr.standard_form, 1)     # Eq. (20)
+    """
+    if not isinstance(model, ImpactOscillator):
+        raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise TransformError(f"order must be an integer >= 1, got {order!r}")
+    eps = sp.Symbol("epsilon")
+    ordering = _ordering(model, small, eps)
+    if chain is None:
+        chain = _auto_chain(model, ordering)
+    chain = tuple(chain)
+    if len(chain) != 2 or chain[0] not in UNFOLDINGS or chain[1] not in SLOW_FORMS:
+        raise TransformError(f"chain must be (unfolding, slow variables) with an unfolding in "
+                             f"{UNFOLDINGS} and slow variables in {SLOW_FORMS}; got {chain}")
+    if chain not in CHAINS:
+        raise TransformError(f"chain {chain} is not supported; supported chains: "
+                             + "; ".join(f"{c} ({d})" for c, d in CHAINS.items()))
+    u = unfold(model, chain[0])
+    form = BUILDERS[chain[1]](u, ordering, order, model)
+    sf = make_standard_form(form, ordering)
+    return Transformed(model=model, chain=chain, standard_form=sf, eps=eps,
+                       small=ordering.names, z_system=u, inverse=form.inverse, time=form.time,
+                       rhs=form.rhs, jump=form.jump, jump_phase=form.jump_phase, order=order,
+                       details=form.display, _form=form)
