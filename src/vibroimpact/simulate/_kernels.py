@@ -124,6 +124,19 @@ def _step5(t, s, v, a, h, p, rtol, atol, w):
 
 
 @njit(cache=True, error_model="numpy")
+def _stage8(i, t, s, v, h, p, ks, kv):
+    """Stage i of DOP853: derivatives at y + h sum_j A[i, j] k_j."""
+    ds = 0.0
+    dv = 0.0
+    for j in range(i):
+        ds += DA[i, j] * ks[j]
+        dv += DA[i, j] * kv[j]
+    vi = v + h * dv
+    ks[i] = vi
+    kv[i] = rhs(t + DC[i] * h, s + h * ds, vi, p)
+
+
+@njit(cache=True, error_model="numpy")
 def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
     """One DOP853 step (12 stages + FSAL, 3 more for the 7th-order dense output); fills w.
 
@@ -133,14 +146,7 @@ def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
     ks[0] = v
     kv[0] = a
     for i in range(1, 12):
-        ds = 0.0
-        dv = 0.0
-        for j in range(i):
-            ds += DA[i, j] * ks[j]
-            dv += DA[i, j] * kv[j]
-        vi = v + h * dv
-        ks[i] = vi
-        kv[i] = rhs(t + DC[i] * h, s + h * ds, vi, p)
+        _stage8(i, t, s, v, h, p, ks, kv)
     ds = 0.0
     dv = 0.0
     for j in range(12):
@@ -168,14 +174,7 @@ def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
     w[2] = kv[12]
     w[3] = 0.0 if n5 == 0.0 and n3 == 0.0 else abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * 2.0)
     for i in range(13, 16):
-        ds = 0.0
-        dv = 0.0
-        for j in range(i):
-            ds += DA[i, j] * ks[j]
-            dv += DA[i, j] * kv[j]
-        vi = v + h * dv
-        ks[i] = vi
-        kv[i] = rhs(t + DC[i] * h, s + h * ds, vi, p)
+        _stage8(i, t, s, v, h, p, ks, kv)
     dsy = s1 - s
     dvy = v1 - v
     w[4] = dsy
