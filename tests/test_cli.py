@@ -45,7 +45,7 @@ def test_models_lists_all_four(capsys):
     for name in vi.models():
         assert name in out
     assert set(vi.models()) == {"oscillator-stop", "mass-clearance", "friction-stop",
-                                "friction-clearance"}
+                                "friction-clearance", "forced-stop", "forced-clearance"}
     assert "(0, 1]" in out  # R's range is shown with the defaults
 
 

@@ -88,7 +88,7 @@ def test_with_params_validates_and_is_a_copy():
 def test_catalogue_lists_all_models_with_references():
     names = vi.models()
     assert set(names) == {"oscillator-stop", "mass-clearance", "friction-stop",
-                          "friction-clearance"}
+                          "friction-clearance", "forced-stop", "forced-clearance"}
     for name in names:
         m = vi.model(name)
         assert "Thomsen & Fidlin 2008" in m.reference and "Eq." in m.reference

@@ -10,13 +10,15 @@ from collections.abc import Callable
 
 from ..errors import ModelError
 from ..model import ImpactOscillator
-from . import friction, mass_clearance, oscillator_stop
+from . import forced, friction, mass_clearance, oscillator_stop
 
 _REGISTRY: dict[str, Callable[[], ImpactOscillator]] = {
     "oscillator-stop": oscillator_stop.build,
     "mass-clearance": mass_clearance.build,
     "friction-stop": friction.build_stop,
     "friction-clearance": friction.build_clearance,
+    "forced-stop": forced.build_stop,
+    "forced-clearance": forced.build_clearance,
 }
 
 
