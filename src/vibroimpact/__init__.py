@@ -59,3 +59,9 @@ __all__ += ["Measurement", "measure", "simulate_to_stationarity"]
 from .transform import Transformed, transform  # noqa: E402
 
 __all__ += ["transform", "Transformed"]
+
+# sweeps: one task per grid point on serial / processes / dask executors (appended)
+from .sweep import SweepError, SweepResult  # noqa: E402
+from .sweep import sweep as sweep  # noqa: E402  (the function; the module: vibroimpact.sweep)
+
+__all__ += ["sweep", "SweepResult", "SweepError"]

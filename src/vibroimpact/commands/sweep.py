@@ -1,0 +1,231 @@
+"""``vibroimpact sweep MODEL --vary NAME=SPEC ...``: a parameter sweep from the command line.
+
+A thin layer over :func:`vibroimpact.sweep`: parse the grid, run, print the summary table
+(stdout), the progress bar on stderr. Exit code 0 when the sweep completed (failing points are
+rows with status ``error``, listed in the summary), 1 when every point failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from ..cli import EXIT_ERROR, EXIT_OK, _assignment, _number
+
+_WHAT = ("both", "simulate", "stationary")
+
+
+def _vary(text: str) -> tuple[str, list[float]]:
+    """``NAME=START:STOP:NUM[:log]``, ``NAME=V1,V2,...`` or ``NAME=V`` -> (name, values)."""
+    name, sep, spec = text.partition("=")
+    name, spec = name.strip(), spec.strip()
+    if not sep or not name or not spec:
+        raise argparse.ArgumentTypeError(
+            f"expected NAME=START:STOP:NUM or NAME=V1,V2,... (e.g. Delta=0.0025:0.2:40), "
+            f"got {text!r}")
+    try:
+        if ":" in spec:
+            parts = spec.split(":")
+            log = len(parts) == 4 and parts[3].strip().lower() == "log"
+            if len(parts) not in (3, 4) or (len(parts) == 4 and not log):
+                raise ValueError
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1:
+                raise ValueError
+            if log:
+                if a <= 0 or b <= 0:
+                    raise argparse.ArgumentTypeError(
+                        f"a log-spaced range needs positive ends, got {text!r}")
+                values = np.geomspace(a, b, n)
+            else:
+                values = np.linspace(a, b, n)
+            return name, [float(v) for v in values]
+        return name, [float(v) for v in spec.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"cannot read the values of {name} in {text!r}: use START:STOP:NUM (NUM >= 1 "
+            "points, ends included), START:STOP:NUM:log, or a comma-separated list") from None
+
+
+def _orders(text: str) -> tuple[int, ...]:
+    try:
+        orders = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--order expects e.g. 1,2, got {text!r}") from None
+    if not orders or any(k < 1 for k in orders):
+        raise argparse.ArgumentTypeError(f"--order expects positive integers, got {text!r}")
+    return orders
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return n
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "sweep", help="run a parameter sweep (simulation and/or stationary predictions)",
+        description="Sweep a model over a grid of parameter values (the Cartesian product of "
+        "every --vary): simulate each point to stationarity and measure it, compute the "
+        "stationary predictions of order 1, 2, or both. Points run on local processes "
+        "(default), serially, or on a dask cluster; with --out the rows are written as they "
+        "finish and a re-run resumes where an interrupted one stopped.")
+    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or model file")
+    p.add_argument("--vary", action="append", type=_vary, default=[], required=True,
+                   metavar="NAME=SPEC", help="a grid axis (repeatable): START:STOP:NUM "
+                   "(linspace), START:STOP:NUM:log, or V1,V2,...; e.g. Delta=0.0025:0.2:40")
+    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
+                   metavar="NAME=VALUE", help="fix a parameter (repeatable), e.g. --set R=0.99")
+    p.add_argument("--what", choices=_WHAT, default="both",
+                   help="simulate (to stationarity, measured), stationary (predictions) or "
+                   "both (default)")
+    p.add_argument("--order", type=_orders, default=(1, 2), metavar="K[,K]",
+                   help="orders of the stationary predictions (default 1,2)")
+    p.add_argument("--executor", choices=("processes", "serial", "dask"), default=None,
+                   help="where points run (default processes; dask with --scheduler)")
+    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="worker processes (or dask LocalCluster workers); default: all CPUs")
+    p.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    g = p.add_argument_group("simulation (--what simulate|both)")
+    g.add_argument("--s0", type=_number, default=None,
+                   help="initial displacement (default per model: the paper's figures)")
+    g.add_argument("--v0", type=_number, default=None, help="initial velocity (same)")
+    g.add_argument("--t-max", dest="t_max", type=_number, default=None,
+                   help="longest simulated time (default 20000)")
+    g.add_argument("--t-chunk", dest="t_chunk", type=_number, default=None,
+                   help="simulate in chunks of this length, checking stationarity after each "
+                   "(default 500)")
+    g.add_argument("--tol", type=_number, default=None,
+                   help="stationary when the impact speed drifts less than this over the "
+                   "window (default 1e-4)")
+    g.add_argument("--window", type=_positive_int, default=None,
+                   help="impacts measured (default 50)")
+    g.add_argument("--rtol", type=_number, default=None, help="integrator tolerance "
+                   "(default 1e-10)")
+    p.add_argument("--out", metavar="CSV", help="write rows as points finish; resume from it")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="with --out: recompute the points recorded as errors")
+    p.add_argument("--plot", metavar="PNG", help="plot the results against the first --vary")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+
+
+def run(args) -> int:
+    from ..sweep import sweep
+
+    varied: dict[str, list[float]] = {}
+    for name, values in args.vary:
+        if name in varied:
+            from ..sweep import SweepError
+
+            raise SweepError(f"--vary {name} given twice; give each parameter once")
+        varied[name] = values
+    options: dict[str, object] = {}
+    if args.what != "simulate":
+        options["orders"] = tuple(args.order)
+    if args.what != "stationary":
+        for key in ("s0", "v0", "t_max", "t_chunk", "tol", "window", "rtol"):
+            val = getattr(args, key)
+            if val is not None:
+                options[key] = val
+    executor = args.executor or ("dask" if args.scheduler else "processes")
+    res = sweep(args.what, varied, dict(args.params), model=args.model, executor=executor,
+                workers=args.workers, scheduler=args.scheduler, out=args.out,
+                progress=not args.no_progress, options=options,
+                retry_failed=args.retry_failed)
+    files = [args.out] if args.out else []
+    if args.plot:
+        plot_sweep(res, args.plot)
+        files.append(args.plot)
+    if args.json:
+        print(json.dumps({"task": res.task, "model": res.model, "varied": list(res.varied),
+                          "fixed": res.fixed, "status_counts": res.status_counts,
+                          "n_computed": res.n_computed, "n_resumed": res.n_resumed,
+                          "elapsed": res.elapsed, "executor": res.executor, "files": files,
+                          "rows": [_jsonable(r) for r in res.rows]}, indent=2))
+    else:
+        print(res.summary())
+        if args.plot:
+            print(f"wrote {args.plot}")
+    if res.rows and res.n_failed == len(res.rows):
+        print("vibroimpact: error: every point of the sweep failed: "
+              f"{res.rows[0].get('message')}", file=sys.stderr)
+        return EXIT_ERROR
+    return EXIT_OK
+
+
+def _jsonable(row):
+    out = {}
+    for k, v in row.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            v = None if math.isnan(v) else str(v)
+        elif isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def plot_sweep(res, path: str) -> None:
+    """Measured (circles) and predicted (order 1 solid, order 2 dotted) impact speed and
+    frequency against the first varied parameter, one curve per value of the others."""
+    from matplotlib.figure import Figure
+
+    x_name = next(iter(res.varied))
+    others = [k for k in res.varied if k != x_name]
+    cols = res.columns
+    orders = sorted({c.split("_")[0][5:] for c in cols if c.startswith("order")
+                     and c.endswith("_impact_speed")})
+    panels = [("impact_speed", "impact speed |v-|"), ("frequency", "frequency ω")]
+    if not any(c in cols for c in ("sim_impact_speed",
+                                   *(f"order{k}_impact_speed" for k in orders))):
+        panels = [(c, c) for c in cols if c not in ("index", "elapsed", "attempts", x_name)
+                  and all(isinstance(r.get(c), int | float) and not isinstance(r.get(c), bool)
+                          for r in res.rows)][:2]
+    fig = Figure(figsize=(8.0, 3.2 * max(len(panels), 1)), layout="constrained")
+    axes = fig.subplots(max(len(panels), 1), 1, sharex=True, squeeze=False)[:, 0]
+    groups: dict[tuple, list] = {}
+    for r in res.rows:
+        groups.setdefault(tuple(r[k] for k in others), []).append(r)
+    styles = {"1": "-", "2": ":"}
+    for ax, (col, label) in zip(axes, panels, strict=False):
+        for gi, (gkey, rows) in enumerate(groups.items()):
+            color = f"C{gi % 10}"
+            suffix = ", ".join(f"{k}={v:g}" for k, v in zip(others, gkey, strict=True))
+            suffix = f" ({suffix})" if suffix else ""
+            x = np.array([r[x_name] for r in rows], dtype=float)
+            order_ix = np.argsort(x)
+
+            def series(c, rows=rows, order_ix=order_ix):
+                y = np.array([np.nan if r.get(c) is None else r.get(c) for r in rows],
+                             dtype=float)
+                return y[order_ix]
+
+            xs = x[order_ix]
+            if f"sim_{col}" in cols:
+                ax.plot(xs, series(f"sim_{col}"), "o", ms=4, mfc="none", color=color,
+                        label="simulation" + suffix)
+            for k in orders:
+                if f"order{k}_{col}" in cols:
+                    ax.plot(xs, series(f"order{k}_{col}"), styles.get(k, "--"), color=color,
+                            label=f"order {k}" + suffix)
+            if col in cols:
+                ax.plot(xs, series(col), "o-", ms=3, color=color, label=col + suffix)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel(x_name)
+    fixed = ", ".join(f"{k}={v:g}" if isinstance(v, int | float) else f"{k}={v}"
+                      for k, v in res.fixed.items())
+    fig.suptitle(f"{res.model or res.task}: sweep over {x_name}" + (f"; {fixed}" if fixed
+                                                                     else ""), fontsize=10)
+    fig.savefig(path, dpi=120)
