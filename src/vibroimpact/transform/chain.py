@@ -98,7 +98,8 @@ class Transformed:
     def _fn(self, key, expr):
         if key not in self._cache:
             e = sp.sympify(expr).xreplace(self._values())
-            self._cache[key] = sp.lambdify((*self.x, self.phi), e, modules=["numpy"])
+            self._cache[key] = sp.lambdify((*self.x, self.phi), e,
+                                           modules=[{"sign": _sign_right}, "numpy"])
         return self._cache[key]
 
     def _eval(self, key, expr, x, phi):
@@ -170,7 +171,7 @@ class Transformed:
         raise TransformError("phi must be monotone for to_original")
 
     def _time_increasing(self, x, phi):
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import CubicSpline, make_interp_spline
 
         phi0 = float(self.jump_phase)
         rate = self._fn("rate", self.time[1])
@@ -181,7 +182,9 @@ class Transformed:
             pj, xj = phi[idx], x[:, idx]
             keep = np.concatenate(([True], np.diff(pj) > 0))
             pj, xj = pj[keep], xj[:, keep]
-            if len(pj) >= 4:
+            if len(pj) >= 6:
+                interps[j] = make_interp_spline(pj, xj, k=5, axis=1)
+            elif len(pj) >= 4:
                 interps[j] = CubicSpline(pj, xj, axis=1, extrapolate=True)
             elif len(pj) >= 2:
                 interps[j] = _Linear(pj, xj)
@@ -243,7 +246,11 @@ class Transformed:
         if self.time[0] != "rate":
             raise TransformError(f"chain {self.chain}: time is explicit, t = {self.time[1]}")
         x = np.asarray(x, dtype=float)
-        return self._eval("rate", self.time[1], x.reshape(len(self.x), -1), np.asarray(phi))
+        scalar = x.ndim == 1 and np.ndim(phi) == 0
+        x = x.reshape(len(self.x), -1)
+        phi = np.broadcast_to(np.asarray(phi, dtype=float), (x.shape[1],))
+        out = self._eval("rate", self.time[1], x, phi)
+        return float(out[0]) if scalar else out
 
     def validity(self, x) -> list[str]:
         """Messages for the states ``x`` (shape (n_state,) or (n_state, N)) where an assumption
@@ -265,6 +272,12 @@ class Transformed:
 
     def __str__(self) -> str:
         return self.text()
+
+
+def _sign_right(x):
+    """sgn with sgn(0) = 1: at psi = j pi exactly, the state after the jump (right limit)."""
+    x = np.asarray(x, dtype=float)
+    return np.where(x == 0, 1.0, np.sign(x))
 
 
 class _Linear:
