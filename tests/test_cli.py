@@ -165,11 +165,12 @@ def test_error_in_subprocess_has_no_traceback():
 
 
 def test_reproduce_one_figure(capsys, tmp_path):
-    code, out, err = run(capsys, ["reproduce", "--out", str(tmp_path), "--only", "fig6",
-                                  "--no-progress"])
+    code, out, err = run(capsys, ["reproduce", "fig1", "--out", str(tmp_path), "--no-progress"])
     assert code == 0, err
-    assert out.split() == [str(tmp_path / "fig6.csv"), str(tmp_path / "fig6.png")]
-    assert (tmp_path / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+    assert out.split() == [str(tmp_path / n) for n in
+                           ("fig1.csv", "fig1.png", "fig1.svg", "report.md")]
+    assert (tmp_path / "fig1.png").read_bytes()[:4] == b"\x89PNG"
+    assert "Fig. 1" in (tmp_path / "report.md").read_text()
 
 
 @pytest.mark.slow
@@ -180,9 +181,10 @@ def test_reproduce_all(capsys, tmp_path):
     assert code == 0, err
     written = out.split()
     names = {p.rsplit("/", 1)[-1] for p in written}
-    assert {"fig3.png", "fig6.png", "fig9.png", "fig11.png"} <= names
-    assert {"fig3a.csv", "fig3b.csv", "fig3c.csv", "fig3d.csv", "fig6.csv", "fig9.csv",
-            "fig11.csv"} <= names
+    for k in (1, 3, 5, 6, 8, 9, 10, 11, 12):
+        assert {f"fig{k}.png", f"fig{k}.svg"} <= names
+    assert {"fig3a.csv", "fig3d.csv", "fig6.csv", "fig9.csv", "fig11_sim.csv", "fig12.csv",
+            "report.md"} <= names
     for p in written:
         assert (out_dir / p.rsplit("/", 1)[-1]).stat().st_size > 0
     assert "reproduce" in err  # the tqdm progress bar goes to stderr

@@ -68,10 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?", help="describe only this model (equation, stops, ...)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
-    p = sub.add_parser("simulate", help="simulate a catalogue model",
-                       description="Event-driven simulation of a catalogue model from (s0, v0) "
-                       "at t = 0 to t_end; prints a summary.")
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models')")
+    p = sub.add_parser("simulate", help="simulate a catalogue model or a model file",
+                       description="Event-driven simulation of a catalogue model or a TOML user "
+                       "model file from (s0, v0) at t = 0 to t_end; prints a summary.")
+    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or path of a TOML "
+                   "model file (see examples/duffing_stop.toml)")
     p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
                    metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set beta=0.01")
     p.add_argument("--s0", type=_number, required=True, help="initial displacement")
@@ -85,14 +86,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="write a plot of s(t) and s'(t) to this file")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
-    p = sub.add_parser("reproduce", help="simulate the systems of the paper's figures",
-                       description="Simulate the systems of Thomsen & Fidlin (2008), Figs. 3, 6, "
-                       "9 and 11, with the parameters of their captions; write PNG plots and CSV "
-                       "data (interim: simulation only, no analytical prediction yet).")
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures and report.md",
+                       description="Regenerate Figs. 1, 3, 5, 6, 8, 9, 10, 11 and 12 of Thomsen & "
+                       "Fidlin (2008) from scratch: analytical predictions derived from the models "
+                       "(transformation + averaging) against simulations. Writes PNG, SVG, the CSV "
+                       "data of each figure and DIR/report.md (tables of errors, parameters, "
+                       "conventions, errata).")
+    p.add_argument("figures", nargs="*", metavar="FIG",
+                   help="figures to make, e.g. fig3 or 3 (default: all)")
     p.add_argument("--out", default="figures", metavar="DIR",
                    help="output directory (default: figures)")
     p.add_argument("--only", action="append", metavar="FIG",
-                   help="only this figure, e.g. fig3 (repeatable)")
+                   help="same as the positional FIG (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     for _name, mod in _plugins():
         mod.add_parser(sub)
@@ -213,10 +218,10 @@ def _save_plot(traj, model, path: str) -> None:
 
 
 def _cmd_simulate(args) -> int:
-    from .catalog import model
+    from .model_file import resolve_model
     from .simulate import simulate
 
-    m = model(args.model, **dict(args.params))
+    m = resolve_model(args.model, dict(args.params))
     traj = simulate(m, args.s0, args.v0, args.t_end, rtol=args.rtol, method=args.method)
     files = []
     if args.out:
@@ -240,9 +245,11 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .figures import reproduce_simulations
+    from .figures import reproduce
 
-    files = reproduce_simulations(args.out, progress=not args.no_progress, only=args.only)
+    figs = [*args.figures, *(args.only or [])]
+    command = "vibroimpact reproduce " + " ".join([*figs, "--out", args.out])
+    files = reproduce(args.out, figs or None, progress=not args.no_progress, command=command)
     for f in files:
         print(f)
     return EXIT_OK

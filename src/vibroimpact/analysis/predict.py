@@ -8,280 +8,57 @@
    the initial phase),
 4. back-transformation x = x1 + eps x2 + ... -> (t, s, s').
 
-The transformation comes from ``vibroimpact.transform`` (issue 4) when it is importable; until then
-an equivalent private derivation from the model's equation of motion is used (:class:`_Bridge`):
-nothing of the paper's results is typed in, everything is derived symbolically from ``model.F`` and
+The transformation is :func:`vibroimpact.transform` (default chain and ordering: the parameters
+the catalogue marks small and 1 - R; the jump map at an impact taken exactly as eps g1, g2 = 0, as
+in Eq. 73). Nothing of the paper's results is typed in: everything is derived from ``model.F`` and
 ``model.stops``.
-
-Ordering convention (the paper's, Eq. 12, 34, 46 and 73): every parameter flagged ``small`` in the
-catalogue is O(eps), and so is 1 - R; the jump map at an impact is taken exactly as eps g1 (g2 = 0,
-as in Eq. 73), the equations between impacts are expanded in eps to the order of the averaging.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from functools import lru_cache
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
 
 from ..errors import VibroImpactError
 
-__all__ = ["Prediction", "predict", "transformed"]
+__all__ = ["Prediction", "predict", "predict_stationary", "transformed"]
 
 _EPS = sp.Symbol("epsilon")
 
 
 # ---------------------------------------------------------------------------- the transformation
-@dataclass(frozen=True, eq=False)
-class _Bridge:
-    """A transformed model (the interface of issue 4's ``Transformed``), derived from the model.
-
-    kind ``"vdp"``: one stop at s = d on side sigma (+1 lower, -1 upper): unfolding
-    s = d + sigma |z| (Eq. 13, 35), van der Pol z = A sin psi, z' = A cos psi, psi = t + theta
-    (Eq. 15); state (A, theta), independent variable psi, jumps at psi = j pi, t = psi - theta.
-
-    kind ``"energy"``: two symmetric stops at s = -D, D: unfolding s = (2D/pi) Pi(z) (Eq. 25, 44),
-    energy E = z'^2/2 + V(z) of the unperturbed part (Eq. 47-48, 51), z the independent variable,
-    jumps at z = pi/2 + j pi, dt/dz = 1/sqrt(2(E - V(z))).
-    """
-
-    model: Any
-    kind: str
-    chain: tuple
-    standard_form: Any
-    eps: sp.Symbol
-    small: tuple
-    inverse: dict
-    time: tuple
-    extra: dict = field(default_factory=dict)
-
-    # -- numeric maps ------------------------------------------------------------------------
-    def _pvals(self):
-        return {p.name: float(self.model.values[p.name]) for p in self.model.parameters}
-
-    def to_original(self, x, phi, t0: float = 0.0):
-        """(x, phi) -> (t, s, v); for ``kind == "vdp"`` t = psi - theta (t0 ignored)."""
-        x = np.asarray(x, dtype=float)
-        phi = np.asarray(phi, dtype=float)
-        pv = self._pvals()
-        if self.kind == "vdp":
-            A, th = x[0], x[1]
-            d, sig = self.extra["d"], self.extra["sigma"]
-            sn = np.sin(phi)
-            s = d + sig * A * np.abs(sn)
-            v = sig * A * np.cos(phi) * np.sign(sn)
-            return phi - th, s, v
-        E = 0.5 * x[0] ** 2 if self.kind == "speed" else x[0]
-        D = pv["Delta"]
-        z, M, Pi = _fold(phi)
-        V = self.extra["V"](Pi)
-        s = 2 * D / np.pi * Pi
-        v = 2 * D / np.pi * M * np.sqrt(np.maximum(2 * (E - V), 0.0))
-        return np.full_like(s, np.nan) if t0 is None else np.asarray(t0) + 0 * s, s, v
-
-    def from_original(self, t, s, v):
-        """(t, s, v) -> (x, phi) on the branch z >= 0 (vdp) or z in [-pi/2, 3pi/2) (energy)."""
-        pv = self._pvals()
-        if self.kind == "vdp":
-            d, sig = self.extra["d"], self.extra["sigma"]
-            z = sig * (s - d)
-            zd = sig * v
-            if z < -1e-12:
-                raise VibroImpactError(f"s = {s} is beyond the stop at {d}")
-            z = max(z, 0.0)
-            A = math.hypot(z, zd)
-            psi = math.atan2(z, zd)
-            return np.array([A, psi - t]), psi
-        D = pv["Delta"]
-        if abs(s) > D + 1e-12:
-            raise VibroImpactError(f"|s| = {abs(s)} is beyond the stops at +-{D}")
-        zeta = math.pi * max(-D, min(D, s)) / (2 * D)
-        z = zeta if v >= 0 else math.pi - zeta
-        zd = math.pi * abs(v) / (2 * D)
-        E = 0.5 * zd * zd + float(self.extra["V"](np.asarray(zeta)))
-        if self.kind == "speed":
-            return np.array([zd]), z
-        return np.array([E]), z
-
-    def rate(self, x, phi):
-        """dt/dphi at (x, phi) for the energy form."""
-        E = np.asarray(x, dtype=float)[0]
-        if self.kind == "speed":
-            E = 0.5 * E**2
-        _, _, Pi = _fold(np.asarray(phi, dtype=float))
-        return 1.0 / np.sqrt(np.maximum(2 * (E - self.extra["V"](Pi)), 1e-300))
-
-    def validity(self, x) -> list[str]:
-        """Conditions of the averaging theorem that fail or are marginal at state x."""
-        pv = self._pvals()
-        out = []
-        for name in self.extra["small_names"]:
-            if abs(pv[name]) > 0.2:
-                out.append(f"small parameter {name} = {pv[name]:g} is not small (|{name}| > 0.2)")
-        R = min(self.model.numeric_R(i) for i in range(len(self.model.stops)))
-        if 1 - R > 0.2:
-            out.append(f"1 - R = {1 - R:g} is not small (> 0.2)")
-        x = np.asarray(x, dtype=float)
-        if self.kind == "vdp":
-            A = float(np.min(x[0]))
-            D = abs(pv.get("Delta", 0.0))
-            if A <= D:
-                out.append(f"amplitude A = {A:.3g} <= |Delta| = {D:g}: the condition A >> |Delta|"
-                           " (boundedness of Delta/A, below Eq. 19) fails; the prediction does not"
-                           " hold (grazing or no impacts)")
-            elif A < 5 * D:
-                out.append(f"amplitude A = {A:.3g} is not >> |Delta| = {D:g} (A < 5|Delta|)")
-        else:
-            E = float(np.min(x[0]))
-            if self.kind == "speed":
-                E = 0.5 * E**2
-            vmax = float(self.extra["V"](np.asarray(np.pi / 2)))
-            if E <= vmax * (1 + 1e-9):
-                out.append(f"energy E = {E:.4g} <= V(pi/2) = {vmax:.4g}: the mass no longer "
-                           "reaches the stops (Eq. 49), no impacts")
-        return out
+_KINDS = {"van-der-pol": "vdp", "velocity": "speed", "energy": "energy"}
 
 
-def _fold(phi):
-    """z reduced to [-pi/2, 3pi/2), M = sgn(cos z), Pi(z) = arcsin(sin z) (Eq. 24)."""
-    z = np.mod(np.asarray(phi, dtype=float) + np.pi / 2, 2 * np.pi) - np.pi / 2
-    first = z < np.pi / 2
-    M = np.where(first, 1.0, -1.0)
-    Pi = np.where(first, z, np.pi - z)
-    return z, M, Pi
-
-
-def _scaled(model, expr):
-    """Substitute p -> eps p for the small parameters and R -> 1 - eps (1 - R)."""
-    sub = {p.symbol: _EPS * p.symbol for p in model.parameters if p.small}
-    return sp.sympify(expr).subs(sub, simultaneous=True)
-
-
-@lru_cache(maxsize=32)
-def _bridge_cached(model_name, F, stops, params, order):
-    from ..averaging import StandardForm
-    from ..model import s_sym, t_sym, v_sym
-
-    if F.has(t_sym):
-        raise VibroImpactError("predictions need an autonomous model (no explicit t in F)")
-    small = tuple(p.symbol for p in params if p.small)
-    small_names = tuple(p.name for p in params if p.small)
-
-    class _M:  # minimal stand-in for scaling
-        parameters = params
-
-    if len(stops) == 1:
-        (st,) = stops
-        d, sig = st.position, st.sign
-        A = sp.Symbol("A", positive=True)
-        th, psi = sp.Symbol("theta", real=True), sp.Symbol("psi", real=True)
-        sn, cs = sp.sin(psi), sp.cos(psi)
-        z, zd = A * sn, A * cs
-        # s = d + sig |z|, s' = sig sgn(z) z', s'' = sig sgn(z) z''  =>  z'' = sig sgn(z) F
-        # sgn(z) = S = sign(sin psi), |z| = S A sin psi, S**2 = 1 (reduced before the expansion)
-        S = sp.Symbol("S_sign")
-        zdd = sig * S * F.subs({s_sym: d + sig * S * z, v_sym: sig * S * zd}, simultaneous=True)
-        G = sp.expand(zdd + z)  # z'' + z = G: the perturbation of the unperturbed oscillator
-        G = G.replace(lambda e: e.is_Pow and e.base == S, lambda e: S ** (e.exp % 2))
-        G = G.subs(S, sp.sign(sn))
-        Adot = G * cs
-        thdot = -G * sn / A
-        rhs = [_scaled(_M, Adot / (1 + thdot)), _scaled(_M, thdot / (1 + thdot))]
-        # the jump A+ = R A- (z' -> R z' at z = 0, psi continuous) is taken exactly as eps g1
-        sf = StandardForm.from_series(x=(A, th), phi=psi, rhs=rhs,
-                                      jump=[-_EPS * (1 - st.R) * A, 0], eps=_EPS, order=order,
-                                      domain={A: (1e-3, 1e3)}, small=small,
-                                      names=("A", "theta"))
-        chain = (f"unfold s = {d} {'+' if sig > 0 else '-'} |z|", "van der Pol z = A sin psi")
-        inverse = {"s": d + sig * A * sp.Abs(sn), "v": sig * A * cs * sp.sign(sn)}
-        return dict(kind="vdp", chain=chain, standard_form=sf, small=small, inverse=inverse,
-                    time=("explicit", psi - th), extra={"sigma": sig, "small_names": small_names,
-                                                        "d_expr": d})
-    # two stops: symmetric clearance |s| <= Delta
-    pos = sorted(stops, key=lambda s: s.sign, reverse=True)  # lower first
-    D = pos[1].position
-    if sp.simplify(pos[0].position + D) != 0 or sp.simplify(pos[0].R - pos[1].R) != 0:
-        raise VibroImpactError("two-stop predictions need a symmetric clearance |s| <= Delta "
-                               "with equal restitution at both stops")
-    Rs = pos[0].R
-    E = sp.Symbol("E", positive=True)
-    z = sp.Symbol("z", real=True)
-    zeta = sp.Symbol("zeta", real=True)
-    zero = {p: 0 for p in small}
-    F0 = sp.expand(F.subs(zero))
-    if F0.has(v_sym):
-        raise VibroImpactError("the energy transformation needs an unperturbed part F0(s) "
-                               "without velocity dependence")
-    if F0 == 0:
-        # free flight between the stops (Eq. 27-29): the state is the unfolded speed v = z',
-        # dv/dz = z''/z' = (pi/2D) M F / v, jump v+ - v- = -(1 - R) v-
-        vz = sp.Symbol("v_z", positive=True)
-        pieces = []
-        for Pi_z, M in ((z, 1), (sp.pi - z, -1)):
-            dv = (sp.pi / (2 * D)) * M * F.subs({s_sym: 2 * D / sp.pi * Pi_z,
-                                                 v_sym: 2 * D / sp.pi * M * vz},
-                                                simultaneous=True) / vz
-            pieces.append(sp.expand(_scaled(_M, dv)))
-        f = [[tuple(p.coeff(_EPS, k) for p in pieces)] for k in range(1, order + 1)]
-        g = [[-(1 - Rs) * vz]] + [[0]] * (order - 1)
-        sf = StandardForm(x=(vz,), phi=z, f=f, g=g, eps=_EPS, jump_phase=-sp.pi / 2,
-                          small=small, names=("v",))
-        chain = (f"unfold s = (2 {D}/pi) Pi(z)", "velocity v = z', z independent")
-        return dict(kind="speed", chain=chain, standard_form=sf, small=small,
-                    inverse={"s": 2 * D / sp.pi * sp.asin(sp.sin(z)),
-                             "v": 2 * D / sp.pi * sp.sign(sp.cos(z)) * vz},
-                    time=("rate", 1 / vz), extra={"V1": sp.S.Zero, "zsym": z,
-                                                  "small_names": small_names, "speed": True})
-    # V'(z) = -(pi/2D) M F0(s(z)); on (-pi/2, pi/2) M = 1, Pi = z
-    V1 = sp.integrate(-(sp.pi / (2 * D)) * F0.subs(s_sym, 2 * D * zeta / sp.pi), (zeta, 0, z))
-    V1 = sp.simplify(V1)
-    pieces = []
-    for Pi_z, M in ((z, 1), (sp.pi - z, -1)):
-        Vz = V1.subs(z, Pi_z)
-        zdot = sp.sqrt(2 * (E - Vz))
-        s_z = 2 * D / sp.pi * Pi_z
-        v_z = 2 * D / sp.pi * M * zdot
-        dE = (sp.pi / (2 * D)) * M * (F - F0).subs({s_sym: s_z, v_sym: v_z}, simultaneous=True)
-        pieces.append(sp.expand(_scaled(_M, dE)))
-    f = []
-    for k in range(1, order + 1):
-        f.append([tuple(p.coeff(_EPS, k) for p in pieces)])
-    Vmax = V1.subs(z, sp.pi / 2)
-    g = [[-(1 - Rs**2) * (E - Vmax)]] + [[0]] * (order - 1)
-    sf = StandardForm(x=(E,), phi=z, f=f, g=g, eps=_EPS, jump_phase=-sp.pi / 2,
-                      domain={E: (Vmax * 1.0001 if Vmax.is_number else None, None)}
-                      if Vmax.is_number else (), small=small, names=("E",))
-    chain = (f"unfold s = (2 {D}/pi) Pi(z)", "energy E = z'^2/2 + V(z), z independent")
-    inverse = {"s": sp.Symbol("s_of_z"), "v": sp.Symbol("v_of_z")}
-    return dict(kind="energy", chain=chain, standard_form=sf, small=small, inverse=inverse,
-                time=("rate", 1 / sp.sqrt(2 * (E - V1))), extra={"V1": V1, "zsym": z,
-                                                                   "small_names": small_names})
+_TRANSFORMS: dict = {}
 
 
 def transformed(model, order: int = 1):
-    """The model transformed to a standard form of ``order`` (issue 4's ``transform`` if present).
+    """The model transformed to a standard form of ``order`` (:func:`vibroimpact.transform`).
 
-    Returns an object with ``standard_form``, ``eps``, ``to_original``, ``from_original``,
-    ``validity`` and ``time``.
+    The symbolic part (standard form, inverse maps, time) does not depend on the parameter
+    values, so it is computed once per model structure and order and rebound to ``model``'s
+    values (a sweep over Delta costs one transformation, not one per point).
     """
-    data = _bridge_cached(model.name, model.F, model.stops, model.parameters, int(order))
-    extra = dict(data["extra"])
-    pv = {p.symbol: float(model.values[p.name]) for p in model.parameters}
-    if data["kind"] == "vdp":
-        extra["d"] = float(sp.sympify(extra.pop("d_expr")).subs(pv))
-    else:
-        V1 = data["extra"]["V1"].subs(pv)
-        extra["V"] = sp.lambdify(data["extra"]["zsym"], V1, "numpy")
-        if not V1.has(data["extra"]["zsym"]):
-            c = float(V1)
-            extra["V"] = lambda Pi, _c=c: _c + 0 * np.asarray(Pi, dtype=float)
-    return _Bridge(model=model, kind=data["kind"], chain=data["chain"],
-                   standard_form=data["standard_form"], eps=_EPS, small=data["small"],
-                   inverse=data["inverse"], time=data["time"], extra=extra)
+    import dataclasses
+
+    from ..transform import transform
+
+    key = (model.name, model.F, model.stops, model.parameters, model.v_limit, int(order))
+    tr = _TRANSFORMS.get(key)
+    if tr is None:
+        tr = _TRANSFORMS[key] = transform(model, order=order)
+    if tr.model is model:
+        return tr
+    return dataclasses.replace(tr, model=model, _cache={})
+
+
+def kind_of(tr) -> str:
+    """``"vdp"`` (van der Pol, psi independent), ``"speed"`` or ``"energy"`` (z independent)."""
+    return _KINDS[tr.chain[1]]
 
 
 # ---------------------------------------------------------------------------- prediction
@@ -377,7 +154,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     from scipy.integrate import solve_ivp
 
     T = float(t[-1]) - t0
-    if getattr(tr, "kind", "vdp") == "vdp":
+    if kind_of(tr) == "vdp":
         # psi runs at ~unit speed; integrate slow flow in psi over [phi0, phi0 + 1.3 T + 2 pi]
         span = (phi0, phi0 + 1.3 * T + 2 * np.pi)
         sol = solve_ivp(lambda p, y: fn(p, y, 1.0, *pvec), span, x10, method="DOP853",
@@ -443,3 +220,57 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                       x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi), order=order,
                       model=model.name, params=dict(model.values), t_star=ts,
                       validity=tuple(valid), status=status, message=msg, s0=s0, v0=v0)
+
+
+def predict_stationary(model, result, t, *, t_impact: float = 0.0, which: int = -1):
+    """The stationary motion s(t), s'(t) of a :func:`stationary` result (Eq. 39, 42; Sec. 5.2).
+
+    Van der Pol form only: the slow amplitude is the stationary x1, the phase theta1 drifts at
+    the slow rate sum_k eps^k E_k[theta](x1), the state is x = x1 + eps x2(x1, psi) + ... (order 2)
+    and t = psi - theta. The free phase constant (theta0 of Eq. 42) is fixed by putting an impact
+    (psi = j pi) at ``t_impact``.
+
+    Returns
+    -------
+    (s, v) : ndarrays
+    """
+    from ..averaging import average  # noqa: F401 - the slow flow is carried by the result
+
+    t = np.asarray(t, dtype=float)
+    sl = result.slow_flow
+    tr = transformed(model, result.order)
+    if kind_of(tr) != "vdp":
+        raise VibroImpactError("predict_stationary() needs the van der Pol form (one stop)")
+    sol = result.nontrivial[which]
+    params = {s.name: float(model.values[s.name]) for s in sl.parameters}
+    pv = sl._param_args(params)
+    fn = sl.lambdify()
+    A = sol.x["A"]
+    rate = float(fn(0.0, np.array([A, 0.0]), 1.0, *pv)[1])
+    k = math.ceil(t_impact / math.pi) + 1
+    psi_k = k * math.pi
+
+    def theta_of(psi, th_a):
+        x1 = np.vstack([np.full_like(psi, A), th_a + rate * (psi - psi_k)])
+        x = sl.to_x(x1, psi, params=params) if result.order > 1 else x1
+        return x
+
+    # theta at the impact psi_k (right limit; theta has no jump): t_impact = psi_k - theta
+    th_a = psi_k - t_impact
+    for _ in range(50):
+        th = theta_of(np.array([psi_k + 1e-12]), th_a)[1, 0]
+        new = th_a + (psi_k - t_impact - th)
+        if abs(new - th_a) < 1e-14:
+            break
+        th_a = new
+    psi = t + th_a + rate * (t - t_impact)
+    for _ in range(60):
+        x = theta_of(psi, th_a)
+        new = t + x[1]
+        if np.max(np.abs(new - psi)) < 1e-13:
+            psi = new
+            break
+        psi = new
+    x = theta_of(psi, th_a)
+    _, s, v = tr.to_original(x, psi)
+    return np.asarray(s), np.asarray(v)

@@ -143,15 +143,15 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
     second_order : {"perturbative", "root"}
         How the second-order amplitude is formed (Eq. 81-84 or the root of E1 + eps E2).
     domain : (low, high), optional
-        Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), 50
-        V(pi/2)) or the slip limit of Eq. 49).
+        Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), the
+        slip limit of Eq. 49).
 
     Returns
     -------
     Stationary
     """
     from ..averaging import average
-    from .predict import transformed
+    from .predict import kind_of, transformed
 
     if order not in (1, 2):
         raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
@@ -185,12 +185,16 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
             tot += float(sp.lambdify((xs, *sl.parameters), e, "math")(x, *pv))
         return tot
 
-    # compiled component functions
+    # compiled component functions (cached on the slow flow)
     syms = (xs[ia], *sl.parameters)
     if not sl.numeric:
-        Ek = [sp.lambdify(syms, sl.E[k][ia], "math") for k in range(order)]
-        dEk = [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)]
-        Eph = [[sp.lambdify(syms, sl.E[k][i], "math") for k in range(order)] for i in phase]
+        ckey = ("stationary", ia, tuple(phase))
+        if ckey not in sl._cache:
+            sl._cache[ckey] = (
+                [sp.lambdify(syms, sl.E[k][ia], "math") for k in range(order)],
+                [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)],
+                [[sp.lambdify(syms, sl.E[k][i], "math") for k in range(order)] for i in phase])
+        Ek, dEk, Eph = sl._cache[ckey]
 
         def E1(a):
             return Ek[0](a, *pv)
@@ -209,26 +213,33 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
         def dE(a, upto, h=1e-6):
             return (E1(a * (1 + h)) - E1(a * (1 - h))) / (2 * a * h)
 
-    kind = getattr(tr, "kind", "vdp")
-    if kind == "vdp":
+    kind = kind_of(tr)
+    if kind in ("vdp", "speed"):
         lo, hi = domain or (1e-3, 50.0)
     else:
-        vmax = float(tr.extra["V"](np.asarray(np.pi / 2)))
-        if kind == "speed":
-            lo, hi = domain or (1e-3, 50.0)
-        else:
-            top = 50 * max(vmax, 1.0)
-            if "v_b" in model.values and "Delta" in model.values:
-                top = min(top, vmax * (1 + (model.values["v_b"] / model.values["Delta"]) ** 2))
-            lo, hi = domain or (vmax * (1 + 1e-9), top)
+        vmax = float(tr.details["V_stop"].xreplace(
+            {p.symbol: float(model.values[p.name]) for p in model.parameters}))
+        top = 1000 * max(vmax, 1.0)
+        if "v_b" in model.values and "Delta" in model.values:
+            # slip limit s' < v_b, Eq. (49)
+            top = vmax * (1 + (model.values["v_b"] / model.values["Delta"]) ** 2)
+        lo, hi = domain or (vmax * (1 + 1e-9), top)
+    phi_imp = float(tr.standard_form.jump_phase) + np.pi - 1e-9  # just before an impact
+
+    def impact_speed(xs1):
+        xx = xs1.reshape(n, 1)
+        if order == 2 and sl.u:
+            xx = sl.to_x(xx, np.array([phi_imp]), params=params)
+        _, _, v = tr.to_original(xx, np.array([phi_imp]))
+        return abs(float(np.ravel(v)[0]))
+
     sols = []
     first_roots = _roots_1d(E1, lo, hi)
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
-        e10 = sp.limit(sl.E[0][ia].subs(dict(zip(sl.parameters, pv, strict=True))), xs[ia], 0)
-        if e10 == 0:
-            lam = float(sp.limit(sp.diff(sl.E[0][ia], xs[ia]).subs(
-                dict(zip(sl.parameters, pv, strict=True))), xs[ia], 0))
+        a0 = 1e-9
+        if abs(E1(a0)) <= 10 * a0 * abs(dE(a0, 1)) + 1e-14:  # E1(A) -> 0 as A -> 0
+            lam = float(dE(a0, 1))
             conds = ("A1 = 0 is outside the domain of the averaging theorem (A >> |Delta| fails); "
                      "it is the slow flow's trivial solution: for Delta > 0 the mass rests at "
                      "its equilibrium s = 0 without touching the stop",)
@@ -253,31 +264,24 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
         lam = dE(a, order)
         x = x_dummy.copy()
         x[ia] = a
-        # frequency
+        # frequency: one period of phi (2 pi) in time
         if kind == "vdp":
             rate_th = sum(Eph[0][k](a, *pv) for k in range(order))
-            omega = 1.0 / (1.0 - rate_th)
-            if order == 2:
-                x_imp = sl.to_x(x.reshape(n, 1), np.array([np.pi - 1e-12]), params=params)
-                imp = float(x_imp[ia, 0])
-            else:
-                imp = a
+            omega = 1.0 / (1.0 - rate_th)  # t = psi - theta: T = 2 pi (1 - dtheta1/dpsi)
         else:
             from scipy.integrate import quad
 
             def rate(z, _x=x):
-                xx = _x.copy()
+                xx = _x.reshape(n, 1)
                 if order == 2 and sl.u:
-                    xx = sl.to_x(xx.reshape(n, 1), np.array([z]), params=params)[:, 0]
-                return float(tr.rate(xx.reshape(n, 1), np.array([z]))[0])
+                    xx = sl.to_x(xx, np.array([z]), params=params)
+                return float(np.atleast_1d(tr.rate(xx, np.array([z])))[0])
 
-            T = quad(rate, -np.pi / 2, np.pi / 2, limit=200)[0] \
-                + quad(rate, np.pi / 2, 3 * np.pi / 2, limit=200)[0]
+            z0 = float(tr.standard_form.jump_phase)
+            T = quad(rate, z0, z0 + np.pi, limit=200)[0] \
+                + quad(rate, z0 + np.pi, z0 + 2 * np.pi, limit=200)[0]
             omega = 2 * np.pi / T
-            D = model.values["Delta"]
-            vmax = float(tr.extra["V"](np.asarray(np.pi / 2)))
-            e_val = 0.5 * a * a if kind == "speed" else a
-            imp = 2 * D / np.pi * math.sqrt(max(2 * (e_val - vmax), 0.0))
+        imp = impact_speed(x)
         conds = list(tr.validity(x.reshape(n, 1)))
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(

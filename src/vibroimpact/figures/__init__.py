@@ -1,9 +1,14 @@
-"""Figures of Thomsen & Fidlin (2008), used by the CLI, the tests and the docs.
+"""Figures of Thomsen & Fidlin (2008), reproduced: one registered function per paper figure.
 
-Interim: :func:`reproduce_simulations` simulates the systems of Figs. 3, 6, 9 and 11 with the
-parameters of their captions (simulation only, no analytical prediction yet).
+Used by the CLI (``vibroimpact reproduce``), the tests and the docs::
+
+    from vibroimpact.figures import reproduce, keys, get
+    reproduce("figures", ["fig3", "fig9"])
+    res = get("fig3").func()          # FigureResult: figure, data, table, conventions, notes
 """
 
-from .simulated import SIMULATED_FIGURES, Case, SimulatedFigure, reproduce_simulations
+from .registry import FIGURES, FigureResult, FigureSpec, get, keys, register
+from .reproduce import render_report, reproduce
 
-__all__ = ["SIMULATED_FIGURES", "Case", "SimulatedFigure", "reproduce_simulations"]
+__all__ = ["FIGURES", "FigureResult", "FigureSpec", "get", "keys", "register", "reproduce",
+           "render_report"]
