@@ -69,7 +69,7 @@ class Ordering:
 
 
 def series(expr: sp.Expr, ordering: Ordering, order: int, power: int, what: str,
-           exact_jump: bool = False) -> list:
+           exact_jump: bool = False, expand: bool = True) -> list:
     """Coefficients f_1..f_order of eps in ``expr`` after the scaling (f_0 must vanish)."""
     eps = ordering.eps
     fwd, back = ordering.subs(power)
@@ -80,7 +80,8 @@ def series(expr: sp.Expr, ordering: Ordering, order: int, power: int, what: str,
     d = e
     for k in range(order + 1):
         c = d.subs(eps, 0) / math.factorial(k)
-        c = sp.expand(sp.cancel(sp.expand(c.subs(back, simultaneous=True))))
+        c = c.subs(back, simultaneous=True)
+        c = sp.expand(sp.cancel(sp.expand(c))) if expand else c
         if k == 0:
             if branch_reduce(c) != 0 and sp.simplify(c) != 0:
                 raise TransformError(
@@ -182,12 +183,13 @@ def van_der_pol(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
         zd_plus = rpos * A * omega * sp.cos(ps)
         Aplus = sp.sqrt(sp.Integer(0)**2 + (zd_plus / omega) ** 2)
         assert sp.simplify(Aplus - rpos * A) == 0
-    jump = (sp.expand((u.rho - 1) * A), sp.Integer(0))
+    jump = ((u.rho - 1) * A, sp.Integer(0))
     fA = series(rhs[0], ordering, order, 1, "dA/dpsi")
     fth = series(rhs[1], ordering, order, 1, "dtheta/dpsi")
-    gA = series(jump[0], ordering, order, 1, "the jump A+ - A-", exact_jump=True)
+    gA = series(jump[0], ordering, order, 1, "the jump A+ - A-", exact_jump=True,
+                expand=False)
     f = tuple((_clean_vdp(a), _clean_vdp(b)) for a, b in zip(fA, fth, strict=True))
-    g = tuple((sp.expand(a), sp.Integer(0)) for a in gA)
+    g = tuple((a, sp.Integer(0)) for a in gA)
     sg = sp.sign(sp.sin(psi))
     s_inv = sp.expand(u.s_of.xreplace(on_orbit).xreplace({sigma_sym: sg})).subs(
         sg * sp.sin(psi), sp.Abs(sp.sin(psi)))
@@ -300,9 +302,9 @@ def velocity(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     rhs_sym = u.Z.xreplace({zdot_sym: w}) / w
     fk = series(rhs_sym, ordering, order, 1, "dv/dz")
     f = tuple(((_pieces(c)),) for c in fk)
-    jump = (sp.expand((u.rho - 1) * w),)
-    g = tuple((sp.expand(c),) for c in series(jump[0], ordering, order, 1, "the jump v+ - v-",
-                                              exact_jump=True))
+    jump = ((u.rho - 1) * w,)
+    g = tuple((c,) for c in series(jump[0], ordering, order, 1, "the jump v+ - v-",
+                                              exact_jump=True, expand=False))
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)), "v": k * sp.sign(sp.cos(z_sym)) * w}
     v_limit = u.v_limit
@@ -360,15 +362,16 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     zd_of_E = {M: sp.sqrt(2 * (E - W.xreplace({z_sym: P}))) for M, P in _PIECES}
     f_pieces_exact = []
     for M, P in _PIECES:
-        f_pieces_exact.append(sp.expand(G.xreplace({sigma_sym: M, Pi_sym: P})
-                                        .xreplace({zdot_sym: zd_of_E[M]})))
+        f_pieces_exact.append(G.xreplace({sigma_sym: M, Pi_sym: P})
+                              .xreplace({zdot_sym: zd_of_E[M]}))
     rhs_exact = _exact(G).xreplace({zdot_sym: sp.sqrt(2 * (E - V_exact))})
     # series per piece (the pieces do not contain eps-dependent V: Z0 is eps-free)
-    fk_pieces = [series(fp, ordering, order, 2, "dE/dz") for fp in f_pieces_exact]
+    fk_pieces = [series(fp, ordering, order, 2, "dE/dz", expand=False)
+                 for fp in f_pieces_exact]
     f = tuple(((fk_pieces[0][k], fk_pieces[1][k]),) for k in range(order))
-    jump = (sp.expand((u.rho**2 - 1) * (E - Wb)),)
-    g = tuple((sp.expand(c),) for c in series(jump[0], ordering, order, 2, "the jump E+ - E-",
-                                              exact_jump=True))
+    jump = ((u.rho**2 - 1) * (E - Wb),)
+    g = tuple((c,) for c in series(jump[0], ordering, order, 2, "the jump E+ - E-",
+                                              exact_jump=True, expand=False))
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)),
                "v": k * sp.sign(sp.cos(z_sym)) * sp.sqrt(2 * (E - V_exact))}

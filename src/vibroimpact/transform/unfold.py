@@ -125,7 +125,7 @@ class Unfolded:
         return self.display(self.Z)
 
     def text(self) -> str:
-        jump = sp.factor(self.jump).subs(zdot_sym, sp.Symbol("zdot-"))
+        jump = self.jump.subs(zdot_sym, sp.Symbol("zdot-"))
         return (f"{self.unfolding.lhs} = {self.unfolding.rhs}\n"
                 f"z'' = {self.equation}    (z != {self.where[4:]})\n"
                 f"z'+ - z'- = {jump}    at {self.where}")
@@ -183,7 +183,7 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
         Z = sg * sigma_sym * F.xreplace({s_sym: s_of, v_sym: v_of})
         Z = branch_reduce(Z)
         rho = _jump_ratio(m, s_of, v_of, {z_sym: sp.Integer(0)})
-        return Unfolded(kind, s_of, v_of, Z, rho, sp.expand((rho - 1) * zdot_sym), sp.Integer(1),
+        return Unfolded(kind, s_of, v_of, Z, rho, -(1 - rho) * zdot_sym, sp.Integer(1),
                         d, None, m.stops[0].R, m.v_limit)
     # clearance
     sides = sorted(st.side for st in m.stops)
@@ -208,5 +208,5 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
     Z = sigma_sym / k * F.xreplace({s_sym: s_of, v_sym: v_of})
     Z = branch_reduce(sp.expand(Z))
     rho = _jump_ratio(m, s_of, v_of, {Pi_sym: sp.pi / 2})
-    return Unfolded(kind, s_of, v_of, Z, rho, sp.expand((rho - 1) * zdot_sym), k, sp.Integer(0),
+    return Unfolded(kind, s_of, v_of, Z, rho, -(1 - rho) * zdot_sym, k, sp.Integer(0),
                     D, hi.R, m.v_limit)

@@ -1,0 +1,146 @@
+"""``vibroimpact average MODEL [--set NAME=VALUE] [--order N] [--latex | --json]``.
+
+Prints the transformation chain of the model (unfolding + slow variables), the unfolded system,
+the standard form (9)/(58) and its slow flow (Eq. 10, 60) to order N, for a catalogue model or
+a TOML user model file.  A thin layer over :func:`vibroimpact.transform` and
+:func:`vibroimpact.average`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import sympy as sp
+
+from ..cli import EXIT_OK, _assignment
+
+
+def _order(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return n
+
+
+def _chain(text: str) -> tuple[str, str]:
+    parts = tuple(p.strip() for p in text.replace("+", ",").split(","))
+    if len(parts) != 2 or not all(parts):
+        raise argparse.ArgumentTypeError(
+            f"expected UNFOLDING,SLOW (e.g. clearance,energy), got {text!r}")
+    return parts
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "average", help="transformation chain, standard form and slow flow of a model",
+        description="Transform a catalogue model or a TOML model file to the standard form with "
+        "small jumps (unfolding + van der Pol / velocity / energy variables, derived from the "
+        "model) and average it to order N; prints the chain, the unfolded system, the standard "
+        "form and the slow flow.")
+    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or a TOML model file")
+    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
+                   metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set beta=0.01")
+    p.add_argument("--order", type=_order, default=1, help="averaging order N (default 1)")
+    p.add_argument("--small", action="append", metavar="NAME",
+                   help="declare a parameter small (repeatable; default: the parameters the "
+                   "model marks small, and R meaning 1 - R small)")
+    p.add_argument("--chain", type=_chain, metavar="UNFOLDING,SLOW",
+                   help="explicit chain, e.g. unfold-lower,van-der-pol or clearance,energy "
+                   "(default: chosen from the model)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--latex", action="store_true", help="print LaTeX")
+    g.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def _numeric_E(sl, values) -> list | None:
+    """E_k with the parameter values substituted (None for the quadrature path)."""
+    if sl.numeric:
+        return None
+    subs = {p: values[p.name] for p in sl.parameters if p.name in values}
+    return [[sp.N(e.xreplace(subs), 10) for e in row] for row in sl.E]
+
+
+def _data(tr, sl) -> dict:
+    sf = tr.standard_form
+    u = tr.z_system
+    vals = dict(tr.model.values)
+    num = _numeric_E(sl, vals)
+    return {
+        "model": tr.model.name,
+        "description": tr.model.description,
+        "parameters": vals,
+        "chain": list(tr.chain),
+        "small": list(tr.small),
+        "unfolded": {"unfolding": f"s = {u.unfolding.rhs}", "equation": f"z'' = {u.equation}",
+                     "jump": f"z'+ - z'- = {u.jump}", "at": u.where},
+        "standard_form": {
+            "x": [str(x) for x in sf.x], "phi": str(sf.phi), "eps": str(sf.eps),
+            "f": [[str(e) for e in row] for row in sf.f],
+            "g": [[str(e) for e in row] for row in sf.g],
+            "jump_phase": str(sf.jump_phase),
+        },
+        "inverse": {k: str(e) for k, e in tr.inverse.items()},
+        "time": {"kind": tr.time[0], "expression": str(tr.time[1])},
+        "slow_flow": {
+            "order": sl.order, "method": sl.method, "gauge": sl.gauge,
+            "E": [[str(e) for e in row] for row in sl.E],
+            "E_at_values": None if num is None else [[str(e) for e in row] for row in num],
+        },
+    }
+
+
+def _text(tr, sl) -> str:
+    lines = [tr.model.describe(), "", tr.text(), "", sl.text()]
+    num = _numeric_E(sl, tr.model.values)
+    if num is not None:
+        lines.append("  with the parameter values:")
+        for i, name in enumerate(sl.standard_form.names):
+            rhs = " + ".join(f"({e})" for e in (row[i] for row in num))
+            lines.append(f"    d{name}_1/d{sl.phi} = {rhs}")
+    else:
+        lines.append("  (E by quadrature: an implemented function of the state and parameters)")
+    return "\n".join(lines)
+
+
+def _latex(tr, sl) -> str:
+    u = tr.z_system
+    sf = tr.standard_form
+    where = r"\tfrac{\pi}{2} + j\pi" if u.kind == "clearance" else "0"
+    rows = [r"% " + f"{tr.model.name}: chain {' -> '.join(tr.chain)}",
+            r"\begin{aligned}",
+            f"s &= {sp.latex(u.unfolding.rhs)} \\\\",
+            f"\\ddot z &= {sp.latex(u.equation)} \\quad (z \\ne {where}) \\\\",
+            f"\\dot z_+ - \\dot z_- &= {sp.latex(u.jump)} \\\\"]
+    for i, x in enumerate(sf.x):
+        terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(sf.f_k(k + 1)[i])}"
+                           r"\right)" for k in range(len(sf.f))) or "0"
+        rows.append(f"\\frac{{d{sp.latex(x)}}}{{d{sp.latex(sf.phi)}}} &= {terms} \\\\")
+    for i, x in enumerate(sf.x):
+        terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(sf.g_k(k + 1)[i])}"
+                           r"\right)" for k in range(len(sf.g))) or "0"
+        rows.append(f"{sp.latex(x)}_+ - {sp.latex(x)}_- &= {terms} \\quad "
+                    f"({sp.latex(sf.phi)} = {sp.latex(sf.jump_phase)} + j\\pi) \\\\")
+    rows.append(sl.latex())
+    rows.append(r"\end{aligned}")
+    return "\n".join(rows)
+
+
+def run(args) -> int:
+    from ..averaging import average
+    from ..model_file import resolve_model
+    from ..transform import transform
+
+    m = resolve_model(args.model, dict(args.params))
+    tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
+    sl = average(tr.standard_form, args.order)
+    if args.json:
+        print(json.dumps(_data(tr, sl), indent=2))
+    elif args.latex:
+        print(_latex(tr, sl))
+    else:
+        print(_text(tr, sl))
+    return EXIT_OK

@@ -1,0 +1,122 @@
+"""TOML user model files: load, simulate, transform; mistakes name the key and the line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vibroimpact as vi
+from vibroimpact.errors import ModelError
+from vibroimpact.model_file import load_model, parse_model_text, resolve_model
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "duffing_stop.toml"
+
+GOOD = """\
+name = "mine"
+equation = "-2*beta*v - s"
+
+[[stops]]
+position = "-Delta"
+side = "lower"
+R = "R"
+
+[parameters.beta]
+value = 0.01
+range = [0, "inf"]
+small = true
+
+[parameters.R]
+value = 0.9
+range = [0, 1]
+open = ["low"]
+
+[parameters.Delta]
+value = 0.02
+small = true
+"""
+
+
+def test_example_file_loads_simulates_and_transforms():
+    m = load_model(EXAMPLE)
+    assert m.name == "duffing-stop"
+    assert {p.name for p in m.parameters if p.small} == {"beta", "k3", "Delta"}
+    traj = vi.simulate(m, 0.8, 0.0, 30.0, method="scipy")
+    assert traj.status == "done" and len(traj.impacts) > 5
+    assert np.all(traj.s >= -m.values["Delta"] - 1e-9)
+    tr = vi.transform(m)
+    assert tr.chain == ("unfold-lower", "van-der-pol")
+    assert tr.small == ("beta", "k3", "Delta", "R")
+
+
+def test_same_model_as_the_catalogue():
+    m = parse_model_text(GOOD, "good.toml")
+    ref = vi.model("oscillator-stop", beta=0.01, R=0.9, Delta=0.02)
+    assert m.F == ref.F and m.values == ref.values
+    assert m.stops == ref.stops
+    assert [p.small for p in m.parameters] == [True, False, True]
+
+
+def test_resolve_model_by_name_and_by_path(tmp_path):
+    assert resolve_model("oscillator-stop", {"beta": 0.03}).values["beta"] == 0.03
+    f = tmp_path / "good.toml"
+    f.write_text(GOOD)
+    m = resolve_model(str(f), {"R": 0.8})
+    assert m.values["R"] == 0.8 and m.name == "mine"
+    with pytest.raises(ModelError, match="not found"):
+        resolve_model(str(tmp_path / "missing.toml"), {})
+    with pytest.raises(ModelError, match="unknown model 'nonsense'"):
+        resolve_model("nonsense", {})
+    with pytest.raises(ModelError, match="no parameter 'gamma'"):
+        resolve_model(str(f), {"gamma": 1.0})
+
+
+def _bad(text, tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ModelError) as info:
+        load_model(f)
+    return str(info.value)
+
+
+def test_syntax_error_names_the_line(tmp_path):
+    msg = _bad(GOOD.replace('side = "lower"', 'side = lower'), tmp_path)
+    assert "bad.toml" in msg and "invalid TOML" in msg and "line 6" in msg
+
+
+def test_unknown_key_names_key_and_line(tmp_path):
+    msg = _bad(GOOD.replace("value = 0.9", "valu = 0.9"), tmp_path)
+    assert "line 15" in msg and "key 'parameters.R.valu'" in msg and "unknown key" in msg
+    msg = _bad(GOOD.replace('name = "mine"', 'nmae = "mine"'), tmp_path)
+    assert "line 1" in msg and "key 'nmae'" in msg
+
+
+def test_bad_expression_names_key_and_line(tmp_path):
+    msg = _bad(GOOD.replace('"-2*beta*v - s"', '"-2*beta*v - s + __import__(1)"'), tmp_path)
+    assert "line 2" in msg and "key 'equation'" in msg
+    msg = _bad(GOOD.replace('"-2*beta*v - s"', '"-2*gamma*v - s"'), tmp_path)
+    assert "line 2" in msg and "gamma" in msg
+    msg = _bad(GOOD.replace('position = "-Delta"', 'position = "-Delta +"'), tmp_path)
+    assert "line 5" in msg and "key 'stops[0].position'" in msg
+
+
+def test_restitution_out_of_range_names_key_and_line(tmp_path):
+    msg = _bad(GOOD.replace('R = "R"', 'R = 1.5'), tmp_path)
+    assert "line 7" in msg and "key 'stops[0].R'" in msg and "(0, 1]" in msg
+    msg = _bad(GOOD.replace("value = 0.9", "value = 1.5"), tmp_path)
+    assert "line 15" in msg and "key 'parameters.R.value'" in msg and "outside" in msg
+
+
+def test_missing_and_mistyped_entries(tmp_path):
+    msg = _bad(GOOD.replace('side = "lower"', 'side = "left"'), tmp_path)
+    assert "line 6" in msg and "'lower' or 'upper'" in msg
+    msg = _bad(GOOD.replace("small = true\n\n[parameters.R]", "small = 1\n\n[parameters.R]"),
+               tmp_path)
+    assert "key 'parameters.beta.small'" in msg and "line 12" in msg
+    msg = _bad(GOOD.split("[[stops]]")[0] + GOOD.split('R = "R"\n')[1], tmp_path)
+    assert "key 'stops'" in msg
+    msg = _bad(GOOD.replace('equation = "-2*beta*v - s"\n', ""), tmp_path)
+    assert "missing key 'equation'" in msg
+    msg = _bad(GOOD.replace("value = 0.02", 'value = "small"'), tmp_path)
+    assert "key 'parameters.Delta.value'" in msg and "must be a number" in msg

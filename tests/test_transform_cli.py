@@ -1,0 +1,75 @@
+"""CLI: ``vibroimpact average`` for every catalogue model and the example TOML file (text, --json,
+--latex), and ``vibroimpact simulate`` with a model file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from vibroimpact.cli import main
+
+EXAMPLE = str(Path(__file__).resolve().parents[1] / "examples" / "duffing_stop.toml")
+CATALOGUE = ["oscillator-stop", "mass-clearance", "friction-stop", "friction-clearance"]
+CHAINS = {"oscillator-stop": "unfold-lower -> van-der-pol",
+          "mass-clearance": "clearance -> velocity",
+          "friction-stop": "unfold-upper -> van-der-pol",
+          "friction-clearance": "clearance -> energy",
+          EXAMPLE: "unfold-lower -> van-der-pol"}
+
+
+@pytest.mark.parametrize("model", [*CATALOGUE, EXAMPLE])
+def test_average_text(model, capsys):
+    assert main(["average", model]) == 0
+    out = capsys.readouterr().out
+    assert CHAINS[model] in out
+    assert "unfolded system:" in out and "standard form:" in out and "slow flow, order 1" in out
+
+
+@pytest.mark.parametrize("model", [*CATALOGUE, EXAMPLE])
+def test_average_json(model, capsys):
+    assert main(["average", model, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert " -> ".join(data["chain"]) == CHAINS[model]
+    assert data["slow_flow"]["order"] == 1 and data["slow_flow"]["E"]
+    assert set(data) >= {"model", "parameters", "small", "unfolded", "standard_form", "inverse",
+                         "time", "slow_flow"}
+
+
+def test_average_second_order_with_set_and_latex(capsys):
+    assert main(["average", "friction-stop", "--order", "2", "--set", "Delta=0.02",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["parameters"]["Delta"] == 0.02 and len(data["slow_flow"]["E"]) == 2
+    assert data["slow_flow"]["E_at_values"] is not None
+    assert main(["average", EXAMPLE, "--order", "2", "--latex"]) == 0
+    out = capsys.readouterr().out
+    assert r"\begin{aligned}" in out and r"\frac{dA}{d\psi}" in out
+
+
+def test_average_explicit_chain_and_small(capsys):
+    assert main(["average", "mass-clearance", "--chain", "clearance,energy", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["chain"] == ["clearance", "energy"]
+    assert main(["average", "oscillator-stop", "--small", "beta", "--small", "R"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("vibroimpact: error:") and "far from the equilibrium" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_average_bad_input(capsys, tmp_path):
+    assert main(["average", "nonsense"]) == 1
+    assert "unknown model 'nonsense'" in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text(Path(EXAMPLE).read_text().replace('R = "R"', 'R = 2'))
+    assert main(["average", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "key 'stops[0].R'" in err and "line" in err
+    assert main(["average", "oscillator-stop", "--order", "0"]) == 2
+
+
+def test_simulate_accepts_a_model_file(capsys):
+    assert main(["simulate", EXAMPLE, "--s0", "0.8", "--v0", "0", "--t-end", "10", "--set",
+                 "k3=0.1", "--json", "--method", "scipy"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["model"] == "duffing-stop" and data["parameters"]["k3"] == 0.1
