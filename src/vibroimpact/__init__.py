@@ -56,9 +56,10 @@ from .analysis.measure import Measurement, measure, simulate_to_stationarity  # 
 __all__ += ["Measurement", "measure", "simulate_to_stationarity"]
 
 # transform: from a model to its standard form (appended)
+from .model_file import load_model  # noqa: E402
 from .transform import Transformed, transform  # noqa: E402
 
-__all__ += ["transform", "Transformed"]
+__all__ += ["transform", "Transformed", "load_model"]
 
 # sweeps: one task per grid point on serial / processes / dask executors (appended)
 from .sweep import SweepError, SweepResult  # noqa: E402
