@@ -41,6 +41,13 @@ def crash_once(model, x, marker, **_):
     return {"f": 2.0 * x, "pid": os.getpid()}
 
 
+def crash_always(model, x, **_):
+    """Kills its worker every time, for x = 1."""
+    if x == 1:
+        os._exit(7)
+    return {"f": x + 0.5}
+
+
 def frame(res: SweepResult):
     return res.frame.drop(columns=VOLATILE)
 
@@ -186,6 +193,15 @@ def test_process_worker_killed_mid_sweep(tmp_path):
     assert list(res.frame["f"]) == [2.0 * x for x in range(8)]
     assert res.frame.loc[3, "attempts"] == 2
     assert res.frame.loc[3, "pid"] != int((tmp_path / "crashed-3").read_text())
+
+
+def test_point_that_always_kills_its_worker_is_an_error_the_others_complete():
+    res = sweep(crash_always, {"x": [0, 1, 2, 3, 4, 5]}, executor="processes", workers=2,
+                progress=False, max_attempts=2)
+    df = res.frame
+    assert res.status_counts == {"ok": 5, "error": 1}
+    assert df.loc[1, "status"] == "error" and "worker died 2 times" in df.loc[1, "message"]
+    assert list(df.loc[df["status"] == "ok", "f"]) == [0.5, 2.5, 3.5, 4.5, 5.5]
 
 
 # ------------------------------------------------------------------------------------- dask

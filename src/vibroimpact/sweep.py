@@ -470,6 +470,7 @@ class _Serial:
 
     name = "serial"
     slots = 1
+    generation = 0
 
     def submit(self, fn, *args):
         fut: cf.Future = cf.Future()
@@ -502,6 +503,7 @@ class _Processes:
         if pool is not None:
             self.workers = getattr(pool, "_max_workers", self.workers)
         self.slots = 2 * self.workers
+        self.generation = 0
         self.name = f"processes ({self.workers} worker{'s' if self.workers != 1 else ''})"
 
     def _new_pool(self):
@@ -516,14 +518,13 @@ class _Processes:
 
     def broken(self, exc) -> bool:
         if isinstance(exc, cf.process.BrokenProcessPool):
-            if not getattr(self.pool, "_broken", True):
-                return True  # a late failure of a pool already replaced: just resubmit
             if not self.own:
                 raise SweepError("a worker of the process pool passed as executor died; the "
                                  "pool is broken (pass executor='processes' to let the sweep "
                                  "replace it)") from exc
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.pool = self._new_pool()
+            self.generation += 1
             return True
         return False
 
@@ -565,6 +566,7 @@ class _Dask:
         self.name = f"dask ({where})"
         self._token = f"{os.getpid()}-{time.time_ns()}"
         self._n = 0
+        self.generation = 0
 
     def submit(self, fn, *args):
         self._n += 1
@@ -901,16 +903,18 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
 
     runner = _make_executor(executor, workers, scheduler, len(todo)) if todo else _Serial()
     bar = _progress(len(points), n_resumed, progress)
-    attempts = dict.fromkeys(todo, 0)
+    attempts = dict.fromkeys(todo, 0)   # submissions of each point
+    blame = dict.fromkeys(todo, 0)      # worker deaths that point alone is known to cause
     queue = list(reversed(todo))
-    in_flight: dict[Any, int] = {}
+    suspects: list[int] = []            # points lost with a dead worker: rerun one at a time
+    in_flight: dict[Any, tuple[int, int, bool]] = {}  # future -> (point, generation, alone)
     task_arg = task if callable(task) else name
 
-    def submit(i):
+    def submit(i, alone=False):
         attempts[i] += 1
         point = {**fixed, **points[i]}
         fut = runner.submit(run_point, task_arg, spec, point, options, param_names)
-        in_flight[fut] = i
+        in_flight[fut] = (i, runner.generation, alone)
 
     def record(i, row):
         full = {"index": i, **points[i], **fixed, **row, "attempts": attempts[i]}
@@ -920,33 +924,46 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
             log.append(full)
         bar.update(1)
 
+    def lose(i, exc):
+        if blame[i] >= max_attempts:
+            record(i, {"status": "error",
+                       "message": f"the worker died {blame[i]} times running this point "
+                                  f"alone ({_describe(exc)})"})
+        else:
+            suspects.append(i)
+
     cancelled = True
     try:
-        while queue or in_flight:
-            while queue and len(in_flight) < runner.slots:
-                submit(queue.pop())
+        while queue or in_flight or suspects:
+            if suspects:
+                # after a worker death: the lost points one at a time, so that a point which
+                # kills its worker is told apart from the innocent ones that died with it
+                if not in_flight:
+                    submit(suspects.pop(0), alone=True)
+            else:
+                while queue and len(in_flight) < runner.slots:
+                    submit(queue.pop())
             for fut in runner.wait_first(list(in_flight)):
-                i = in_flight.pop(fut, None)
-                if i is None:  # already resubmitted with the other points of a broken pool
+                entry = in_flight.pop(fut, None)
+                if entry is None:  # lost with a broken pool and already resubmitted
                     continue
+                i, gen, alone = entry
                 try:
                     row = fut.result()
-                except Exception as exc:  # noqa: BLE001 - infrastructure: the worker died
+                except Exception as exc:  # noqa: BLE001 - infrastructure: a worker died
                     if runner.broken(exc):
-                        # every other in-flight point went down with the pool: resubmit them
-                        lost = [j for f, j in in_flight.items() if _failed(f)]
-                        for f in [f for f, j in in_flight.items() if j in lost]:
-                            in_flight.pop(f)
-                        lost.append(i)
+                        # a process pool breaks as a whole: every future of it is lost
+                        lost = [j for f, (j, g, _) in list(in_flight.items()) if g == gen]
+                        for f in [f for f, (_, g, _) in list(in_flight.items()) if g == gen]:
+                            del in_flight[f]
+                        if alone:
+                            blame[i] += 1
+                        for j in [i, *lost]:
+                            lose(j, exc)
                     else:
-                        lost = [i]
-                    for j in lost:
-                        if attempts[j] < max_attempts:
-                            queue.append(j)
-                        else:
-                            record(j, {"status": "error",
-                                       "message": f"worker lost {attempts[j]} times: "
-                                                  f"{_describe(exc)}"})
+                        # dask: the scheduler already retried it (KilledWorker): blame it
+                        blame[i] += 1
+                        lose(i, exc)
                     continue
                 record(i, row)
         cancelled = False
@@ -971,13 +988,6 @@ def _signature(model) -> str | None:
     stops = "; ".join(f"{st.side} {st.position} R={st.R}" for st in model.stops)
     values = ", ".join(f"{k}={_fmt(v)}" for k, v in model.values.items())
     return f"s'' = {model.F} | {stops} | {values}"
-
-
-def _failed(fut) -> bool:
-    try:
-        return fut.done() and fut.exception(timeout=0) is not None
-    except Exception:  # noqa: BLE001 - cancelled
-        return True
 
 
 def _is_dask_client(obj) -> bool:
