@@ -199,21 +199,25 @@ def fig5(progress=None) -> FigureResult:
     ax.set_title("(b) mass in a clearance, R = 0.9, Δ = 1, s(0) = 0, s'(0) = 1", fontsize=10)
     ax.legend(fontsize=8, loc="upper left")
     slopes = np.abs(np.diff(z) / np.maximum(np.diff(t), 1e-300))
+    # z' = (pi / 2 Delta) |s'| > 0: its jump ratio at an impact is |v+| / |v-|
+    kink = float(np.mean(np.abs(sim.impacts.v_plus / sim.impacts.v_minus)))
     _tick(progress, "fig5")
     data = {"fig5a": pd.DataFrame({"z": zz, "Pi": Pi, "M": M}),
             "fig5b": pd.DataFrame({"t": t, "s_sim": sim.s, "z_sim": z}),
             "fig5b_pred": pd.DataFrame({"t": t_q, "z_pred": p.phi, "s_pred": p.s})}
     zerr = float(np.max(np.abs(np.interp(t_q, t, z) - p.phi)))
     return FigureResult("fig5", fig, data,
-                        [{"quantity": "max |z1 - z_sim|, t in [0, 20]", "value": zerr},
-                         {"quantity": "z(t) continuous: max |Δz| between records",
-                          "value": float(np.max(np.abs(np.diff(z))))}],
+                        [{"quantity": "max |z1 - z_sim|, t in [0, 20] (2t*)", "value": zerr},
+                         {"quantity": "kink of z at the impacts: mean (dz/dt)+ / (dz/dt)−",
+                          "value": kink},
+                         {"quantity": "kink of s at the impacts: mean (ds/dt)+ / (ds/dt)−",
+                          "value": float(np.mean(sim.impacts.v_plus / sim.impacts.v_minus))}],
                         {"R": 0.9, "Delta": 1.0, "s0": 0.0, "v0": 1.0},
                         ["Δ = 1 and the initial state (0, 1) are chosen (the caption gives "
                          "neither)"],
-                        ["z(t) of the simulation is a polygon with small kinks (slope drops by "
-                         "the factor R at each impact) where s(t) has corners"],
-                        {"z_err": zerr, "max_slope": float(slopes.max())})
+                        ["z(t) of the simulation is a polygon with small kinks (its slope drops "
+                         "by the factor R at each impact) where s(t) reverses (slope ratio −R)"],
+                        {"z_err": zerr, "max_slope": float(slopes.max()), "kink": kink})
 
 
 # ------------------------------------------------------------------------------------- Fig. 6
@@ -539,7 +543,7 @@ def fig12(progress=None) -> FigureResult:
     return FigureResult("fig12", fig, {"fig12": df}, rows, dict(FIG9),
                         [*_AMPLITUDE_CONVENTIONS,
                          "slopes: least-squares fit of log(error) against log(Δ)"],
-                        notes, {**k, "p1": p1.tolist(), "p2": p2.tolist(), "v1": v1.tolist(),
+                        notes, {**k, "p1": p1.tolist(), "p2": p2.tolist(), "v1_values": v1.tolist(),
                                 "v2": v2.tolist(), "floor_v": floor_v})
 
 

@@ -1,0 +1,46 @@
+"""``reproduce``: files, report and the time budget (2 minutes with a warm JIT cache)."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from vibroimpact.errors import VibroImpactError
+from vibroimpact.figures import keys, reproduce
+
+
+def test_reproduce_two_figures(tmp_path):
+    files = reproduce(tmp_path, ["8", "fig1"], progress=False)
+    names = [p.name for p in files]
+    assert names == ["fig1.csv", "fig1.png", "fig1.svg", "fig8.csv", "fig8.png", "fig8.svg",
+                     "report.md"]
+    assert (tmp_path / "fig1.svg").read_text().lstrip().startswith("<?xml")
+    rep = (tmp_path / "report.md").read_text()
+    assert rep.index("## Fig. 1:") < rep.index("## Fig. 8:")  # paper order
+    assert "![fig8](fig8.png)" in rep and "Conventions:" in rep
+    # the errata of docs/errata.md are listed
+    assert "Errata" in rep and "Eq. (79)" in rep
+    header = (tmp_path / "fig8.csv").read_text().splitlines()[0]
+    assert header == "t,s,v,z,zdot"
+
+
+def test_unknown_figure(tmp_path):
+    with pytest.raises(VibroImpactError, match="fig99.*available"):
+        reproduce(tmp_path, ["fig99"], progress=False)
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_reproduce_everything_within_two_minutes(tmp_path):
+    t0 = time.perf_counter()
+    files = reproduce(tmp_path, progress=False)
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 120, elapsed
+    for k in keys():
+        assert (tmp_path / f"{k}.png").stat().st_size > 10_000
+    rep = (tmp_path / "report.md").read_text()
+    for k in keys():
+        assert f"## Fig. {k[3:]}:" in rep
+    assert "fitted slope" in rep
+    assert len(files) >= 3 * len(keys()) + 1
