@@ -1,0 +1,15 @@
+"""Resonantly forced oscillators with stops: slow phase, frequency responses, exact orbits.
+
+``forced_standard_form`` (transform.py), ``resonances``, ``frequency_response`` ->
+``FrequencyResponse`` (response.py), ``periodic_orbits`` (periodic.py).  See docs/forced.md.
+"""
+
+from __future__ import annotations
+
+from .periodic import LinearForcedFlight, PeriodicOrbit, periodic_orbits
+from .response import Branch, Fold, FrequencyResponse, frequency_response, sweep
+from .transform import ForcedForm, Resonance, forced_standard_form, forcing_frequency, resonances
+
+__all__ = ["forced_standard_form", "ForcedForm", "forcing_frequency", "resonances", "Resonance",
+           "frequency_response", "FrequencyResponse", "Branch", "Fold", "sweep",
+           "periodic_orbits", "PeriodicOrbit", "LinearForcedFlight"]

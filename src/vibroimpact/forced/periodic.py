@@ -1,0 +1,276 @@
+"""Exact periodic impacting orbits of a harmonically forced linear oscillator with one stop.
+
+Between impacts the flight is linear (closed form, written here)::
+
+    s'' + c s' + k s = f0 + qc cos(Omega t) + qs sin(Omega t)
+    s(t) = s_p(t) + exp(-c tau/2) (y0 cos(w tau) + (y0' + c y0/2)/w sin(w tau)),
+    s_p(t) = f0/k + a cos(Omega t) + b sin(Omega t),  w = sqrt(k - c^2/4),  tau = t - t0,
+
+with y0 = s(t0) - s_p(t0), y0' = s'(t0) - s_p'(t0).  A *period-1 impacting orbit of index n*
+(one impact every ``T = n pi / Omega``, n even, i.e. every n/2 forcing periods; the orbits of the
+resonance Omega ~ n of the averaged theory) is a fixed point of the impact map
+``(t0, V+) -> (t1, V1+)``: it leaves the stop s = d at t0 with velocity V+ and is back at
+``t1 = t0 + T`` with ``-R s'(t1-) = V+``.  For fixed t0, ``s(t0 + T) = d`` is affine in V+, so V+
+is eliminated in closed form and the remaining scalar equation in the impact phase is solved by
+bracketing every sign change on a grid of one forcing period and ``brentq`` -- all orbits, stable
+and unstable, without initial guesses.  An orbit is *admissible* if V+ points away from the stop
+and the flight does not cross the stop before t1 (checked on a fine grid and refined).
+Stability: eigenvalues (Floquet multipliers) of the Jacobian of the impact map, by central
+differences with the next impact located by Newton on the closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from scipy.optimize import brentq
+
+from ..errors import TransformError
+from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+
+__all__ = ["LinearForcedFlight", "PeriodicOrbit", "periodic_orbits"]
+
+
+@dataclass(frozen=True)
+class LinearForcedFlight:
+    """Closed-form flight of ``s'' + c s' + k s = f0 + qc cos(W t) + qs sin(W t)``."""
+
+    k: float
+    c: float
+    f0: float
+    qc: float
+    qs: float
+    W: float
+
+    @classmethod
+    def from_model(cls, model: ImpactOscillator) -> LinearForcedFlight:
+        """Coefficients of a model that is linear between impacts with harmonic forcing."""
+        from .transform import forcing_frequency
+
+        P, fac = forcing_frequency(model)
+        vals = {p.symbol: model.values[p.name] for p in model.parameters}
+        W = float((fac * P).xreplace(vals))
+        F = sp.expand(sp.expand_trig(sp.expand(model.F)).xreplace(vals))
+        C, S = sp.symbols("C_f S_f")
+        Fx = sp.expand(F.xreplace({sp.cos(W * t_sym): C, sp.sin(W * t_sym): S}))
+        for a in Fx.atoms(sp.sin, sp.cos):
+            if a.has(t_sym):
+                raise TransformError(f"model {model.name!r}: forcing {a} is not at the base "
+                                     "frequency; the closed-form flight handles cos, sin(Omega t)")
+        try:
+            poly = sp.Poly(Fx, s_sym, v_sym, C, S)
+        except sp.PolynomialError as exc:
+            raise TransformError(f"model {model.name!r}: s'' = {model.F} is not linear") from exc
+        if poly.total_degree() > 1:
+            raise TransformError(f"model {model.name!r}: s'' = {model.F} is not linear in s, s'")
+        co = {m: float(poly.coeff_monomial(m)) for m in (1, s_sym, v_sym, C, S)}
+        k, c = -co[s_sym], -co[v_sym]
+        if not (k > 0 and c * c < 4 * k):
+            raise TransformError(f"model {model.name!r}: the flight s'' = {model.F} is not an "
+                                 "underdamped oscillator (k > 0, c^2 < 4k needed)")
+        return cls(k, c, co[1], co[C], co[S], W)
+
+    @property
+    def w(self) -> float:
+        return math.sqrt(self.k - 0.25 * self.c * self.c)
+
+    @property
+    def ab(self) -> tuple[float, float]:
+        """(a, b) of the particular solution a cos(W t) + b sin(W t)."""
+        k, c, W = self.k, self.c, self.W
+        m = np.array([[k - W * W, c * W], [-c * W, k - W * W]])
+        a, b = np.linalg.solve(m, [self.qc, self.qs])
+        return float(a), float(b)
+
+    def particular(self, t):
+        a, b = self.ab
+        W = self.W
+        t = np.asarray(t, float)
+        sp_ = self.f0 / self.k + a * np.cos(W * t) + b * np.sin(W * t)
+        vp = -a * W * np.sin(W * t) + b * W * np.cos(W * t)
+        ap = -W * W * (a * np.cos(W * t) + b * np.sin(W * t))
+        return sp_, vp, ap
+
+    def state(self, t0, s0, v0, t):
+        """(s, v) at times t of the flight starting from (s0, v0) at t0 (no impacts)."""
+        t = np.asarray(t, float)
+        ps0, pv0, _ = self.particular(t0)
+        y0, y1 = s0 - ps0, v0 - pv0
+        w, h = self.w, 0.5 * self.c
+        tau = t - t0
+        e = np.exp(-h * tau)
+        B = (y1 + h * y0) / w
+        cw, sw = np.cos(w * tau), np.sin(w * tau)
+        y = e * (y0 * cw + B * sw)
+        yd = e * (-h * (y0 * cw + B * sw) + w * (-y0 * sw + B * cw))
+        ps, pv, _ = self.particular(t)
+        return ps + y, pv + yd
+
+    def accel(self, t, s, v):
+        W = self.W
+        return (self.f0 - self.k * s - self.c * v + self.qc * np.cos(W * t)
+                + self.qs * np.sin(W * t))
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A period-1 impacting orbit (one impact every ``period``).
+
+    Attributes
+    ----------
+    t0 : float
+        Impact time in [0, 2 pi/Omega).
+    phase : float
+        Omega t0 mod 2 pi.
+    v_plus, v_minus : float
+        Velocity just after (away from the stop) and just before the impact.
+    period : float
+        n pi / Omega.
+    amplitude : float
+        Time mean over the period of ``sqrt((s - d)^2 + s'^2)``: the van der Pol amplitude of
+        the unfolded coordinate z = |s - d| (the quantity A of the averaged theory).
+    s_max : float
+        Largest distance from the stop during the flight (max |s - d|).
+    multipliers : ndarray
+        Eigenvalues of the Jacobian of the impact map.
+    stable : bool
+        All multipliers inside the unit circle.
+    admissible : bool
+        No earlier crossing of the stop, velocities point the right way.
+    """
+
+    t0: float
+    phase: float
+    v_plus: float
+    v_minus: float
+    period: float
+    amplitude: float
+    s_max: float
+    multipliers: np.ndarray
+    stable: bool
+    admissible: bool
+
+
+class _Shooter:
+    def __init__(self, model: ImpactOscillator, n: int):
+        if len(model.stops) != 1:
+            raise TransformError("exact periodic orbits are implemented for one stop")
+        if n % 2:
+            raise TransformError(f"period-1 orbits need an even index n (T = n pi / Omega is "
+                                 f"then a multiple of the forcing period), got n = {n}")
+        self.fl = LinearForcedFlight.from_model(model)
+        st = model.stops[0]
+        self.d = model.stop_position(0)
+        self.g = 1.0 if st.side == "lower" else -1.0
+        self.R = model.numeric_R(0)
+        self.T = n * math.pi / self.fl.W
+        self.Tf = 2 * math.pi / self.fl.W
+
+    def V_of(self, t0):
+        """V+ such that s(t0 + T) = d (s is affine in V+)."""
+        t1 = t0 + self.T
+        s_a, _ = self.fl.state(t0, self.d, 0.0, t1)
+        s_b, _ = self.fl.state(t0, self.d, 1.0, t1)
+        slope = np.asarray(s_b - s_a)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            V = np.where(np.abs(slope) < 1e-14, np.nan, (self.d - s_a) / slope)
+        return V if V.ndim else float(V)
+
+    def residual(self, t0):
+        V = self.V_of(t0)
+        _, v1 = self.fl.state(t0, self.d, V, t0 + self.T)
+        out = -self.R * v1 - V
+        return out if np.ndim(out) else float(out)
+
+    def next_impact(self, t0, V, guess):
+        """First return to the stop after t0 (Newton from ``guess``)."""
+        t = guess
+        for _ in range(50):
+            s, v = self.fl.state(t0, self.d, V, t)
+            dt = -(s - self.d) / v
+            t += dt
+            if abs(dt) < 1e-15 * max(1.0, abs(t)):
+                break
+        s, v = self.fl.state(t0, self.d, V, t)
+        return t, -self.R * v
+
+    def jacobian(self, t0, V):
+        h = 1e-6 * max(1.0, abs(V))
+        J = np.zeros((2, 2))
+        for j, (dt, dv) in enumerate(((h, 0.0), (0.0, h))):
+            tp, Vp = self.next_impact(t0 + dt, V + dv, t0 + dt + self.T)
+            tm, Vm = self.next_impact(t0 - dt, V - dv, t0 - dt + self.T)
+            J[:, j] = [(tp - tm) / (2 * h), (Vp - Vm) / (2 * h)]
+        return J
+
+    def orbit(self, t0):
+        fl, d, g = self.fl, self.d, self.g
+        V = self.V_of(t0)
+        tt = t0 + self.T * np.linspace(0.0, 1.0, 2001)[1:-1]
+        s, v = fl.state(t0, d, V, tt)
+        gap = g * (s - d)
+        _, v1 = fl.state(t0, d, V, t0 + self.T)
+        admissible = bool(g * V > 0 and g * v1 < 0 and np.all(gap > 0))
+        if admissible:
+            # refine the smallest interior gap (a grazing touch between grid points)
+            i = int(np.argmin(gap[1:-1])) + 1
+            if 0 < i < len(tt) - 1 and gap[i] < gap[i - 1] and gap[i] < gap[i + 1]:
+                from scipy.optimize import minimize_scalar
+                res = minimize_scalar(lambda x: g * (fl.state(t0, d, V, x)[0] - d),
+                                      bounds=(tt[i - 1], tt[i + 1]), method="bounded",
+                                      options={"xatol": 1e-12})
+                admissible = bool(res.fun > 0)
+        xg, wg = np.polynomial.legendre.leggauss(96)
+        tq = t0 + 0.5 * self.T * (xg + 1.0)
+        sq, vq = fl.state(t0, d, V, tq)
+        amp = float(0.5 * np.sum(wg * np.hypot(sq - d, vq)))
+        J = self.jacobian(t0, V)
+        mu = np.linalg.eigvals(J)
+        return PeriodicOrbit(
+            t0=float(t0), phase=float((fl.W * t0) % (2 * math.pi)), v_plus=float(V),
+            v_minus=float(v1), period=self.T, amplitude=amp,
+            s_max=float(np.max(np.abs(s - d))), multipliers=mu,
+            stable=bool(np.max(np.abs(mu)) < 1.0), admissible=admissible)
+
+
+def periodic_orbits(model: ImpactOscillator, n: int = 2, *, samples: int = 720,
+                    admissible_only: bool = True) -> tuple[PeriodicOrbit, ...]:
+    """All period-1 impacting orbits of index ``n`` (impact every n pi/Omega), exactly.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        One stop, linear underdamped flights with harmonic forcing (e.g. ``forced-stop``).
+    n : int
+        Even resonance index (Omega near n); T = n pi / Omega.
+    samples : int
+        Grid of impact phases on one forcing period used to bracket the roots.
+    admissible_only : bool
+        Drop orbits that cross the stop during the flight or leave it the wrong way.
+
+    Returns
+    -------
+    tuple of PeriodicOrbit, sorted by amplitude.
+    """
+    sh = _Shooter(model, int(n))
+    grid = np.linspace(0.0, sh.Tf, samples + 1)
+    r = np.asarray(sh.residual(grid), float)
+    out = []
+    for i in range(samples):
+        a, b = r[i], r[i + 1]
+        if not (np.isfinite(a) and np.isfinite(b)) or a * b > 0:
+            continue
+        if a == 0.0:
+            root = grid[i]
+        else:
+            root = brentq(sh.residual, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-14)
+        # reject poles of V_of (sign change through infinity)
+        if abs(sh.residual(root)) > 1e-8 * (1 + abs(sh.V_of(root))):
+            continue
+        orb = sh.orbit(root)
+        if orb.admissible or not admissible_only:
+            out.append(orb)
+    return tuple(sorted(out, key=lambda o: o.amplitude))

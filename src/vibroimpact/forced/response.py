@@ -1,0 +1,878 @@
+"""Frequency-response curves of resonantly forced impact oscillators (issue 7).
+
+From the first-order slow flow of :mod:`vibroimpact.forced.transform` (resonance ``Omega ~ n``)::
+
+    dA/dpsi   = E_A(A, chi; Omega) = a0(A) + a1(A) sin chi + a2(A) cos chi
+    dchi/dpsi = E_chi(A, chi; Omega) = b0(A) + b1(A) sin chi + b2(A) cos chi
+
+(the forcing enters f_1 linearly, so E_1 is linear in sin chi, cos chi -- checked, not assumed).
+Stationary points: the 2x2 linear system gives (sin chi, cos chi) as functions of (A, Omega),
+and ``sin^2 chi + cos^2 chi = 1`` is the *implicit closed form* ``G(A, Omega) = 0`` of the
+frequency response (for ``forced-stop`` a quadratic in A).  Its numerator ``N(A, Omega)`` is
+traced by pseudo-arclength continuation in the (Omega, A) plane, which follows the curve through
+its folds; every point gets the eigenvalues of the slow-flow Jacobian d(E_A, E_chi)/d(A, chi)
+(stable: both real parts negative), folds (saddle-nodes, det J = 0) are refined by Newton on
+``N = N_A = 0``, the peak by Newton on ``N = N_Omega = 0``, and the backbone is ``b0 = 0``
+(the unforced frequency-amplitude relation).  Validation: exact period-1 orbits
+(:mod:`vibroimpact.forced.periodic`) and simulated sweeps up and down in Omega.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from .. import __version__
+from ..errors import TransformError, VibroImpactError
+from ..model import ImpactOscillator
+from .periodic import LinearForcedFlight, periodic_orbits
+from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances
+
+__all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations"]
+
+
+class ResponseError(VibroImpactError, ValueError):
+    """Bad arguments of :func:`frequency_response`."""
+
+
+# ---------------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class Branch:
+    """A part of a response curve with one stability type.
+
+    ``omega``, ``A``, ``chi`` are arrays along the curve; ``eigenvalues`` has shape (m, 2);
+    ``flags`` one comma-separated string of validity flags per point ('' when valid).
+    """
+
+    index: int
+    curve: int
+    stable: bool
+    omega: np.ndarray
+    A: np.ndarray
+    chi: np.ndarray
+    eigenvalues: np.ndarray
+    flags: tuple
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A saddle-node of the slow flow (a fold of the response curve in Omega)."""
+
+    omega: float
+    A: float
+    chi: float
+    det: float
+    kind: str = "saddle-node"
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """First-order frequency response of a forced impact oscillator near ``Omega ~ n``.
+
+    Attributes
+    ----------
+    model : str
+    parameters : dict
+        Parameter values (Omega is the varied one).
+    n : int
+        Resonance index: chi = n psi - Omega t, impacts every n pi / Omega.
+    resonant_indices : tuple of int
+        All first-order resonances n found for the model (up to the checked index).
+    equations : tuple of str
+        ``dA/dpsi = ...``, ``dchi/dpsi = ...`` (first order, eps = 1).
+    closed_form : str
+        The implicit response ``N(A, Omega) = 0``.
+    omega_range : (float, float)
+    branches : tuple of Branch
+    folds : tuple of Fold
+    peak : dict or None
+        ``{"omega", "A"}`` of the largest amplitude.
+    backbone : dict
+        ``{"omega": array, "A": array, "expr": str}``: free-oscillation Omega(A) = n omega(A).
+    nonimpacting : dict
+        ``{"omega", "amplitude", "exists"}``: the linear motion that does not reach the stop.
+    exact : tuple of dict
+        Predicted against exact periodic orbits (one row per pair, unmatched ones flagged).
+    simulated : tuple of dict
+        Sweep points (direction "up"/"down", Omega, measured amplitude, impacting, period-1).
+    warnings : tuple of str
+        Every validity problem found (grazing, coexisting motions, sticking, non-resonance).
+    status : str
+        "ok", "non-resonant" or "no-branch".
+    message : str
+    provenance : dict
+    """
+
+    model: str
+    parameters: dict
+    n: int
+    resonant_indices: tuple
+    equations: tuple
+    closed_form: str
+    omega_range: tuple
+    branches: tuple
+    folds: tuple
+    peak: dict | None
+    backbone: dict
+    nonimpacting: dict
+    exact: tuple = ()
+    simulated: tuple = ()
+    warnings: tuple = ()
+    status: str = "ok"
+    message: str = ""
+    provenance: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ views
+    def to_frame(self):
+        """One row per curve point: branch, stable, omega, A, chi, eigenvalues, flags."""
+        import pandas as pd
+
+        rows = []
+        for b in self.branches:
+            for i in range(len(b.omega)):
+                ev = b.eigenvalues[i]
+                rows.append({"branch": b.index, "curve": b.curve, "stable": b.stable,
+                             "omega": b.omega[i], "A": b.A[i], "chi": b.chi[i],
+                             "eig1_re": ev[0].real, "eig1_im": ev[0].imag,
+                             "eig2_re": ev[1].real, "eig2_im": ev[1].imag,
+                             "flags": b.flags[i]})
+        return pd.DataFrame(rows, columns=["branch", "curve", "stable", "omega", "A", "chi",
+                                           "eig1_re", "eig1_im", "eig2_re", "eig2_im", "flags"])
+
+    def exact_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(list(self.exact))
+
+    def simulated_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(list(self.simulated))
+
+    def to_csv(self, path) -> None:
+        """The curve points (:meth:`to_frame`) as CSV."""
+        self.to_frame().to_csv(path, index=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        def conv(x):
+            if isinstance(x, np.ndarray):
+                if np.iscomplexobj(x):
+                    return [[float(v.real), float(v.imag)] for v in x.ravel()]
+                return [conv(v) for v in x.tolist()]
+            if isinstance(x, (np.floating, float)):
+                return None if not math.isfinite(float(x)) else float(x)
+            if isinstance(x, (np.integer,)):
+                return int(x)
+            if isinstance(x, (np.bool_,)):
+                return bool(x)
+            if isinstance(x, dict):
+                return {k: conv(v) for k, v in x.items()}
+            if isinstance(x, (list, tuple)):
+                return [conv(v) for v in x]
+            if isinstance(x, complex):
+                return [x.real, x.imag]
+            return x
+
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["branches"] = [{**asdict(b), "eigenvalues": conv(b.eigenvalues)} for b in self.branches]
+        d["folds"] = [asdict(f) for f in self.folds]
+        return conv(d)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1)
+
+    def error_table(self) -> list[dict]:
+        """Rows of the exact comparison with the largest errors per branch type."""
+        return list(self.exact)
+
+    def plot(self, ax=None, *, backbone: bool = True, legend: bool = True):
+        """A against Omega: stable branches solid, unstable dashed, simulated points circles
+        (filled: sweep up, open: sweep down), exact periodic orbits '+', folds triangles,
+        the backbone dash-dotted and the non-impacting motion's range dotted."""
+        from ..plotting import _axes
+
+        ax = _axes(ax)
+        for b in self.branches:
+            ax.plot(b.omega, b.A, "-" if b.stable else "--", color="C0" if b.stable else "C3",
+                    lw=1.6, label=None)
+        ax.plot([], [], "-", color="C0", label="stable (averaged, 1st order)")
+        ax.plot([], [], "--", color="C3", label="unstable (averaged, 1st order)")
+        if backbone and len(self.backbone.get("omega", ())):
+            ax.plot(self.backbone["omega"], self.backbone["A"], "-.", color="0.5", lw=1,
+                    label="backbone")
+        for f in self.folds:
+            ax.plot(f.omega, f.A, "v", color="k", ms=6)
+        if self.folds:
+            ax.plot([], [], "v", color="k", label="fold (saddle-node)")
+        if self.exact:
+            ex = [r for r in self.exact if r.get("A_exact") is not None
+                  and np.isfinite(r["A_exact"])]
+            st = [r for r in ex if r["stable_exact"]]
+            un = [r for r in ex if not r["stable_exact"]]
+            if st:
+                ax.plot([r["omega"] for r in st], [r["A_exact"] for r in st], "+", color="k",
+                        ms=7, label="exact orbit, stable")
+            if un:
+                ax.plot([r["omega"] for r in un], [r["A_exact"] for r in un], "x", color="C3",
+                        ms=5, label="exact orbit, unstable")
+        if self.simulated:
+            for direction, fill in (("up", "full"), ("down", "none")):
+                pts = [r for r in self.simulated if r["direction"] == direction
+                       and (r["period1"] or not r["impacting"])]
+                if pts:
+                    ax.plot([r["omega"] for r in pts], [r["A"] for r in pts], "o",
+                            mfc="C2" if fill == "full" else "none", mec="C2", ms=5,
+                            label=f"simulated, sweep {direction}")
+            other = [r for r in self.simulated if r["impacting"] and not r["period1"]]
+            if other:
+                ax.plot([r["omega"] for r in other], [r["A"] for r in other], "o", mfc="none",
+                        mec="0.5", ms=4, label="simulated, impacting, not period-1")
+        ni = self.nonimpacting
+        if len(ni.get("omega", ())):
+            om = np.asarray(ni["omega"])
+            amp = np.where(np.asarray(ni["exists"]), np.asarray(ni["amplitude"]), np.nan)
+            if np.any(np.isfinite(amp)):
+                ax.plot(om, amp, ":", color="0.3", lw=1,
+                        label="non-impacting motion (exists)")
+        ax.set_xlabel(r"forcing frequency $\Omega$")
+        ax.set_ylabel(r"amplitude $A$ of $z=|s-d|$")
+        ax.set_xlim(*self.omega_range)
+        tops = [float(np.max(b.A)) for b in self.branches]
+        tops += [r["A"] for r in self.simulated if np.isfinite(r["A"])]
+        ax.set_ylim(0, 1.25 * max(tops) if tops else None)
+        pars = ", ".join(f"{k}={v:g}" for k, v in self.parameters.items() if k != "Omega")
+        ax.set_title(f"{self.model}: response near $\\Omega\\approx{self.n}$  ({pars})",
+                     fontsize=9)
+        if legend:
+            ax.legend(fontsize=7, loc="best")
+        return ax
+
+
+# ---------------------------------------------------------------------------------- slow flow
+def _coeffs_trig(e):
+    """(c0, c_sin, c_cos) with e = c0 + c_sin sin chi + c_cos cos chi (exact check)."""
+    e = sp.expand(e)
+    S, C = sp.symbols("S_ C_")
+    ex = sp.expand(e.xreplace({sp.sin(chi_sym): S, sp.cos(chi_sym): C}))
+    if ex.has(chi_sym):
+        raise TransformError(f"E_1 = {e} is not linear in sin chi, cos chi")
+    p = sp.Poly(ex, S, C)
+    if p.total_degree() > 1:
+        raise TransformError(f"E_1 = {e} is not linear in sin chi, cos chi")
+    return (p.coeff_monomial(1), p.coeff_monomial(S), p.coeff_monomial(C))
+
+
+def slow_flow_equations(model: ImpactOscillator, n: int):
+    """First-order slow flow (E_A, E_chi) in A, chi and the model's symbols (eps = 1)."""
+    ff = forced_standard_form(model, n, order=1)
+    E = tuple(sp.expand(ff.to_physical(e)) for e in ff.first_order())
+    return ff, E
+
+
+class _Flow:
+    """Numeric functions of the first-order slow flow at fixed parameters (Omega free)."""
+
+    def __init__(self, model: ImpactOscillator, n: int):
+        ff, E = slow_flow_equations(model, n)
+        self.ff, self.E = ff, E
+        W = ff.omega
+        vals = {p.symbol: model.values[p.name] for p in model.parameters if p.symbol != W}
+        self.vals = vals
+        Eb = [sp.expand(e.xreplace(vals)) for e in E]
+        (a0, a1, a2), (b0, b1, b2) = (_coeffs_trig(e) for e in Eb)
+        self.Wsym = W
+        S_, C_ = sp.symbols("S_ C_")
+        det = sp.simplify(a1 * b2 - a2 * b1)
+        if det == 0:
+            raise TransformError(
+                f"model {model.name!r}: no forcing survives first-order averaging at n = {n} "
+                "(the response has no forced branch at this resonance)")
+        S = sp.together((-a0 * b2 + a2 * b0) / det)
+        C = sp.together((-a1 * b0 + a0 * b1) / det)
+        G = sp.together(S**2 + C**2 - 1)
+        N = sp.expand(sp.numer(G))
+        self.N_expr = N
+        self.backbone_expr = b0
+        self.rate_expr = -sp.diff(a0, A_sym)
+        lam = lambda e: sp.lambdify((A_sym, W), e, "numpy")  # noqa: E731
+        self.S, self.C = lam(S), lam(C)
+        self.N, self.NA, self.NW = lam(N), lam(sp.diff(N, A_sym)), lam(sp.diff(N, W))
+        self.NAA, self.NAW, self.NWW = (lam(sp.diff(N, A_sym, A_sym)),
+                                        lam(sp.diff(N, A_sym, W)), lam(sp.diff(N, W, W)))
+        args = (A_sym, chi_sym, W)
+        J = sp.Matrix(Eb).jacobian([A_sym, chi_sym])
+        self.J = sp.lambdify(args, J, "numpy")
+        self.Ef = sp.lambdify(args, Eb, "numpy")
+        try:
+            self.poly_A = sp.Poly(N, A_sym)
+            self.poly_coeffs = [sp.lambdify(W, c, "numpy") for c in self.poly_A.all_coeffs()]
+        except sp.PolynomialError:
+            self.poly_A = None
+        # the same elimination with the parameters as symbols, for display
+        (s0, s1, s2), (c0, c1, c2) = (_coeffs_trig(e) for e in E)
+        dsym = sp.simplify(s1 * c2 - s2 * c1)
+        Ssym = sp.together((-s0 * c2 + s2 * c0) / dsym)
+        Csym = sp.together((-s1 * c0 + s0 * c1) / dsym)
+        self.closed_form = sp.collect(sp.expand(sp.numer(sp.together(Ssym**2 + Csym**2 - 1))),
+                                      A_sym, sp.factor)
+        self.sin_cos = (sp.simplify(Ssym), sp.simplify(Csym))
+        sol = sp.solve(sp.Eq(b0, 0), W)
+        self.backbone_sol = [s for s in sol if s.is_real is not False]
+
+    def roots(self, W, lo, hi):
+        """All A in (lo, hi) with N(A, W) = 0 at one Omega."""
+        if self.poly_A is not None:
+            c = np.array([float(f(W)) * np.ones(1) for f in self.poly_coeffs]).ravel()
+            nz = np.nonzero(np.abs(c) > 0)[0]
+            if len(nz) == 0:
+                return np.array([])
+            r = np.roots(c[nz[0]:])
+            r = r[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))].real
+        else:
+            g = np.geomspace(lo, hi, 2000)
+            v = self.N(g, W)
+            r = []
+            from scipy.optimize import brentq
+            for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
+                r.append(brentq(lambda a: self.N(a, W), g[i], g[i + 1]))
+            r = np.array(r)
+        return np.sort(r[(r > lo) & (r < hi)])
+
+    def point(self, A, W):
+        chi = math.atan2(float(self.S(A, W)), float(self.C(A, W)))
+        J = np.array(self.J(A, chi, W), dtype=float)
+        return chi, np.linalg.eigvals(J), float(np.linalg.det(J)), float(np.trace(J))
+
+
+def _newton2(F, Jf, y, tol=1e-13, maxit=40):
+    for _ in range(maxit):
+        f = np.asarray(F(y), float)
+        J = np.asarray(Jf(y), float)
+        try:
+            dy = np.linalg.solve(J, -f)
+        except np.linalg.LinAlgError:
+            return y, False
+        y = y + dy
+        if np.max(np.abs(dy)) < tol * (1 + np.max(np.abs(y))):
+            return y, True
+    return y, False
+
+
+def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
+    """Pseudo-arclength continuation of N(A, W) = 0 from y0 = (W, A), both directions."""
+    (wlo, whi), (alo, ahi) = box
+    sx, sy = scale
+
+    def F(y):
+        return flow.N(y[1], y[0])
+
+    def grad(y):
+        # in scaled coordinates u = W/sx, w = A/sy
+        return np.array([flow.NW(y[1], y[0]) * sx, flow.NA(y[1], y[0]) * sy], float)
+
+    def tangent(y, prev=None):
+        g = grad(y)
+        t = np.array([-g[1], g[0]])
+        nt = np.linalg.norm(t)
+        if nt == 0:
+            return None
+        t /= nt
+        if prev is not None and np.dot(t, prev) < 0:
+            t = -t
+        return t
+
+    halves = []
+    for direction in (1.0, -1.0):
+        y = np.array(y0, float)
+        t = tangent(y)
+        if t is None:
+            break
+        t = direction * t
+        pts = [y.copy()]
+        h = h0
+        for _ in range(max_steps):
+            ys = np.array([y[0] / sx, y[1] / sy])
+            pred = ys + h * t
+            z = pred.copy()
+            ok = False
+            for _ in range(12):
+                yy = np.array([z[0] * sx, z[1] * sy])
+                g = grad(yy)
+                f = np.array([F(yy), np.dot(t, z - pred)])
+                Jm = np.array([g, t])
+                try:
+                    dz = np.linalg.solve(Jm, -f)
+                except np.linalg.LinAlgError:
+                    break
+                z = z + dz
+                if np.max(np.abs(dz)) < 1e-12:
+                    ok = True
+                    break
+            if not ok or np.linalg.norm(z - ys) > 2.5 * h:
+                h *= 0.5
+                if h < 1e-7:
+                    break
+                continue
+            ynew = np.array([z[0] * sx, z[1] * sy])
+            tn = tangent(ynew, t)
+            if tn is None:
+                break
+            y, t = ynew, tn
+            pts.append(y.copy())
+            h = min(h * 1.3, h0)
+            if not (wlo <= y[0] <= whi and alo <= y[1] <= ahi):
+                break
+            if len(pts) > 10 and np.hypot((y[0] - y0[0]) / sx, (y[1] - y0[1]) / sy) < 0.5 * h:
+                halves.append(np.array(pts))
+                return np.array(pts), True  # closed curve
+        halves.append(np.array(pts))
+    if len(halves) == 1:
+        return halves[0], False
+    return np.vstack([halves[1][::-1], halves[0][1:]]), False
+
+
+def _omega_grid(omega):
+    if isinstance(omega, (tuple, list)) and len(omega) == 2:
+        w = np.linspace(float(omega[0]), float(omega[1]), 121)
+    else:
+        w = np.asarray(omega, float).ravel()
+    if w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ResponseError(f"omega must be two positive numbers (lo, hi) or an array of at "
+                            f"least two positive frequencies, got {omega!r}")
+    return np.sort(w)
+
+
+def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | None = None,
+                       A_range: tuple[float, float] | None = None, exact: int | bool = False,
+                       simulate: int | bool = False, sim_time: float | None = None,
+                       grazing_ratio: float = 0.25, detuning_tol: float = 0.15,
+                       max_index: int | None = None) -> FrequencyResponse:
+    """First-order frequency response ``A(Omega)`` of a forced one-stop impact oscillator.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        E.g. ``vibroimpact.model("forced-stop", beta=0.01, q=0.01, R=0.99, Delta=0.01)``;
+        one stop, harmonic forcing ``cos(Omega t)``; the model's value of Omega is ignored.
+    omega : (lo, hi) or array
+        Forcing frequencies (the curve is traced continuously over [min, max]).
+    n : int, optional
+        Resonance index (Omega ~ n); default: the resonant index (found by averaging) nearest
+        to the centre of the range.
+    A_range : (float, float), optional
+        Amplitudes considered (default: (|d|/10 or 1e-4, 10 * the largest root)).
+    exact : int or bool
+        Compare with exact period-1 orbits at this many frequencies (True: 25).
+    simulate : int or bool
+        Simulated sweeps up and down in Omega at this many frequencies (True: 25), each point
+        continuing from the previous final state.
+    sim_time : float, optional
+        Simulated time per sweep point (default 60 / damping rate of the slow flow).
+    grazing_ratio : float
+        Flag points with ``|d - f0/k| / A`` above this ("near-grazing": the theory needs the
+        stop distance small against A).
+    detuning_tol : float
+        Flag points with ``|Omega - n| / n`` above this ("non-resonant").
+    max_index : int, optional
+        Highest resonance index searched (default ``ceil(max(omega)) + 2``).
+
+    Returns
+    -------
+    FrequencyResponse
+    """
+    if not isinstance(model, ImpactOscillator):
+        raise ResponseError(f"model must be an ImpactOscillator, got {type(model).__name__}")
+    W = _omega_grid(omega)
+    wlo, whi = float(W[0]), float(W[-1])
+    P, fac = forcing_frequency(model)
+    if fac != 1:
+        raise ResponseError(f"the forcing frequency of {model.name!r} is {fac}*{P}; "
+                            "frequency_response expects cos(P t) with P the varied parameter")
+    kmax = int(max_index or math.ceil(whi) + 2)
+    res = resonances(model, max_index=kmax)
+    found = tuple(r.n for r in res)
+    centre = 0.5 * (wlo + whi)
+    warnings: list[str] = []
+    params = {p.name: float(model.values[p.name]) for p in model.parameters}
+    prov = {"model": model.name, "version": __version__, "order": 1,
+            "method": "first-order averaging, implicit closed form, pseudo-arclength"}
+    if n is None:
+        if not found:
+            return _empty(model, params, 0, found, (wlo, whi), "non-resonant",
+                          f"no first-order resonance n <= {kmax}: the averaged forcing "
+                          "vanishes for every n; no forced impacting branch at first order",
+                          prov)
+        n = min(found, key=lambda k: abs(k - centre))
+    elif n not in found:
+        return _empty(model, params, n, found, (wlo, whi), "non-resonant",
+                      f"Omega ~ {n} is not a first-order resonance of {model.name!r} "
+                      f"(the averaged forcing vanishes; resonant indices: {list(found)})", prov)
+    if abs(centre - n) / n > detuning_tol:
+        return _empty(model, params, n, found, (wlo, whi), "non-resonant",
+                      f"the range {wlo:g}..{whi:g} is far from the resonance Omega ~ {n} "
+                      f"(|Omega - n|/n > {detuning_tol:g}); first-order resonances of "
+                      f"{model.name!r}: Omega ~ {list(found)}", prov)
+    flow = _Flow(model, n)
+    fl_lin = _linear_data(model)
+    d_eff = abs(fl_lin["gap"])
+
+    # ------------------------------------------------------------- roots on the grid
+    Wfine = np.linspace(wlo, whi, max(401, 4 * len(W)))
+    big = 1e3
+    lo0 = A_range[0] if A_range else max(1e-6, 0.02 * d_eff if d_eff > 0 else 1e-4)
+    hi0 = A_range[1] if A_range else big
+    roots = [flow.roots(w, lo0, hi0) for w in Wfine]
+    allr = np.concatenate([r for r in roots if len(r)] or [np.array([])])
+    if allr.size == 0:
+        out = _empty(model, params, n, found, (wlo, whi), "no-branch",
+                     f"no stationary impacting motion of the first-order slow flow for Omega in "
+                     f"[{wlo:g}, {whi:g}] (the forcing is too weak for the damping or the range "
+                     "misses the resonance); see backbone and nonimpacting", prov)
+        return _finish_empty(out, flow, model, W, fl_lin, n)
+    amax = float(np.max(allr))
+    alo = lo0
+    ahi = A_range[1] if A_range else 3.0 * amax
+    scale = (whi - wlo, amax)
+    box = ((wlo, whi), (alo, ahi))
+    curves = []
+    covered = np.zeros(sum(len(r) for r in roots), bool)
+    flat = [(w, a) for w, rr in zip(Wfine, roots, strict=True) for a in rr]
+    h0 = 0.004
+    for k, (w, a) in enumerate(flat):
+        if covered[k] or a >= ahi:
+            continue
+        pts, closed = _trace_curve(flow, (w, a), box, h0, scale)
+        curves.append(pts)
+        for j, (wj, aj) in enumerate(flat):
+            if not covered[j]:
+                dist = np.min(np.hypot((pts[:, 0] - wj) / scale[0], (pts[:, 1] - aj) / scale[1]))
+                if dist < 3 * h0:
+                    covered[j] = True
+        covered[k] = True
+    # ------------------------------------------------------------- stability, branches, folds
+    branches, folds = [], []
+    for ci, pts in enumerate(curves):
+        inside = ((pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
+                  & (pts[:, 1] <= ahi))
+        pts = pts[inside]
+        if len(pts) < 2:
+            continue
+        info = [flow.point(a, w) for w, a in pts]
+        chi = np.array([i[0] for i in info])
+        eig = np.array([i[1] for i in info])
+        det = np.array([i[2] for i in info])
+        stab = np.max(eig.real, axis=1) < 0
+        for i in range(len(pts) - 1):
+            if det[i] * det[i + 1] < 0:
+                f = _refine_fold(flow, pts[i], pts[i + 1])
+                if f is not None:
+                    folds.append(f)
+        start = 0
+        for i in range(1, len(pts) + 1):
+            if i == len(pts) or stab[i] != stab[start]:
+                sl = slice(start, min(i + 1, len(pts)))
+                om, aa = pts[sl, 0], pts[sl, 1]
+                flags = tuple(_flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin)
+                              for w, a in zip(om, aa, strict=True))
+                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa, chi[sl],
+                                       eig[sl], flags))
+                start = i
+    folds = sorted(folds, key=lambda f: f.omega)
+    peak = _peak(flow, curves, box)
+    backbone = _backbone(flow, n, alo, max(ahi, amax), wlo, whi)
+    nonimp = _nonimpacting(model, W, fl_lin)
+    warnings += _warnings(branches, nonimp, fl_lin, model, d_eff, grazing_ratio, detuning_tol, n)
+    out = FrequencyResponse(
+        model=model.name, parameters=params, n=n, resonant_indices=found,
+        equations=(f"dA/dpsi = {flow.E[0]}", f"dchi/dpsi = {flow.E[1]}"),
+        closed_form=f"{flow.closed_form} = 0", omega_range=(wlo, whi), branches=tuple(branches),
+        folds=tuple(folds), peak=peak, backbone=backbone, nonimpacting=nonimp,
+        warnings=tuple(warnings), status="ok",
+        message=f"{len(branches)} branch(es), {len(folds)} fold(s) near Omega ~ {n}",
+        provenance=prov)
+    if exact:
+        m_exact = 25 if exact is True else int(exact)
+        out = _with_exact(out, model, flow, n, np.linspace(wlo, whi, m_exact), alo, ahi)
+    if simulate:
+        m_sim = 25 if simulate is True else int(simulate)
+        out = _with_simulation(out, model, flow, n, np.linspace(wlo, whi, m_sim), sim_time,
+                               fl_lin)
+    return out
+
+
+def _empty(model, params, n, found, rng, status, message, prov):
+    return FrequencyResponse(model=model.name, parameters=params, n=n, resonant_indices=found,
+                             equations=(), closed_form="", omega_range=rng, branches=(),
+                             folds=(), peak=None, backbone={"omega": np.array([]),
+                                                             "A": np.array([]), "expr": ""},
+                             nonimpacting={"omega": np.array([]), "amplitude": np.array([]),
+                                           "exists": np.array([], bool)},
+                             warnings=(message,), status=status, message=message,
+                             provenance=prov)
+
+
+def _finish_empty(out, flow, model, W, fl_lin, n):
+    from dataclasses import replace
+
+    return replace(out, equations=(f"dA/dpsi = {flow.E[0]}", f"dchi/dpsi = {flow.E[1]}"),
+                   closed_form=f"{flow.closed_form} = 0",
+                   nonimpacting=_nonimpacting(model, W, fl_lin))
+
+
+def _refine_fold(flow, p, q):
+    y0 = 0.5 * (np.asarray(p) + np.asarray(q))
+
+    def F(y):
+        return [flow.N(y[1], y[0]), flow.NA(y[1], y[0])]
+
+    def J(y):
+        return [[flow.NW(y[1], y[0]), flow.NA(y[1], y[0])],
+                [flow.NAW(y[1], y[0]), flow.NAA(y[1], y[0])]]
+
+    y, ok = _newton2(F, J, y0)
+    if not ok or np.hypot(*(y - y0)) > 10 * np.hypot(*(np.asarray(p) - np.asarray(q))) + 1e-9:
+        return None
+    chi, _, det, _ = flow.point(y[1], y[0])
+    return Fold(omega=float(y[0]), A=float(y[1]), chi=float(chi), det=float(det))
+
+
+def _peak(flow, curves, box):
+    best = None
+    for pts in curves:
+        if len(pts) == 0:
+            continue
+        i = int(np.argmax(pts[:, 1]))
+        if best is None or pts[i, 1] > best[1]:
+            best = pts[i]
+    if best is None:
+        return None
+
+    def F(y):
+        return [flow.N(y[1], y[0]), flow.NW(y[1], y[0])]
+
+    def J(y):
+        return [[flow.NW(y[1], y[0]), flow.NA(y[1], y[0])],
+                [flow.NWW(y[1], y[0]), flow.NAW(y[1], y[0])]]
+
+    y, ok = _newton2(F, J, np.array(best, float))
+    (wlo, whi), _ = box
+    if ok and wlo <= y[0] <= whi and y[1] >= best[1] - 1e-9 * (1 + best[1]):
+        return {"omega": float(y[0]), "A": float(y[1]), "interior": True}
+    return {"omega": float(best[0]), "A": float(best[1]), "interior": False}
+
+
+def _backbone(flow, n, alo, ahi, wlo, whi):
+    A = np.geomspace(max(alo, 1e-9), ahi, 400)
+    W = flow.Wsym
+    for sol in flow.backbone_sol:
+        f = sp.lambdify(A_sym, sol, "numpy")
+        with np.errstate(all="ignore"):
+            w = np.broadcast_to(np.asarray(f(A), float), A.shape).copy()
+        keep = (w >= wlo) & (w <= whi)
+        return {"omega": w[keep], "A": A[keep], "expr": f"{W} = {sol}"}
+    return {"omega": np.array([]), "A": np.array([]), "expr": ""}
+
+
+def _linear_data(model):
+    """Offset of the stop from the static equilibrium and the forcing amplitude."""
+    fl = LinearForcedFlight.from_model(model)
+    st = model.stops[0]
+    g = 1.0 if st.side == "lower" else -1.0
+    d = model.stop_position(0)
+    eq = fl.f0 / fl.k
+    return {"flight": fl, "d": d, "g": g, "equilibrium": eq, "gap": g * (eq - d),
+            "forcing": math.hypot(fl.qc, fl.qs), "k": fl.k}
+
+
+def _nonimpacting(model, W, lin):
+    fl0 = lin["flight"]
+    amp, exists, meanA = [], [], []
+    for w in W:
+        fl = LinearForcedFlight(fl0.k, fl0.c, fl0.f0, fl0.qc, fl0.qs, float(w))
+        a, b = fl.ab
+        am = math.hypot(a, b)
+        amp.append(am)
+        exists.append(lin["gap"] - am > 0)
+        t = np.linspace(0, 2 * math.pi / w, 256, endpoint=False)
+        s, v, _ = fl.particular(t)
+        meanA.append(float(np.mean(np.hypot(s - lin["d"], v))))
+    return {"omega": np.asarray(W, float), "amplitude": np.asarray(meanA),
+            "s_amplitude": np.asarray(amp), "exists": np.asarray(exists, bool)}
+
+
+def _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, lin):
+    f = []
+    if a <= 0 or d_eff / a > grazing_ratio:
+        f.append("near-grazing")
+    if abs(w - n) / n > detuning_tol:
+        f.append("non-resonant")
+    fl0 = lin["flight"]
+    a_, b_ = LinearForcedFlight(fl0.k, fl0.c, fl0.f0, fl0.qc, fl0.qs, float(w)).ab
+    if lin["gap"] - math.hypot(a_, b_) > 0:
+        f.append("coexists-nonimpacting")
+    return ",".join(f)
+
+
+def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, n):
+    out = []
+    graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
+    if graz:
+        amin = min(float(np.min(b.A)) for b in graz)
+        out.append(f"near-grazing: parts of {len(graz)} branch(es) have |d|/A > {grazing_ratio:g}"
+                   f" (down to A = {amin:.3g}, stop distance |d| = {d_eff:.3g}); the first-order "
+                   "theory needs |d| << A there and the exact orbit may not exist (see flags)")
+    if np.any(nonimp["exists"]):
+        om = nonimp["omega"][nonimp["exists"]]
+        out.append(f"coexisting non-impacting motion (the linear forced response stays clear of "
+                   f"the stop) for Omega in [{om.min():.4g}, {om.max():.4g}]: it is stable and "
+                   "attracts part of the initial conditions; the unstable impacting branch "
+                   "separates the basins")
+    if lin["gap"] < 0:
+        F_push = lin["g"] * (lin["k"] * (lin["equilibrium"] - lin["d"])) + lin["forcing"]
+        if F_push <= 0:
+            out.append("sticking: the stop is pre-loaded (it lies beyond the static "
+                       "equilibrium) and the forcing amplitude does not exceed the pre-load, so "
+                       "a state at rest on the stop coexists; low-velocity impacting motions "
+                       "chatter and stick")
+        else:
+            out.append("pre-loaded stop: the mass presses on the stop between lift-offs; "
+                       "low-velocity impacts may chatter and stick for part of a period")
+    nonres = [b for b in branches if any("non-resonant" in f for f in b.flags)]
+    if nonres:
+        out.append(f"non-resonant: part of the range has |Omega - {n}|/{n} > {detuning_tol:g}, "
+                   "outside the O(eps) detuning of the theory")
+    return out
+
+
+# ---------------------------------------------------------------------------------- validation
+def _predicted_at(flow, w, alo, ahi):
+    out = []
+    for a in flow.roots(w, alo, ahi):
+        chi, eig, det, tr = flow.point(a, w)
+        out.append((a, chi, bool(np.max(eig.real) < 0)))
+    return out
+
+
+def _with_exact(out, model, flow, n, Ws, alo, ahi):
+    from dataclasses import replace
+
+    rows = []
+    for w in Ws:
+        pred = _predicted_at(flow, w, alo, ahi)
+        try:
+            orbs = periodic_orbits(model.with_params(**{flow.Wsym.name: float(w)}), n)
+        except VibroImpactError as exc:
+            rows.append({"omega": float(w), "note": f"no exact orbits: {exc}"})
+            continue
+        rows += _match(float(w), n, pred, orbs)
+    return replace(out, exact=tuple(rows))
+
+
+def _wrap(x):
+    return (x + math.pi) % (2 * math.pi) - math.pi
+
+
+def _match(w, n, pred, orbs):
+    rows, used = [], set()
+    for a, chi, st in pred:
+        best, bj = None, None
+        for j, o in enumerate(orbs):
+            if j in used:
+                continue
+            cost = abs(o.amplitude - a) / max(a, 1e-12) + abs(_wrap(o.phase + chi)) / math.pi
+            if best is None or cost < best:
+                best, bj = cost, j
+        row = {"omega": w, "A_pred": float(a), "phase_pred": float((-chi) % (2 * math.pi)),
+               "stable_pred": st}
+        if bj is None:
+            row.update({"A_exact": math.nan, "phase_exact": math.nan, "stable_exact": None,
+                        "error_A": math.nan, "error_phase": math.nan,
+                        "note": "no exact period-1 orbit"})
+        else:
+            used.add(bj)
+            o = orbs[bj]
+            row.update({"A_exact": o.amplitude, "phase_exact": o.phase,
+                        "stable_exact": o.stable, "v_minus": o.v_minus,
+                        "error_A": abs(o.amplitude - a),
+                        "error_phase": abs(_wrap(o.phase + chi)),
+                        "note": "" if o.stable == st else "stability differs"})
+        rows.append(row)
+    for j, o in enumerate(orbs):
+        if j not in used:
+            rows.append({"omega": w, "A_pred": math.nan, "phase_pred": math.nan,
+                         "stable_pred": None, "A_exact": o.amplitude, "phase_exact": o.phase,
+                         "stable_exact": o.stable, "v_minus": o.v_minus, "error_A": math.nan,
+                         "error_phase": math.nan, "note": "exact orbit without prediction"})
+    return rows
+
+
+def sweep(model: ImpactOscillator, omegas, *, s0: float, v0: float, t_settle: float,
+          n_window: int = 8, direction: str = "up") -> list[dict]:
+    """Quasi-static simulated sweep: each Omega continues from the previous final state.
+
+    The forcing phase is kept continuous across a change of Omega (the new start time t0'
+    satisfies Omega' t0' = Omega t_end).  Each point reports the time mean of
+    ``sqrt((s - d)^2 + s'^2)`` over the last impact period (or forcing period when there is no
+    impact), whether the motion impacts, and whether it is period-1 (equal impact velocities).
+    """
+    from ..simulate import simulate as _sim
+
+    W = forcing_frequency(model)[0].name
+    d = model.stop_position(0)
+    rows = []
+    t0, s, v = 0.0, float(s0), float(v0)
+    phase = 0.0
+    for w in omegas:
+        w = float(w)
+        m = model.with_params(**{W: w})
+        t0 = phase / w
+        tr = _sim(m, s, v, t0 + t_settle, t0=t0, rtol=1e-9)
+        if tr.status not in ("done",):
+            rows.append({"direction": direction, "omega": w, "A": math.nan, "impacting": None,
+                         "period1": False, "status": tr.status, "message": tr.message})
+            if not np.isfinite(tr.s[-1]):
+                break
+        te = float(tr.t[-1])
+        s, v = float(tr.s[-1]), float(tr.v[-1])
+        phase = (w * te) % (2 * math.pi)
+        Tf = 2 * math.pi / w
+        imp = tr.impacts.t[tr.impacts.t > te - n_window * Tf]
+        impacting = len(imp) >= 2
+        if impacting:
+            ta, tb = imp[-2], imp[-1]
+            vm = np.abs(tr.impacts.v_minus[tr.impacts.t > te - n_window * Tf])
+            period1 = bool(np.ptp(vm) <= 1e-3 * np.max(vm))
+        else:
+            ta, tb = te - Tf, te
+            period1 = False
+        tq = np.linspace(ta, tb, 801)[1:-1]
+        sq, vq = tr(tq)
+        rows.append({"direction": direction, "omega": w,
+                     "A": float(np.mean(np.hypot(sq - d, vq))), "impacting": bool(impacting),
+                     "period1": period1, "status": tr.status, "message": ""})
+    return rows
+
+
+def _with_simulation(out, model, flow, n, Ws, sim_time, lin):
+    from dataclasses import replace
+
+    rate = float(flow.rate_expr.xreplace({A_sym: 1}))
+    t_settle = sim_time or 60.0 / max(rate, 1e-6)
+    A0 = out.peak["A"] if out.peak else 1.0
+    d, g = lin["d"], lin["g"]
+    up = sweep(model, Ws, s0=d, v0=g * A0, t_settle=t_settle, direction="up")
+    down = sweep(model, Ws[::-1], s0=d, v0=g * A0, t_settle=t_settle, direction="down")
+    rows = up + down
+    for r in rows:
+        pred = _predicted_at(flow, r["omega"], 1e-12, 1e9)
+        stab = [a for a, _, st in pred if st]
+        r["A_pred_stable"] = (min(stab, key=lambda a: abs(a - r["A"])) if stab else math.nan)
+        r["error_A"] = (abs(r["A"] - r["A_pred_stable"]) if r["impacting"] and stab
+                        else math.nan)
+    return replace(out, simulated=tuple(rows),
+                   provenance={**out.provenance, "sim_time_per_point": t_settle})

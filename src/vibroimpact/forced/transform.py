@@ -1,0 +1,343 @@
+"""Slow phase for harmonic forcing: unfolding + van der Pol + resonance phase (issue 7).
+
+One-sided stop (lower at ``s = d`` or upper), forcing of frequency Omega in ``s'' = F(s, s', t)``::
+
+    s = d + g |z| = d + g sigma z,  g = +1 (lower) / -1 (upper),  sigma = sgn z      (Eq. 13, 35)
+    z'' = g sigma F(d + g sigma z, g sigma z', t) = -z + h(z, z', sigma, t)             (Eq. 14)
+    z'+ = R z'-  at z = 0
+
+with ``h`` small (the model's small parameters, 1 - R).  Van der Pol ``z = A sin psi``,
+``z' = A cos psi``, ``psi = t + theta`` (Eq. 15-16) gives ``A' = h cos psi``,
+``theta' = -h sin psi / A``.  The forcing depends on ``Omega t = Omega (psi - theta)``, which is
+not 2 pi-periodic in psi; for the resonance index n (an integer) the slow phase::
+
+    chi = n psi - Omega t            (so Omega t = n psi - chi)
+
+turns the system into the standard form (58) in ``x = (A, chi)`` with psi independent::
+
+    dA/dpsi   = A' / (1 + theta')
+    dchi/dpsi = n - Omega / (1 + theta')    = (n - Omega) + Omega theta' + O(eps^2)
+    A+ - A- = -(1 - R) A-,  chi+ = chi-     at psi = j pi
+
+The detuning ``nu = n - Omega`` is O(eps) (written ``Omega = n - eps nu`` while expanding).
+The unfolding multiplies the forcing by ``sigma = sgn(sin psi)``; which n give a first-order
+averaged forcing term is *computed* (:func:`resonances`) by averaging the form for n = 1, 2, ...
+and checking whether ``chi`` survives in E_1 -- nothing about the Fourier series of
+``sgn(sin psi) cos psi`` is typed in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..averaging import SlowFlow, StandardForm, average
+from ..errors import TransformError
+from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+from ..transform.unfold import branch_reduce, sigma_sym, z_sym, zdot_sym
+
+__all__ = ["ForcedForm", "Resonance", "forced_standard_form", "forcing_frequency", "resonances",
+           "A_sym", "chi_sym", "psi_sym", "nu_sym", "r_sym", "eps_sym"]
+
+A_sym = sp.Symbol("A", positive=True)
+chi_sym = sp.Symbol("chi", real=True)
+psi_sym = sp.Symbol("psi", real=True)
+#: detuning nu = n - Omega and inelasticity r = 1 - R (the symbols used inside E_k)
+nu_sym = sp.Symbol("nu", real=True)
+r_sym = sp.Symbol("r", real=True)
+eps_sym = sp.Symbol("epsilon", positive=True)
+
+
+def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
+    """``(P, c)``: the forcing frequency of ``model`` is ``c * P`` (P a parameter symbol).
+
+    Every trigonometric function of t in ``F`` must have an argument ``k c P t + b`` with k an
+    integer (harmonics of one forcing frequency), e.g. ``q cos(Omega t)``.
+    """
+    F = model.F
+    if not F.has(t_sym):
+        raise TransformError(f"model {model.name!r}: s'' = {F} does not depend on t, there is "
+                             "no forcing frequency (use vibroimpact.transform for autonomous "
+                             "models)")
+    rates = []
+    for atom in F.atoms(sp.sin, sp.cos):
+        arg = sp.expand(atom.args[0])
+        if not arg.has(t_sym):
+            continue
+        a = sp.diff(arg, t_sym)
+        if a.has(t_sym, s_sym, v_sym):
+            raise TransformError(f"model {model.name!r}: forcing {atom} is not harmonic in t "
+                                 "(its argument must be linear in t)")
+        rates.append(sp.factor(a))
+    rest = F.subs({a: 0 for a in F.atoms(sp.sin, sp.cos) if a.has(t_sym)})
+    if rest.has(t_sym) or not rates:
+        raise TransformError(f"model {model.name!r}: the t-dependence of s'' = {F} is not a sum "
+                             "of harmonics cos(k Omega t), sin(k Omega t)")
+    base = min(rates, key=lambda r: len(str(r)))
+    syms = [s for s in base.free_symbols]
+    if len(syms) != 1:
+        raise TransformError(f"model {model.name!r}: the forcing frequency {base} must be one "
+                             "parameter times a number (declare Omega as a parameter)")
+    (P,) = syms
+    c = sp.nsimplify(base / P)
+    if not c.is_Rational:
+        raise TransformError(f"model {model.name!r}: forcing frequency {base} is not a rational "
+                             f"multiple of {P}")
+    for r in rates:
+        k = sp.nsimplify(r / base)
+        if not (k.is_Integer or (k.is_Rational and k.q == 1)):
+            raise TransformError(f"model {model.name!r}: forcing rates {rates} are not integer "
+                                 f"multiples of one frequency {base}")
+    return P, c
+
+
+@dataclass(frozen=True)
+class ForcedForm:
+    """The forced one-stop system in the standard form (58), for resonance index ``n``.
+
+    Attributes
+    ----------
+    model : ImpactOscillator
+    n : int
+        Resonance index: chi = n psi - Omega t; the form is for Omega near n.
+    omega : sympy.Symbol
+        The forcing-frequency parameter P (frequency ``c P``).
+    omega_factor : sympy.Rational
+        c.
+    side : {"lower", "upper"}
+    h : sympy.Expr
+        The perturbation ``z'' + z`` in z, zdot, sigma, t.
+    A_dot, theta_dot : sympy.Expr
+        ``A'``, ``theta'`` in A, psi, chi, with sigma = sgn(sin psi) and Omega t = n psi - chi.
+    standard_form : StandardForm
+        In x = (A, chi), independent psi, small parameters scaled by eps (detuning
+        ``nu = n - Omega``, inelasticity ``r = 1 - R``).
+    small : tuple of sympy.Symbol
+        The model parameters declared small (plus r and nu).
+    order : int
+        Highest power of eps kept.
+    """
+
+    model: ImpactOscillator
+    n: int
+    omega: sp.Symbol
+    omega_factor: sp.Rational
+    side: str
+    offset: sp.Expr
+    h: sp.Expr
+    A_dot: sp.Expr
+    theta_dot: sp.Expr
+    standard_form: StandardForm
+    small: tuple
+    order: int
+
+    def average(self, order: int | None = None) -> SlowFlow:
+        """The averaged slow flow of :attr:`standard_form` (default order: ``self.order``).
+
+        May fall back to the engine's quadrature (chi inside trigonometric arguments is outside
+        the structured class); :meth:`first_order` is the exact route.
+        """
+        return average(self.standard_form, order or self.order)
+
+    def first_order(self) -> tuple:
+        """E_1 = (E_A, E_chi), exact: cos chi, sin chi enter f_1 linearly, so they are averaged
+        as constants C, S by the structured engine and put back (first order only: the
+        recursion at second order differentiates with respect to chi)."""
+        return _first_order(self.standard_form)
+
+    def to_physical(self, expr: sp.Expr) -> sp.Expr:
+        """Replace eps -> 1, nu -> n - c P, r -> 1 - R (the model's symbols)."""
+        R = self.model.stops[0].R
+        return sp.sympify(expr).xreplace(
+            {eps_sym: 1, nu_sym: self.n - self.omega_factor * self.omega, r_sym: 1 - R})
+
+    def text(self) -> str:
+        return (f"s = {self.offset} {'+' if self.side == 'lower' else '-'} |z|,  z = A sin psi,"
+                f"  chi = {self.n} psi - {self.omega_factor * self.omega} t\n"
+                f"z'' + z = {self.h.xreplace({sigma_sym: sp.sign(z_sym)})}\n"
+                + str(self.standard_form))
+
+
+def _unfold_one_sided(model: ImpactOscillator):
+    if len(model.stops) != 1:
+        raise TransformError(
+            f"model {model.name!r} has {len(model.stops)} stops; the forced van der Pol form "
+            "is built for one stop (forced-stop). The clearance (two stops, energy-angle "
+            "variables) is not implemented yet")
+    st = model.stops[0]
+    if st.R.has(s_sym, v_sym, t_sym):
+        raise TransformError(f"model {model.name!r}: R must be constant")
+    g = 1 if st.side == "lower" else -1
+    d = st.position
+    s_of = d + g * sigma_sym * z_sym
+    v_of = g * sigma_sym * zdot_sym
+    Z = branch_reduce(sp.expand(g * sigma_sym * model.F.xreplace({s_sym: s_of, v_sym: v_of})))
+    # impact law in z: g sigma+ z'+ = -R g sigma- z'-, sigma+ = -sigma-
+    zm, zp = sp.symbols("zdot_m zdot_p", real=True)
+    sol = sp.solve(sp.Eq((g * -sigma_sym * zp), -st.R * g * sigma_sym * zm), zp)
+    rho = sp.simplify(sol[0] / zm)
+    return st.side, d, Z, rho
+
+
+_FORMS: dict = {}
+
+
+def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
+                         A_range: tuple[float, float] = (1e-3, 1e3)) -> ForcedForm:
+    """Transform a forced one-stop model to the standard form (58) for resonance ``Omega ~ n``.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        One stop, ``s'' = F(s, s', t)`` with harmonic forcing (see :func:`forcing_frequency`);
+        the parameters declared ``small`` and ``1 - R`` are the small parameters.
+    n : int
+        Resonance index (>= 1).
+    order : int
+        Expansion order in eps (1 or 2).
+    A_range : (float, float)
+        Domain of A declared to the averaging engine (terms Delta/A need A > 0).
+
+    Raises
+    ------
+    TransformError
+        Not one stop, forcing not harmonic, unperturbed flight not ``z'' + z = 0``.
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise TransformError(f"resonance index n must be an integer >= 1, got {n!r}")
+    if order not in (1, 2):
+        raise TransformError(f"order must be 1 or 2, got {order!r}")
+    key = (_model_key(model), n, order, tuple(A_range))
+    if key not in _FORMS:
+        _FORMS[key] = _build(model, n, order, A_range)
+    return _FORMS[key]
+
+
+def _build(model, n, order, A_range):
+    P, c = forcing_frequency(model)
+    side, d, Z, rho = _unfold_one_sided(model)
+    small = [p.symbol for p in model.parameters if p.small and p.symbol != P]
+    R = model.stops[0].R
+    if sp.simplify(rho - R) != 0:
+        raise TransformError(f"model {model.name!r}: unfolded impact law z'+ = {rho} z'-")
+    # unperturbed flight: small parameters -> 0
+    Z0 = sp.expand(Z.xreplace({s: 0 for s in small}))
+    if sp.simplify(Z0 + z_sym) != 0:
+        raise TransformError(
+            f"model {model.name!r}: with the small parameters {small} set to 0 the unfolded "
+            f"flight is z'' = {Z0}, not z'' = -z; the van der Pol form needs a unit natural "
+            "frequency (rescale time) and all other terms declared small")
+    h = sp.expand(Z + z_sym)
+    # van der Pol; sigma = sgn z = sgn(sin psi) for A > 0; Omega t = n psi - chi
+    c_om = c * P
+    vdp = {z_sym: A_sym * sp.sin(psi_sym), zdot_sym: A_sym * sp.cos(psi_sym),
+           sigma_sym: sp.sign(sp.sin(psi_sym)), t_sym: (n * psi_sym - chi_sym) / c_om}
+    hh = sp.expand(h.xreplace(vdp))
+    hh = hh.replace(lambda e: isinstance(e, (sp.sin, sp.cos)) and e.args[0].has(chi_sym),
+                    lambda e: e.func(sp.expand(e.args[0])))
+    A_dot = sp.expand(hh * sp.cos(psi_sym))
+    th_dot = sp.expand(-hh * sp.sin(psi_sym) / A_sym)
+    # scaling: small -> eps*small, R -> 1 - eps r, P -> (n - eps nu)/c
+    scale = {s: eps_sym * s for s in small}
+    scale[P] = (n - eps_sym * nu_sym) / c
+    Rsyms = R.free_symbols
+    if len(Rsyms) == 1:
+        (Rs,) = Rsyms
+        scale[Rs] = sp.solve(sp.Eq(R, 1 - eps_sym * r_sym), Rs)[0]
+        jumpA = -eps_sym * r_sym * A_sym
+    else:
+        jumpA = (R - 1) * A_sym  # numeric R: not scaled
+    Ae = A_dot.xreplace(scale)
+    Te = th_dot.xreplace(scale)
+    if order == 1:
+        rhsA = Ae
+        rhsC = (n - scale[P] * c) + n * Te
+    else:
+        rhsA = Ae / (1 + Te)
+        rhsC = n - (scale[P] * c) / (1 + Te)
+    sf = StandardForm.from_series(
+        (A_sym, chi_sym), psi_sym, [rhsA, rhsC], [jumpA, 0], eps=eps_sym, order=order,
+        domain={A_sym: A_range}, small=tuple(small) + (r_sym, nu_sym), names=("A", "chi"))
+    return ForcedForm(model=model, n=n, omega=P, omega_factor=c, side=side, offset=d, h=h,
+                      A_dot=A_dot, theta_dot=th_dot, standard_form=sf,
+                      small=tuple(small) + (r_sym, nu_sym), order=order)
+
+
+_C, _S = sp.symbols("C_chi S_chi", real=True)
+_FIRST: dict = {}
+
+
+def _first_order(sf: StandardForm) -> tuple:
+    if sf in _FIRST:
+        return _FIRST[sf]
+
+    def lin(e):
+        e = sp.expand(sp.expand_trig(sp.expand(e)))
+        e = e.xreplace({sp.cos(chi_sym): _C, sp.sin(chi_sym): _S})
+        if e.has(chi_sym):
+            raise TransformError(f"f1 = {e} is not linear in cos(chi), sin(chi)")
+        return e
+
+    f1 = [lin(e) for e in sf.f_k(1)]
+    dom = dict(sf.domain)
+    dom.update({_C: (-1, 1), _S: (-1, 1)})
+    sf1 = StandardForm(sf.x[:1] + (sp.Dummy("chi_dummy"),), sf.phi, [f1], [sf.g_k(1)],
+                       eps=sf.eps, domain=dom, jump_phase=sf.jump_phase, validate=False)
+    sl = average(sf1, 1, method="structured")
+    back = {_C: sp.cos(chi_sym), _S: sp.sin(chi_sym)}
+    E1 = tuple(sp.expand(e.xreplace(back)) for e in sl.E[0])
+    _FIRST[sf] = E1
+    return E1
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """A first-order resonance ``Omega ~ n / c`` found by averaging.
+
+    ``E1`` are the averaged equations (A, chi) at that n, ``forcing`` the part of E1 that
+    depends on chi (nonzero: resonant).
+    """
+
+    n: int
+    frequency: float
+    E1: tuple
+    forcing: tuple
+
+
+def _model_key(model):
+    return model.F, model.stops, model.parameters
+
+
+_RES: dict = {}
+
+
+def _resonances_cached(model, max_index):
+    key = (_model_key(model), max_index)
+    if key in _RES:
+        return _RES[key]
+    out = []
+    for n in range(1, max_index + 1):
+        ff = forced_standard_form(model, n, order=1)
+        E1 = ff.first_order()
+        forcing = tuple(_chi_part(e) for e in E1)
+        if any(f != 0 for f in forcing):
+            out.append(Resonance(n, float(sp.Integer(n) / ff.omega_factor), E1, forcing))
+    _RES[key] = tuple(out)
+    return _RES[key]
+
+
+def _chi_part(e):
+    e = sp.expand(e)
+    return sp.Add(*[t for t in sp.Add.make_args(e) if t.has(chi_sym)])
+
+
+def resonances(model: ImpactOscillator, *, max_index: int = 8) -> tuple[Resonance, ...]:
+    """All first-order resonances ``n <= max_index`` of a forced one-stop model.
+
+    For each n the standard form is averaged; n is resonant when the slow phase chi survives
+    in E_1 (the averaged forcing is nonzero).  For ``forced-stop`` this finds n = 2, 4, 6, ...:
+    the unfolding multiplies the forcing by sgn z, and ``sgn(sin psi) cos psi`` has only even
+    harmonics.
+    """
+    return _resonances_cached(model, int(max_index))
