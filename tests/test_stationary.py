@@ -121,3 +121,36 @@ def test_results_are_immutable_and_serialisable(fig9_orders):
     d = st1.to_dict()
     assert d["solutions"][1]["kind"] == "nontrivial"
     assert np.isfinite(d["solutions"][1]["frequency"])
+
+
+def test_slow_flow_input_agrees_with_the_model_route(fig9_orders):
+    # two routes: the paper's standard form (37) typed in (tests/test_averaging_support.py)
+    # averaged by hand, against the model -> transform -> average route
+    from test_averaging_support import sf_eq37
+    from vibroimpact.averaging import average
+
+    st = stationary(average(sf_eq37(), 1), params=FIG9)
+    (nt,) = st.nontrivial
+    (ref,) = fig9_orders[0].nontrivial
+    assert nt.x["A"] == pytest.approx(ref.x["A"], rel=1e-12)
+    assert nt.frequency == pytest.approx(ref.frequency, rel=1e-12)
+    assert math.isnan(nt.impact_speed)  # needs the transformation
+    with pytest.raises(vi.VibroImpactError, match="params"):
+        stationary(average(sf_eq37(), 1), params={"h1": -0.02})
+
+
+def test_cli_stationary_json_and_simulate(capsys):
+    import json
+
+    from vibroimpact.cli import main
+
+    assert main(["stationary", "friction-stop", "--order", "1", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    (nt,) = [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"]
+    beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38), (40)
+    assert nt["x"]["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])))
+    assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate"]) == 0
+    out = capsys.readouterr().out
+    assert "simulation  stationary" in out and "omega pred" in out
+    assert main(["stationary", "friction-stop", "--order", "3"]) == 2
+    assert "orders must be 1 and/or 2" in capsys.readouterr().err

@@ -66,3 +66,11 @@ from .sweep import SweepError, SweepResult  # noqa: E402
 from .sweep import sweep as sweep  # noqa: E402  (the function; the module: vibroimpact.sweep)
 
 __all__ += ["sweep", "SweepResult", "SweepError"]
+
+# analysis: stationary solutions, predictions, comparison with simulation (appended, issue 5)
+from .analysis.compare import Comparison, compare, fit_order  # noqa: E402
+from .analysis.predict import Prediction, predict, predict_stationary  # noqa: E402
+from .analysis.stationary import Stationary, StationarySolution, stationary  # noqa: E402
+
+__all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Prediction",
+            "predict_stationary", "compare", "Comparison", "fit_order"]

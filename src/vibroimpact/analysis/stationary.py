@@ -131,36 +131,65 @@ def _roots_1d(fun, lo, hi, n=400, logscale=True):
     return out
 
 
-def stationary(model, order: int = 1, *, second_order: str = "perturbative",
-               domain: tuple[float, float] | None = None) -> Stationary:
+def stationary(model, order: int | None = None, *, second_order: str = "perturbative",
+               domain: tuple[float, float] | None = None, params=None,
+               transformation=None) -> Stationary:
     """Every stationary solution of the model's slow flow of ``order`` on the valid domain.
 
     Parameters
     ----------
-    model : ImpactOscillator
-        With bound parameter values (the transformation and averaging are derived from it).
+    model : ImpactOscillator or SlowFlow
+        A model with bound parameter values (the transformation and the averaging are derived
+        from it), or a slow flow from :func:`vibroimpact.average` (then pass ``params``; the
+        frequency assumes the van der Pol time t = phi - theta unless ``transformation`` is
+        given, and the impact speed and validity need ``transformation``).
     order : {1, 2}
+        Default 1 for a model, the slow flow's order for a slow flow.
     second_order : {"perturbative", "root"}
         How the second-order amplitude is formed (Eq. 81-84 or the root of E1 + eps E2).
     domain : (low, high), optional
         Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), the
         slip limit of Eq. 49).
+    params : mapping, optional
+        Parameter values by name (slow-flow input only).
+    transformation : Transformed, optional
+        The transformation the slow flow came from (slow-flow input only).
 
     Returns
     -------
     Stationary
     """
-    from ..averaging import average
+    from ..averaging import SlowFlow, average
     from .predict import kind_of, transformed
 
+    if isinstance(model, SlowFlow):
+        sl = model
+        order = sl.order if order is None else order
+        if order > sl.order:
+            raise VibroImpactError(f"the slow flow has order {sl.order} < {order}")
+        tr = transformation
+        values = dict(params or {})
+        if tr is not None:
+            values = {**{p.name: float(v) for p, v in
+                         ((p, tr.model.values[p.name]) for p in tr.model.parameters)}, **values}
+        missing = [s.name for s in sl.parameters if s.name not in values]
+        if missing:
+            raise VibroImpactError(f"stationary(slow_flow) needs params for {missing}")
+        model_name = tr.model.name if tr is not None else "slow flow"
+    else:
+        order = 1 if order is None else order
+        tr = None
+        values = dict(model.values)
+        model_name = model.name
     if order not in (1, 2):
         raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
     if second_order not in ("perturbative", "root"):
         raise VibroImpactError("second_order must be 'perturbative' or 'root', "
                                f"got {second_order!r}")
-    tr = transformed(model, order)
-    sl = average(tr.standard_form, order)
-    params = {s.name: float(model.values[s.name]) for s in sl.parameters}
+    if not isinstance(model, SlowFlow):
+        tr = transformed(model, order)
+        sl = average(tr.standard_form, order)
+    params = {s.name: float(values[s.name]) for s in sl.parameters}
     pv = [params[s.name] for s in sl.parameters]
     xs = sl.x
     n = len(xs)
@@ -213,20 +242,22 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
         def dE(a, upto, h=1e-6):
             return (E1(a * (1 + h)) - E1(a * (1 - h))) / (2 * a * h)
 
-    kind = kind_of(tr)
-    if kind in ("vdp", "speed"):
+    kind = kind_of(tr) if tr is not None else ("vdp" if phase else "none")
+    if kind in ("vdp", "speed", "none"):
         lo, hi = domain or (1e-3, 50.0)
     else:
         vmax = float(tr.details["V_stop"].xreplace(
-            {p.symbol: float(model.values[p.name]) for p in model.parameters}))
+            {p.symbol: float(values[p.name]) for p in tr.model.parameters}))
         top = 1000 * max(vmax, 1.0)
-        if "v_b" in model.values and "Delta" in model.values:
+        if "v_b" in values and "Delta" in values:
             # slip limit s' < v_b, Eq. (49)
-            top = vmax * (1 + (model.values["v_b"] / model.values["Delta"]) ** 2)
+            top = vmax * (1 + (values["v_b"] / values["Delta"]) ** 2)
         lo, hi = domain or (vmax * (1 + 1e-9), top)
-    phi_imp = float(tr.standard_form.jump_phase) + np.pi - 1e-9  # just before an impact
+    phi_imp = float(sl.standard_form.jump_phase) + np.pi - 1e-9  # just before an impact
 
     def impact_speed(xs1):
+        if tr is None:
+            return math.nan
         xx = xs1.reshape(n, 1)
         if order == 2 and sl.u:
             xx = sl.to_x(xx, np.array([phi_imp]), params=params)
@@ -265,7 +296,9 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
         x = x_dummy.copy()
         x[ia] = a
         # frequency: one period of phi (2 pi) in time
-        if kind == "vdp":
+        if kind == "none":
+            omega = math.nan
+        elif kind == "vdp":
             rate_th = sum(Eph[0][k](a, *pv) for k in range(order))
             omega = 1.0 / (1.0 - rate_th)  # t = psi - theta: T = 2 pi (1 - dtheta1/dpsi)
         else:
@@ -282,7 +315,7 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
                 + quad(rate, z0 + np.pi, z0 + 2 * np.pi, limit=200)[0]
             omega = 2 * np.pi / T
         imp = impact_speed(x)
-        conds = list(tr.validity(x.reshape(n, 1)))
+        conds = list(tr.validity(x.reshape(n, 1))) if tr is not None else []
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(
             kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
@@ -293,6 +326,6 @@ def stationary(model, order: int = 1, *, second_order: str = "perturbative",
     if not any(s.kind == "nontrivial" for s in sols):
         status, msgs = "none", ["no nontrivial stationary solution on the domain "
                                 f"[{lo:.3g}, {hi:.3g}]"]
-    return Stationary(model=model.name, params=dict(model.values), order=order,
+    return Stationary(model=model_name, params=dict(values), order=order,
                       second_order=second_order, solutions=tuple(sols), slow_flow=sl,
                       status=status, message="; ".join(dict.fromkeys(msgs)) or "ok")

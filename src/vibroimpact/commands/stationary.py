@@ -1,0 +1,127 @@
+"""``vibroimpact stationary MODEL [--set NAME=VALUE] [--order 1,2] [--simulate] [--json]``.
+
+Stationary solutions of the model's slow flow (amplitude or energy, stability, frequency, the
+impact speed they predict) at each requested order; with ``--simulate`` the simulated stationary
+motion (impact speed |v-| and frequency pi/<impact interval>, measured over the last impacts)
+and the errors, side by side. A thin layer over :func:`vibroimpact.stationary` and
+:func:`vibroimpact.simulate_to_stationarity`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..cli import EXIT_OK, _assignment
+
+
+def _orders(text: str) -> list[int]:
+    try:
+        out = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected orders like 1,2, got {text!r}") from None
+    if not out or any(o not in (1, 2) for o in out):
+        raise argparse.ArgumentTypeError(f"orders must be 1 and/or 2, got {text!r}")
+    return out
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "stationary", help="stationary amplitudes, stability and frequency (with --simulate: "
+        "against simulation)",
+        description="Stationary solutions of the averaged slow flow of a model (derived by "
+        "transformation + averaging): amplitude or energy, stability (eigenvalues of the slow "
+        "flow Jacobian), frequency and the impact speed they predict, at each order. With "
+        "--simulate, the simulated stationary motion and the errors.")
+    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or a TOML model file")
+    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
+                   metavar="NAME=VALUE", help="set a parameter (repeatable)")
+    p.add_argument("--order", type=_orders, default=[1, 2], metavar="1,2",
+                   help="averaging orders (default 1,2)")
+    p.add_argument("--second-order", choices=("perturbative", "root"), default="perturbative",
+                   help="second-order amplitude: A11 + eps A12 (Eq. 84, default) or the root "
+                   "of E1 + eps E2")
+    p.add_argument("--simulate", action="store_true",
+                   help="simulate to stationarity and compare")
+    p.add_argument("--t-max", dest="t_max", type=float, default=20000.0,
+                   help="longest simulation (default 20000)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def _simulate(m, results):
+    import numpy as np
+
+    from ..analysis.measure import simulate_to_stationarity
+    from ..analysis.predict import transformed
+
+    # start on the first-order stationary solution (phase a little after an impact)
+    first = next((r for r in results if r.order == 1), results[0])
+    if not first.nontrivial:
+        return None
+    tr = transformed(m, 1)
+    amp = first.nontrivial[0].x_first
+    x = np.zeros((len(tr.x), 1))
+    for i, s in enumerate(tr.x):
+        x[i, 0] = amp.get(str(s), 0.0)
+    phi = np.array([float(tr.standard_form.jump_phase) + 0.3])
+    _, s0, v0 = (float(np.ravel(a)[0]) for a in tr.to_original(x, phi))
+    return s0, v0, simulate_to_stationarity
+
+
+def run(args) -> int:
+    from ..analysis.stationary import stationary
+    from ..model_file import resolve_model
+
+    m = resolve_model(args.model, dict(args.params))
+    results = [stationary(m, o, second_order=args.second_order) for o in args.order]
+    meas = None
+    if args.simulate:
+        start = _simulate(m, results)
+        if start is not None:
+            s0, v0, sim_to_stat = start
+            _, meas = sim_to_stat(m, s0, v0, t_chunk=1000.0, t_max=args.t_max, tol=1e-7,
+                                  window=100)
+    if args.json:
+        data = {"model": m.name, "parameters": dict(m.values),
+                "orders": [r.to_dict() for r in results]}
+        if meas is not None:
+            data["simulation"] = meas.to_dict()
+            for od in data["orders"]:
+                for sol in od["solutions"]:
+                    if sol["kind"] == "nontrivial":
+                        sol["impact_speed_error"] = sol["impact_speed"] - meas.impact_speed
+                        sol["frequency_error"] = sol["frequency"] - meas.frequency
+        print(json.dumps(data, indent=2, default=float))
+        return EXIT_OK
+    params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
+    print(f"model      {m.name}  ({params})")
+    for r in results:
+        print(f"\norder {r.order}" + (f" ({r.second_order})" if r.order == 2 else "")
+              + f": {r.status}" + (f" - {r.message}" if r.status != "ok" else ""))
+        for sol in r.solutions:
+            xs = ", ".join(f"{k} = {v:.6g}" for k, v in sol.x.items())
+            stab = "stable" if sol.stable else "unstable"
+            line = f"  {sol.kind:<10} {xs:<16} {stab:<8} eig {sol.eigenvalues[0]:+.4g}"
+            if sol.kind == "nontrivial":
+                line += f"  omega {sol.frequency:.6g}  |v-| {sol.impact_speed:.6g}"
+            print(line)
+            for c in sol.conditions:
+                print(f"             note: {c}")
+    if args.simulate:
+        print()
+        if meas is None:
+            print("simulation  skipped (no nontrivial stationary solution to start from)")
+        else:
+            print(f"simulation  {meas.status}: |v-| = {meas.impact_speed:.6g}, "
+                  f"omega = {meas.frequency:.6g} (last {meas.n_impacts} impacts, "
+                  f"t = {meas.t_end:g})")
+            print(f"\n{'order':>5}  {'|v-| pred':>12}  {'|v-| sim':>12}  {'error':>10}  "
+                  f"{'omega pred':>12}  {'omega sim':>12}  {'error':>10}")
+            for r in results:
+                for sol in r.nontrivial:
+                    ev = sol.impact_speed - meas.impact_speed
+                    ew = sol.frequency - meas.frequency
+                    print(f"{r.order:>5}  {sol.impact_speed:>12.6g}  {meas.impact_speed:>12.6g}"
+                          f"  {ev:>+10.3g}  {sol.frequency:>12.6g}  {meas.frequency:>12.6g}"
+                          f"  {ew:>+10.3g}")
+    return EXIT_OK
