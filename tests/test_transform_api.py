@@ -154,3 +154,13 @@ def test_validity_messages():
 def test_text_shows_chain_and_forms():
     text = transform(vi.model("oscillator-stop")).text()
     assert "unfold-lower -> van-der-pol" in text and "dA/dpsi" in text and "s = " in text
+
+
+def test_numeric_restitution_is_first_order_as_a_whole():
+    m = _user("-2*beta*v - s", [("-Delta", "lower", "0.95")], OSC_PARAMS[::2])
+    tr = transform(m, order=2)
+    A = tr.standard_form.x[0]
+    assert float(tr.standard_form.g[0][0].subs(A, 1.0)) == pytest.approx(-0.05, abs=1e-15)
+    assert len(tr.standard_form.g) == 1
+    with pytest.raises(TransformError, match="not near-elastic"):
+        transform(_user("-2*beta*v - s", [("-Delta", "lower", "0.3")], OSC_PARAMS[::2]))
