@@ -5,7 +5,7 @@ Sweep: friction-stop (Sec. 4.3, Eq. 33), h1 = -0.02, h2 = -0.1, h3 = 0.05, R = 0
 initial state (0, 0.1), measured over the last 50 impacts) and the stationary predictions of
 orders 1 and 2 (task "both"; "simulate" alone when vibroimpact.stationary is not available).
 
-Rows (best of --repeat rounds each):
+Rows (best of --repeat rounds each, serial and parallel rounds interleaved):
   serial, warm      this process, its per-process state warm (numba kernels loaded, the
                     symbolic slow flow derived once before timing)
   2 procs, warm     a ProcessPoolExecutor kept across sweeps, each worker warmed the same way
@@ -34,6 +34,15 @@ import vibroimpact as vi
 sweep_mod = importlib.import_module("vibroimpact.sweep")
 
 FIG10 = {"h1": -0.02, "h2": -0.1, "h3": 0.05, "R": 0.99}
+
+
+def spin(model, Delta, n=300_000, **_):
+    """A CPU-bound dummy task of fixed work (calibration: the speed-up this machine allows
+    right now, with whatever else is running on it)."""
+    x = 0.0
+    for k in range(n):
+        x += (k % 7) * 1e-9
+    return {"x": x}
 
 
 def warm(pool, what, workers):
@@ -84,13 +93,24 @@ def main(argv=None):
     setup = time.perf_counter() - t0
     print(f"  first point in a process (set-up)     {setup:7.2f} s   status {row['status']}")
 
-    def run(executor, **kw):
-        return sweep_mod.sweep(what, grid, FIG10, model="friction-stop", executor=executor,
+    def run(executor, task=what, **kw):
+        model = None if callable(task) else "friction-stop"
+        fixed = {} if callable(task) else FIG10
+        return sweep_mod.sweep(task, grid, fixed, model=model, executor=executor,
                                progress=False, **kw)
 
-    t_serial, res_s = timed(lambda: run("serial"), args.repeat)
-    print(f"  serial, warm                          {t_serial:7.2f} s   "
-          f"({1e3 * t_serial / args.points:.1f} ms/point)")
+    def best_pair(pool, task):
+        """Best of ``repeat`` interleaved rounds (serial, then the pool): load from other
+        processes that comes and goes hits both alike."""
+        ts, tp, out = np.inf, np.inf, [None, None]
+        for _ in range(args.repeat):
+            a, ra = timed(lambda: run("serial", task), 1)
+            b, rb = timed(lambda: run(pool, task), 1)
+            if a < ts:
+                ts, out[0] = a, ra
+            if b < tp:
+                tp, out[1] = b, rb
+        return ts, tp, out
 
     pool = cf.ProcessPoolExecutor(args.workers, mp_context=sweep_mod.process_context())
     try:
@@ -98,15 +118,22 @@ def main(argv=None):
         seen = warm(pool, what, args.workers)
         print(f"  warming {len(seen)} pool workers                  "
               f"{time.perf_counter() - t0:7.2f} s")
-        t_par, res_p = timed(lambda: run(pool), args.repeat)
+        t_serial, t_par, (res_s, res_p) = best_pair(pool, what)
+        # calibration on the same pool: fixed CPU work per point, no vibroimpact involved
+        c_ser, c_par, _ = best_pair(pool, spin)
     finally:
         pool.shutdown()
+    print(f"  serial, warm                          {t_serial:7.2f} s   "
+          f"({1e3 * t_serial / args.points:.1f} ms/point)")
     busy = float(res_p.frame["elapsed"].sum())
     print(f"  {args.workers} procs, warm                         {t_par:7.2f} s   "
           f"(time in tasks {busy:.2f} s = {busy / (args.workers * t_par):.0%} of "
           f"{args.workers} x wall)")
     t_cold, _ = timed(lambda: run("processes", workers=args.workers), 1)
     print(f"  {args.workers} procs, cold (start-up + set-up)     {t_cold:7.2f} s")
+    print(f"  calibration (fixed CPU work/point): serial {c_ser:.2f} s, {args.workers} procs "
+          f"{c_par:.2f} s -> {c_ser / c_par:.2f} x available now "
+          f"(load average {open('/proc/loadavg').read().split()[0]})")
 
     a, b = res_s.frame, res_p.frame
     cols = [c for c in a.columns if c not in ("elapsed", "worker")]
