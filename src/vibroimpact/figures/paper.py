@@ -352,7 +352,7 @@ def fig9(progress=None) -> FigureResult:
     fig, axes = _fig(11.0, 3.8)
     ax = axes[0, 0]
     ax.plot(t - t_a, s1, label="first order (42)", **_P1)
-    ax.plot(t - t_a, s2, label="second order (81)", **_P2)
+    ax.plot(t - t_a, s2, label="second order (81)", zorder=3, **_P2)
     ax.plot(t - t_a, s_sim, label="simulation of (33)", **_SIM)
     ax.axhline(D, color="0.5", lw=0.8, label="stop s = Δ")
     ax.set_xlabel(f"time t − {t_a:.1f} (stationary motion; phase aligned at an impact)")
