@@ -37,3 +37,20 @@ def test_eq49_printed_upper_bound_admits_motions_that_reach_the_belt_speed():
     traj = vi.simulate(vi.model("friction-clearance", Delta=D, v_b=vb, h1=0.0, R=0.95),
                        float(s1[0]), float(v1[0]), 20.0, method="dopri5")
     assert traj.status == "done"
+
+
+def test_eq26_second_derivative_of_the_clearance_unfolding():
+    # Eq. (26) prints s'' = (2 Delta/pi)(M'(z) z' + M(z) z''); the chain rule gives M'(z) z'**2.
+    # Harmless (M' = 0 off z = pi/2 + j pi, where the unfolding is used), but not the formula.
+    import sympy as sp
+
+    t, x = sp.Symbol("t"), sp.Symbol("x")
+    D = sp.Symbol("Delta", positive=True)
+    z = sp.Function("z")(t)
+    M = sp.Function("M")
+    sdot = 2 * D / sp.pi * M(z) * sp.diff(z, t)  # Eq. (26), first part (M = dPi/dz)
+    Mp = sp.Subs(sp.Derivative(M(x), x), x, z)
+    printed = 2 * D / sp.pi * (Mp * sp.diff(z, t) + M(z) * sp.diff(z, t, 2))
+    correct = 2 * D / sp.pi * (Mp * sp.diff(z, t) ** 2 + M(z) * sp.diff(z, t, 2))
+    assert sp.simplify(sp.diff(sdot, t) - correct) == 0
+    assert sp.simplify(sp.diff(sdot, t) - printed) != 0
