@@ -228,6 +228,11 @@ def test_dask_worker_killed_mid_sweep(tmp_path):
         res = sweep(crash_once, {"x": [0, 1, 2, 3, 4, 5, 6, 7]}, {"marker": str(tmp_path)},
                     executor=client, progress=False)
         assert res.executor.startswith("dask (tcp://127.0.0.1")
+        # the same cluster by its address (the CLI's --scheduler)
+        by_address = sweep(poly, {"x": [0, 1]}, scheduler=cluster.scheduler_address,
+                           progress=False)
+        assert by_address.executor == f"dask ({cluster.scheduler_address})"
+        assert list(by_address.frame["f"]) == [0.0, 1.0]
     assert (tmp_path / "crashed-3").exists()
     assert res.status_counts == {"ok": 8}
     assert list(res.frame["f"]) == [2.0 * x for x in range(8)]
