@@ -321,6 +321,7 @@ class _Flow:
         self.closed_form = sp.collect(sp.expand(sp.numer(sp.together(Ssym**2 + Csym**2 - 1))),
                                       A_sym, sp.factor)
         self.sin_cos = (sp.simplify(Ssym), sp.simplify(Csym))
+        self.backbone_text = "; ".join(f"{W} = {e}" for e in sp.solve(sp.Eq(c0, 0), W))
         sol = sp.solve(sp.Eq(b0, 0), W)
         self.backbone_sol = [s for s in sol if s.is_real is not False]
 
@@ -674,7 +675,7 @@ def _backbone(flow, n, alo, ahi, wlo, whi):
         with np.errstate(all="ignore"):
             w = np.broadcast_to(np.asarray(f(A), float), A.shape).copy()
         keep = (w >= wlo) & (w <= whi)
-        return {"omega": w[keep], "A": A[keep], "expr": f"{W} = {sol}"}
+        return {"omega": w[keep], "A": A[keep], "expr": flow.backbone_text or f"{W} = {sol}"}
     return {"omega": np.array([]), "A": np.array([]), "expr": ""}
 
 

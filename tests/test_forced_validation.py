@@ -1,0 +1,157 @@
+"""Forced stop: first-order response against exact periodic orbits and simulated sweeps.
+
+Two routes that must agree: (i) the closed-form flight + Newton/brentq on the period-1 impact map
+(vibroimpact.forced.periodic), itself checked against the event-driven simulator; (ii) the
+first-order averaged response.  Errors must shrink like eps when beta, q, 1 - R, Delta and the
+detuning 2 - Omega are all scaled by eps (the averaging theorem, Sec. 3.3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import vibroimpact as vi
+from vibroimpact.forced import frequency_response, periodic_orbits, sweep
+from vibroimpact.forced.periodic import LinearForcedFlight
+from vibroimpact.forced.response import _Flow, _match, _predicted_at
+
+EPS = (0.02, 0.01, 0.005)
+
+
+def _scaled(eps, **kw):
+    return vi.model("forced-stop", beta=eps, q=eps, R=1 - eps, Delta=eps, **kw)
+
+
+def test_closed_form_flight_against_simulator():
+    m = vi.model("forced-stop", Omega=1.93, Delta=5.0)      # stop far away: no impact
+    fl = LinearForcedFlight.from_model(m)
+    tr = vi.simulate(m, 0.3, -0.2, 40.0, t0=1.3, rtol=1e-12)
+    assert len(tr.impacts) == 0
+    t = np.linspace(1.3, 40.0, 50)
+    s, v = fl.state(1.3, 0.3, -0.2, t)
+    ss, vv = tr(t)
+    # the simulator's dense output (7th-order interpolant) is good to ~1e-8 here
+    np.testing.assert_allclose(s, ss, atol=5e-8)
+    np.testing.assert_allclose(v, vv, atol=5e-8)
+    np.testing.assert_allclose(fl.state(1.3, 0.3, -0.2, tr.t[-1]), (tr.s[-1], tr.v[-1]),
+                               atol=1e-9)
+
+
+def test_exact_orbits_are_fixed_points_of_the_simulator():
+    m = vi.model("forced-stop", Omega=1.95)
+    orbs = periodic_orbits(m, 2)
+    assert len(orbs) == 2 and [o.stable for o in orbs] == [False, True]
+    for o in orbs:
+        tr = vi.simulate(m, m.stop_position(0), o.v_plus, o.t0 + 1.5 * o.period, t0=o.t0,
+                         rtol=1e-12)
+        assert tr.impacts.t[0] == pytest.approx(o.t0 + o.period, abs=1e-8)
+        assert tr.impacts.v_plus[0] == pytest.approx(o.v_plus, abs=1e-8)
+        assert o.period == pytest.approx(2 * math.pi / 1.95)
+    # the stable one attracts a long simulation started near it
+    o = orbs[1]
+    tr = vi.simulate(m, m.stop_position(0), 1.1 * o.v_plus, o.t0 + 3000.0, t0=o.t0)
+    assert abs(tr.impacts.v_plus[-1] - o.v_plus) < 1e-7
+
+
+@pytest.mark.parametrize("kappa", [5.0, 8.0])
+def test_errors_against_exact_orbits_scale_with_eps(kappa):
+    """Stable and unstable branch at Omega = 2 - kappa eps: amplitude and impact-phase errors."""
+    errs = []
+    for eps in EPS:
+        m = _scaled(eps)
+        w = 2 - kappa * eps
+        pred = _predicted_at(_Flow(m, 2), w, 1e-6, 10.0)
+        rows = _match(w, 2, pred, periodic_orbits(m.with_params(Omega=w), 2))
+        assert len(rows) == 2 and all(r["note"] == "" for r in rows)
+        assert sorted(r["stable_pred"] for r in rows) == [False, True]
+        assert all(r["stable_pred"] == r["stable_exact"] for r in rows)
+        rows.sort(key=lambda r: r["stable_pred"])
+        errs.append([(r["error_A"], r["error_phase"]) for r in rows])
+    errs = np.array(errs)                       # (eps, branch, [A, phase])
+    for b in range(2):
+        for k in range(2):
+            slope = np.polyfit(np.log(EPS), np.log(errs[:, b, k]), 1)[0]
+            assert 0.85 < slope < 1.15, (b, k, slope)
+        # error per eps: O(1) constants (A is O(1) here)
+        assert np.all(errs[:, b, 0] / np.array(EPS) < 0.3)
+
+
+def _exact_fold(m, lo, hi, n=2):
+    """Largest Omega with two exact period-1 orbits (bisection)."""
+    def two(w):
+        return len(periodic_orbits(m.with_params(Omega=w), n, samples=360)) >= 2
+
+    assert two(lo) and not two(hi)
+    for _ in range(16):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if two(mid) else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_fold_against_exact_saddle_node():
+    errs = []
+    for eps in (0.02, 0.01):
+        m = _scaled(eps)
+        r = frequency_response(m, (2 - 10 * eps, 2 - 2 * eps))
+        (fold,) = r.folds
+        wf = _exact_fold(m, 2 - 5 * eps, 2 - 2 * eps)
+        # the fold's detuning is O(eps); its error is O(eps^2) (measured: 8.5 eps^2 at
+        # eps = 0.02, 8.7 eps^2 at 0.01, 8.75 eps^2 at 0.005)
+        errs.append(abs(fold.omega - wf))
+    assert errs[0] / 0.02**2 < 12 and errs[1] / 0.01**2 < 12
+    assert 0.2 < errs[1] / errs[0] < 0.3
+
+
+def test_sweep_up_and_down_shows_the_jump_at_the_fold():
+    m = vi.model("forced-stop")
+    r = frequency_response(m, (1.85, 2.0), simulate=11)
+    (fold,) = r.folds
+    up = [p for p in r.simulated if p["direction"] == "up"]
+    down = [p for p in r.simulated if p["direction"] == "down"]
+    below = [p for p in up if p["omega"] < fold.omega]
+    above = [p for p in up if p["omega"] > fold.omega]
+    # sweeping up: on the stable impacting branch (period-1, within 2% of the prediction)...
+    assert below and all(p["impacting"] and p["period1"] for p in below)
+    assert all(p["error_A"] < 0.02 * p["A_pred_stable"] for p in below)
+    # ... until the fold, then a jump down to the non-impacting motion
+    assert above and all(not p["impacting"] for p in above)
+    assert below[-1]["A"] > 10 * above[0]["A"]
+    # sweeping down from beyond the fold the motion stays non-impacting (hysteresis): the
+    # coexisting non-impacting motion reported in r.warnings
+    assert all(not p["impacting"] for p in down if p["omega"] < fold.omega)
+    assert any("non-impacting" in w for w in r.warnings)
+
+
+def test_sweep_keeps_the_forcing_phase_continuous():
+    m = vi.model("forced-stop")
+    a = sweep(m, [1.9, 1.9], s0=-0.01, v0=0.3, t_settle=2000.0)
+    b = sweep(m, [1.9], s0=-0.01, v0=0.3, t_settle=4000.0)
+    assert a[-1]["A"] == pytest.approx(b[0]["A"], rel=1e-6)
+
+
+def test_resonance_four_against_exact_orbits():
+    m = vi.model("forced-stop", q=0.02)
+    r = frequency_response(m, (3.85, 3.9), exact=3)
+    rows = [x for x in r.exact if np.isfinite(x.get("A_pred", np.nan))]
+    assert len(rows) == 6
+    assert all(x["stable_pred"] == x["stable_exact"] for x in rows)
+    assert max(x["error_A"] / x["A_exact"] for x in rows) < 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_full_response_with_exact_and_simulation():
+    m = vi.model("forced-stop")
+    r = frequency_response(m, (1.8, 2.05), exact=25, simulate=25)
+    matched = [x for x in r.exact if np.isfinite(x["error_A"])]
+    assert len(matched) >= 20
+    assert all(x["stable_pred"] == x["stable_exact"] for x in matched)
+    # away from the fold (|Omega - Omega_f| > 0.01) first-order errors are O(eps) A
+    (fold,) = r.folds
+    far = [x for x in matched if fold.omega - x["omega"] > 0.01]
+    assert max(x["error_A"] / x["A_exact"] for x in far) < 0.01
+    sim = [x for x in r.simulated if x["impacting"] and x["period1"]]
+    assert sim and max(x["error_A"] / x["A_pred_stable"] for x in sim) < 0.03
