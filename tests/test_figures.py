@@ -55,7 +55,7 @@ def test_fig3_errors_of_order_eps(results):
     for lab in ("(a)", "(b)", "(c)", "(d)"):
         eps = n[lab]["eps"]  # 0.01 for (a, b), 0.1 for (c, d)
         assert n[lab]["err1"] < 2 * eps, (lab, n[lab])
-        assert n[lab]["err2"] < 2 * eps**2 * 10, (lab, n[lab])  # O(eps^2) on t* = O(1/eps)
+        assert n[lab]["err2"] < 2 * eps**2, (lab, n[lab])  # O(eps^2) on t* = O(1/eps)
         assert n[lab]["err2"] < n[lab]["err1"] / 5
     # the error scales with eps: (c) vs (a) and (d) vs (b), eps ten times larger
     for big, small in (("(c)", "(a)"), ("(d)", "(b)")):
@@ -66,7 +66,8 @@ def test_fig3_errors_of_order_eps(results):
 def test_fig5_unfolding(results):
     n = results("fig5").numbers
     assert n["kink"] == pytest.approx(0.9, rel=1e-9)  # z' jumps by the factor R = 0.9
-    assert n["z_err"] < 2 * 0.1 * 20 / 10 * math.pi  # O(eps) relative, over 2 t* (z ~ 20)
+    # z1 - z: O(eps) per period 2 pi of the unfolded coordinate, C = 2, on [0, 2 t*]
+    assert n["z_err"] < 2 * 0.1 * 2 * math.pi
 
 
 def test_fig6_errors(results):
