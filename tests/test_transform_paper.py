@@ -250,3 +250,26 @@ def test_eq55_first_order_average_of_energy_form(fclr):
                      (3.1, {Delta: 0.8, R: 0.9, h1: 0.02, h2: -0.1, h3: 0.05})]:
         got = fn(0.0, [ev], 1.0, *[pars[sp.Symbol(n, real=True)] for n in names])[0]
         assert got == pytest.approx(float(q55.subs({**pars, E: ev})), rel=1e-9, abs=1e-12)
+
+
+def test_second_order_forms_equal_the_hand_expanded_quotients():
+    # Independent route: the paper's (17) and (37) typed in (test_averaging_support), the exact
+    # quotients x'/(1 + theta') expanded by StandardForm.from_series with every small parameter
+    # scaled by eps; at eps = 1 (b = beta, d = Delta, r = 1 - R) the f_k must agree.
+    from test_averaging_support import A as A0
+    from test_averaging_support import psi as psi0
+    from test_averaging_support import scaled_sec41
+
+    ref = scaled_sec41(2)
+    tr = transform(vi.model("oscillator-stop"), order=2)
+    b, d, r = sp.symbols("b d r")
+    back = {b: beta, d: Delta, r: 1 - R, A0: A, psi0: psi, ref.x[1]: tr.standard_form.x[1]}
+    for k in (1, 2):
+        for i in (0, 1):
+            mine = tr.standard_form.f_k(k)[i]
+            theirs = ref.f_k(k)[i].xreplace(back)
+            assert branch_equal(mine, theirs, "psi", VALS), (k, i)
+    sl, sl_ref = vi.average(tr.standard_form, 2), vi.average(ref, 2)
+    for k in (0, 1):
+        for i in (0, 1):
+            assert sym_equal(sl.E[k][i], sl_ref.E[k][i].xreplace(back), VALS)

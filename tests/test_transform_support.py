@@ -48,8 +48,8 @@ def branch_equal(a, b, kind, values):
     """a == b on every branch of ``kind``: symbolic (simplify) and numeric (at ``values``)."""
     for rep, point in _branches(kind):
         ea, eb = resolve(a, rep), resolve(b, rep)
-        diff = sp.simplify(sp.expand(ea - eb))
-        if diff != 0:
+        diff = sp.expand(ea - eb)
+        if diff != 0 and sp.simplify(diff) != 0:  # expand settles most cases cheaply
             return False
         subs = {**values, **point}
         va = complex(ea.subs(subs).evalf())
