@@ -1,0 +1,41 @@
+"""``vibroimpact response``: table, JSON, plot, CSV, non-resonant and usage errors."""
+
+from __future__ import annotations
+
+import json
+
+from vibroimpact.cli import main
+
+
+def test_response_table_plot_and_csv(tmp_path, capsys):
+    png, csv = tmp_path / "frc.png", tmp_path / "frc.csv"
+    rc = main(["response", "forced-stop", "--set", "q=0.012", "--omega", "1.85:2.0:60",
+               "--exact", "4", "--simulate", "5", "--plot", str(png), "--csv", str(csv)])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "resonance Omega ~ 2" in out and "fold (saddle-node)" in out
+    assert "errors against exact periodic orbits" in out and "simulated sweeps" in out
+    assert "backbone: Omega = 2 - 4*Delta/(pi*A)" in out
+    assert png.stat().st_size > 10_000 and csv.read_text().startswith("branch,")
+
+
+def test_response_json(capsys):
+    rc = main(["response", "forced-stop", "--omega", "1.85:2.0:30", "--exact", "2", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["status"] == "ok" and d["n"] == 2
+    assert d["parameters"]["q"] == 0.01 and len(d["exact"]) >= 2
+    assert {b["stable"] for b in d["branches"]} == {True, False}
+
+
+def test_response_non_resonant_exit_code(capsys):
+    rc = main(["response", "forced-stop", "--omega", "0.9:1.1:10", "--exact", "0"])
+    assert rc == 1 and "non-resonant" in capsys.readouterr().out
+
+
+def test_response_errors(capsys):
+    assert main(["response", "forced-stop", "--omega", "2:1"]) == 2
+    assert "LO:HI:NUM" in capsys.readouterr().err
+    assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10"]) == 1
+    assert "not implemented" in capsys.readouterr().err
+    assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 1
+    assert "R" in capsys.readouterr().err
