@@ -204,6 +204,28 @@ def test_point_that_always_kills_its_worker_is_an_error_the_others_complete():
     assert list(df.loc[df["status"] == "ok", "f"]) == [0.5, 2.5, 3.5, 4.5, 5.5]
 
 
+def test_task_the_workers_cannot_import_is_an_error_per_point(monkeypatch):
+    # a function of a module that exists only in this process (as in a notebook): it pickles
+    # here, and fails to unpickle in the workers
+    import sys
+    import types
+
+    mod = types.ModuleType("vi_sweep_only_here")
+
+    def local(model, x, **_):
+        return {"f": x}
+
+    local.__module__ = mod.__name__
+    local.__qualname__ = "local"
+    mod.local = local
+    monkeypatch.setitem(sys.modules, mod.__name__, mod)
+    res = sweep(local, {"x": [0, 1, 2]}, executor="processes", workers=2, progress=False)
+    assert res.status_counts == {"error": 3}
+    assert all("could not be loaded in the worker" in m and "vi_sweep_only_here" in m
+               for m in res.frame["message"])
+    assert list(res.frame["attempts"]) == [1, 1, 1]  # not retried: it cannot work
+
+
 # ------------------------------------------------------------------------------------- dask
 @pytest.mark.slow
 @pytest.mark.ci

@@ -422,6 +422,16 @@ def run_point(task, model_spec, point: Mapping[str, Any], options: Mapping[str, 
     t0 = time.perf_counter()
     row: dict[str, Any] = {"status": "error", "message": ""}
     try:
+        if isinstance(task, bytes):
+            # a user function pickled by the parent: unpickled here, so that a worker which
+            # cannot import it records an error instead of dying on the unpickling
+            try:
+                task = pickle.loads(task)
+            except Exception as exc:  # noqa: BLE001
+                raise SweepError(
+                    f"the task function could not be loaded in the worker ({_describe(exc)}); "
+                    "define it in a module the workers can import (not in a notebook or an "
+                    "interactive session), or use executor='serial'") from None
         base = _base_model(model_spec)
         params = {k: v for k, v in point.items() if k in param_names}
         model = base.with_params(**params) if (base is not None and params) else base
@@ -486,8 +496,8 @@ class _Serial:
             fut.set_exception(exc)
         return [fut]
 
-    def broken(self, exc) -> bool:
-        return False
+    def failure(self, exc) -> str:
+        return "task"
 
     def close(self, cancel: bool = False) -> None:
         pass
@@ -516,7 +526,9 @@ class _Processes:
         done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
         return list(done)
 
-    def broken(self, exc) -> bool:
+    def failure(self, exc) -> str:
+        """"pool" (a worker died, the pool is broken: replaced here) or "task" (the point
+        could not be sent or run, e.g. an unpicklable task)."""
         if isinstance(exc, cf.process.BrokenProcessPool):
             if not self.own:
                 raise SweepError("a worker of the process pool passed as executor died; the "
@@ -525,8 +537,8 @@ class _Processes:
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.pool = self._new_pool()
             self.generation += 1
-            return True
-        return False
+            return "pool"
+        return "task"
 
     def close(self, cancel: bool = False) -> None:
         if self.own:
@@ -558,15 +570,24 @@ class _Dask:
                                                     dashboard_address=None)
             self.client = distributed.Client(self.cluster)
             where = f"LocalCluster, {n} workers"
-        try:
-            nthreads = sum(self.client.nthreads().values())
-        except Exception:  # noqa: BLE001 - a scheduler without workers yet
-            nthreads = 0
-        self.slots = max(4, 2 * nthreads)
+        self._slots, self._slots_time = 4, -math.inf
         self.name = f"dask ({where})"
         self._token = f"{os.getpid()}-{time.time_ns()}"
         self._n = 0
         self.generation = 0
+
+    @property
+    def slots(self) -> int:
+        """Points in flight: twice the cluster's threads (workers may join or leave; asked
+        of the scheduler at most once a second)."""
+        now = time.monotonic()
+        if now - self._slots_time > 1.0:
+            self._slots_time = now
+            try:
+                self._slots = max(4, 2 * sum(self.client.nthreads().values()))
+            except Exception:  # noqa: BLE001 - keep the last known value
+                pass
+        return self._slots
 
     def submit(self, fn, *args):
         self._n += 1
@@ -577,9 +598,13 @@ class _Dask:
         res = self.distributed.wait(list(pending), return_when="FIRST_COMPLETED")
         return list(res.done)
 
-    def broken(self, exc) -> bool:
-        return isinstance(exc, self.distributed.KilledWorker) or isinstance(
-            exc, OSError | self.distributed.comm.CommClosedError)
+    def failure(self, exc) -> str:
+        """"worker" (the scheduler gave up on it after the workers running it died, or the
+        connection was lost) or "task" (it could not be sent or run)."""
+        if isinstance(exc, self.distributed.KilledWorker | OSError
+                      | self.distributed.comm.CommClosedError):
+            return "worker"
+        return "task"
 
     def close(self, cancel: bool = False) -> None:
         if self.own:
@@ -909,6 +934,8 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
     suspects: list[int] = []            # points lost with a dead worker: rerun one at a time
     in_flight: dict[Any, tuple[int, int, bool]] = {}  # future -> (point, generation, alone)
     task_arg = task if callable(task) else name
+    if callable(task) and isinstance(runner, _Processes):
+        task_arg = pickle.dumps(task)
 
     def submit(i, alone=False):
         attempts[i] += 1
@@ -950,8 +977,9 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                 i, gen, alone = entry
                 try:
                     row = fut.result()
-                except Exception as exc:  # noqa: BLE001 - infrastructure: a worker died
-                    if runner.broken(exc):
+                except Exception as exc:  # noqa: BLE001 - infrastructure, not the task's own
+                    kind = runner.failure(exc)
+                    if kind == "pool":
                         # a process pool breaks as a whole: every future of it is lost
                         lost = [j for f, (j, g, _) in list(in_flight.items()) if g == gen]
                         for f in [f for f, (_, g, _) in list(in_flight.items()) if g == gen]:
@@ -960,10 +988,15 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                             blame[i] += 1
                         for j in [i, *lost]:
                             lose(j, exc)
-                    else:
-                        # dask: the scheduler already retried it (KilledWorker): blame it
+                    elif kind == "worker":
+                        # dask: the scheduler already retried it on other workers: blame it
                         blame[i] += 1
                         lose(i, exc)
+                    else:
+                        record(i, {"status": "error", "message": (
+                            f"the point could not run in a worker: {_describe(exc)} (a task "
+                            "function must be importable by the workers: define it in a "
+                            "module, not in __main__ or a notebook, or use executor='serial')")})
                     continue
                 record(i, row)
         cancelled = False
