@@ -73,3 +73,9 @@ def test_simulate_accepts_a_model_file(capsys):
                  "k3=0.1", "--json", "--method", "scipy"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["model"] == "duffing-stop" and data["parameters"]["k3"] == 0.1
+
+
+def test_average_refuses_slow_symbolic_path_with_advice(capsys):
+    assert main(["average", "friction-clearance", "--order", "2"]) == 1
+    err = capsys.readouterr().err
+    assert "--order 1" in err and "--method generic" in err

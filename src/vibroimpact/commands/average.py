@@ -51,6 +51,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--chain", type=_chain, metavar="UNFOLDING,SLOW",
                    help="explicit chain, e.g. unfold-lower,van-der-pol or clearance,energy "
                    "(default: chosen from the model)")
+    p.add_argument("--method", choices=("auto", "structured", "generic", "numeric"),
+                   default="auto", help="averaging method (default auto: exact structured "
+                   "averaging, else quadrature at order 1; above order 1 the slow generic "
+                   "sympy path is tried only when asked for with --method generic)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--latex", action="store_true", help="print LaTeX")
     g.add_argument("--json", action="store_true", help="machine-readable output")
@@ -129,6 +133,22 @@ def _latex(tr, sl) -> str:
     return "\n".join(rows)
 
 
+def _average(average, sf, order, method):
+    from ..errors import AveragingError
+
+    if method != "auto":
+        return average(sf, order, method=method)
+    try:
+        return average(sf, order, method="structured")
+    except AveragingError as exc:
+        if order == 1:
+            return average(sf, 1, method="numeric")
+        raise AveragingError(
+            f"{exc}; exact averaging to order {order} is not available for this standard form "
+            "(sympy.integrate of its terms may take very long): use --order 1 (quadrature), or "
+            "--method generic to try the symbolic path anyway") from None
+
+
 def run(args) -> int:
     from ..averaging import average
     from ..model_file import resolve_model
@@ -136,7 +156,7 @@ def run(args) -> int:
 
     m = resolve_model(args.model, dict(args.params))
     tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
-    sl = average(tr.standard_form, args.order)
+    sl = _average(average, tr.standard_form, args.order, args.method)
     if args.json:
         print(json.dumps(_data(tr, sl), indent=2))
     elif args.latex:
