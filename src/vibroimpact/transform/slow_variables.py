@@ -122,13 +122,20 @@ class SlowForm:
     display: dict      # extra derived expressions (A', theta', V(z), ...)
 
 
+_LAMBDA_CACHE: dict = {}
+
+
 def _numeric(expr, syms, values: Mapping):
-    e = sp.sympify(expr).xreplace(values)
-    return sp.lambdify(syms, e, modules=["numpy"])
-
-
-def _pvals(params) -> dict:
-    return {p.symbol: p_val for p, p_val in params}
+    """lambdify(syms, expr with values bound), cached on (expr, syms, values)."""
+    key = (sp.sympify(expr), tuple(syms), tuple(sorted((str(k), float(v))
+                                                       for k, v in values.items())))
+    fn = _LAMBDA_CACHE.get(key)
+    if fn is None:
+        if len(_LAMBDA_CACHE) > 512:
+            _LAMBDA_CACHE.clear()
+        e = key[0].xreplace(dict(values))
+        fn = _LAMBDA_CACHE[key] = sp.lambdify(syms, e, modules=["numpy"])
+    return fn
 
 
 # ---------------------------------------------------------------------------------- vdP
@@ -375,19 +382,18 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)),
                "v": k * sp.sign(sp.cos(z_sym)) * sp.sqrt(2 * (E - V_exact))}
-    Wf = sp.lambdify(z_sym, W.xreplace(vals), "numpy")
     grid = np.linspace(-np.pi / 2, np.pi / 2, 2001)
     v_limit = u.v_limit
     Wfun = W
 
     def x_of(values, z0, zd):
-        Wv = sp.lambdify(z_sym, Wfun.xreplace(values), "numpy")
+        Wv = _numeric(Wfun, (z_sym,), values)
         return np.array([zd**2 / 2 + Wv(np.arcsin(np.sin(z0)))])
 
     def checks(values, x):
         msgs = []
         Ev = np.asarray(x[0], dtype=float)
-        Wv = sp.lambdify(z_sym, Wfun.xreplace(values), "numpy")
+        Wv = _numeric(Wfun, (z_sym,), values)
         wg = np.broadcast_to(Wv(grid), grid.shape)
         vmax, vmin = float(np.max(wg)), float(np.min(wg))
         if np.any(Ev <= vmax):
@@ -404,7 +410,6 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
         return msgs
 
     Eb = float(Wb.xreplace(vals))
-    del Wf
     return SlowForm("energy", (E,), z_sym, (rhs_exact,), jump, _JUMP_PHASE, f, g, inverse,
                     ("rate", 1 / sp.sqrt(2 * (E - V_exact))),
                     {E: (1.05 * Eb + 0.05, 10 * (Eb + 1))}, _clearance_forward(u, x_of),
