@@ -74,3 +74,8 @@ from .analysis.stationary import Stationary, StationarySolution, stationary  # n
 
 __all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Prediction",
             "predict_stationary", "compare", "Comparison", "fit_order"]
+
+# forced oscillators with stops: frequency responses, exact periodic orbits (appended, issue 7)
+from .forced import FrequencyResponse, frequency_response, periodic_orbits  # noqa: E402
+
+__all__ += ["frequency_response", "FrequencyResponse", "periodic_orbits"]
