@@ -120,3 +120,12 @@ def test_missing_and_mistyped_entries(tmp_path):
     assert "missing key 'equation'" in msg
     msg = _bad(GOOD.replace("value = 0.02", 'value = "small"'), tmp_path)
     assert "key 'parameters.Delta.value'" in msg and "must be a number" in msg
+
+
+def test_short_parameter_form_and_unknown_table(tmp_path):
+    text = GOOD.split("[parameters.beta]")[0] + "[parameters]\nbeta = 0.01\nR = 0.9\nDelta = 0.02\n"
+    m = parse_model_text(text, "short.toml")
+    assert m.values == {"beta": 0.01, "R": 0.9, "Delta": 0.02}
+    assert not any(p.small for p in m.parameters)
+    msg = _bad(GOOD.replace("[[stops]]", "[[stop]]"), tmp_path)
+    assert "key 'stop'" in msg and "line 4" in msg

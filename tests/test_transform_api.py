@@ -164,3 +164,11 @@ def test_numeric_restitution_is_first_order_as_a_whole():
     assert len(tr.standard_form.g) == 1
     with pytest.raises(TransformError, match="not near-elastic"):
         transform(_user("-2*beta*v - s", [("-Delta", "lower", "0.3")], OSC_PARAMS[::2]))
+
+
+def test_transform_accepts_a_name_or_a_file():
+    from pathlib import Path
+
+    assert transform("mass-clearance").chain == ("clearance", "velocity")
+    example = Path(__file__).resolve().parents[1] / "examples" / "duffing_stop.toml"
+    assert transform(example).model.name == "duffing-stop"

@@ -102,9 +102,15 @@ class _Source:
         self.index = _line_index(text)
 
     def line(self, path: tuple) -> int | None:
+        path = tuple(path)
+        # the key itself, or the first entry under it (e.g. [[stop]] for the key 'stop') ...
+        below = [n for p, n in self.index if p[: len(path)] == path]
+        if below:
+            return min(below)
+        # ... else the deepest enclosing table or key (e.g. an inline table)
         best, best_len = None, -1
         for p, n in self.index:
-            if len(p) <= len(path) and tuple(path[: len(p)]) == p and len(p) > best_len:
+            if len(p) <= len(path) and path[: len(p)] == p and len(p) > best_len:
                 best, best_len = n, len(p)
         return best
 

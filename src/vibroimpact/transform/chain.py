@@ -7,6 +7,7 @@ slow-variable transformation (``van-der-pol``, ``velocity``, ``energy``); see
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -350,8 +351,9 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
 
     Parameters
     ----------
-    model : ImpactOscillator
-        A catalogue model or a user model (e.g. :func:`vibroimpact.load_model`).
+    model : ImpactOscillator or str
+        A catalogue model or a user model (e.g. :func:`vibroimpact.load_model`); a string is a
+        catalogue name or the path of a TOML model file (default parameter values).
     small : sequence of str, optional
         The parameters that are small (the eps-ordering).  Default: the parameters the model
         marks ``small=True`` plus the restitution R of the stops (meaning 1 - R << 1).
@@ -384,6 +386,10 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     ('unfold-lower', 'van-der-pol')
     >>> sl = vi.average(tr.standard_form, 1)     # Eq. (20)
     """
+    if isinstance(model, (str, os.PathLike)):  # a catalogue name or a TOML model file
+        from ..model_file import resolve_model
+
+        model = resolve_model(model, {})
     if not isinstance(model, ImpactOscillator):
         raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
