@@ -116,6 +116,35 @@ def test_stationary_unavailable_is_an_error_status_per_point(monkeypatch):
     assert res.rows[0]["status"] == "error"
 
 
+def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
+    from types import SimpleNamespace as NS
+
+    def fake(model, order):
+        sols = (NS(kind="trivial", x={"A": 0.0}, stable=False, frequency=math.nan,
+                   impact_speed=0.0, valid=False),
+                NS(kind="nontrivial", x={"A": 0.3}, stable=False, frequency=1.1,
+                   impact_speed=0.3, valid=True),
+                NS(kind="nontrivial", x={"A": 0.6 + order}, stable=True, frequency=0.9,
+                   impact_speed=0.61, valid=True))
+        if model.values["Delta"] > 0.1:
+            return NS(solutions=(), status="none", message="no nontrivial solution")
+        if order == 2 and model.values["Delta"] > 0.06:
+            raise ZeroDivisionError("float division by zero")
+        return NS(solutions=sols, status="ok", message="ok")
+
+    monkeypatch.setattr(sweep_mod, "_stationary_function", lambda: (fake, None))
+    res = sweep("stationary", {"Delta": [0.05, 0.08, 0.2]}, model="friction-stop",
+                executor="serial", progress=False)
+    a, b, c = res.rows
+    assert a["status"] == "ok" and a["order1_amplitude"] == 1.6 and a["order2_amplitude"] == 2.6
+    assert a["order1_stable"] is True and a["order1_n_solutions"] == 3
+    assert a["order1_impact_speed"] == 0.61 and a["order1_frequency"] == 0.9
+    assert b["status"] == "partial" and b["order2_status"] == "error"
+    assert "ZeroDivisionError" in b["message"] and b["order1_status"] == "ok"
+    assert c["status"] == "ok" and c["order1_status"] == "none"
+    assert c["order1_n_solutions"] == 0 and math.isnan(c["order1_amplitude"])
+
+
 def test_stationary_task_first_order_closed_form():
     if sweep_mod._stationary_function()[0] is None:
         pytest.skip("vibroimpact.stationary is not available")

@@ -323,8 +323,10 @@ def _stationary_function():
 
 def _pick_solution(result):
     """The solution a sweep reports: stable non-trivial, else non-trivial, else the first."""
-    sols = list(getattr(result, "solutions", None) or
-                (result if isinstance(result, list | tuple) else [result]))
+    if hasattr(result, "solutions"):
+        sols = list(result.solutions or ())
+    else:
+        sols = list(result) if isinstance(result, list | tuple) else [result]
     if not sols:
         return None, 0
 
@@ -896,7 +898,8 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                     f"({', '.join(sorted(known - set(param_names)))})")
         # parameter values are checked here, once, not as 1000 failing points
         base.with_params(**{k: v for k, v in fixed.items() if k in param_names})
-    elif executor != "serial" and scheduler is None and not _is_dask_client(executor):
+    elif executor not in ("serial", "dask") and scheduler is None \
+            and not _is_dask_client(executor):
         try:
             pickle.dumps(task)
         except Exception as exc:  # noqa: BLE001
