@@ -84,6 +84,9 @@ def test_sec43_amplitude_and_frequency_against_simulation(fig9_sim, fig9_orders)
     f1 = abs(n1.frequency - fig9_sim.frequency)
     f2 = abs(n2.frequency - fig9_sim.frequency)
     assert f1 < eps**2 and f2 < f1 / 2     # frequency correction is itself O(eps)
+    c2 = vi.compare_stationary(st2, fig9_sim)
+    assert c2.impact_speed_err == pytest.approx(n2.impact_speed - fig9_sim.impact_speed)
+    assert c2.stationary and abs(c2.frequency_err) == pytest.approx(f2)
 
 
 @pytest.mark.parametrize("h1", [-0.02, -0.05, -0.1])
@@ -154,3 +157,14 @@ def test_cli_stationary_json_and_simulate(capsys):
     assert "simulation  stationary" in out and "omega pred" in out
     assert main(["stationary", "friction-stop", "--order", "3"]) == 2
     assert "orders must be 1 and/or 2" in capsys.readouterr().err
+
+
+def test_second_order_unavailable_fails_fast(capsys):
+    from vibroimpact.cli import main
+
+    m = vi.model("friction-clearance")
+    with pytest.raises(vi.VibroImpactError, match="no closed form"):
+        stationary(m, 2)
+    assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2: 2 skipped
+    out = capsys.readouterr().out
+    assert "order 2: not available" in out and "nontrivial E =" in out

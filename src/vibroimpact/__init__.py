@@ -68,12 +68,12 @@ from .sweep import sweep as sweep  # noqa: E402  (the function; the module: vibr
 __all__ += ["sweep", "SweepResult", "SweepError"]
 
 # analysis: stationary solutions, predictions, comparison with simulation (appended, issue 5)
-from .analysis.compare import Comparison, compare, fit_order  # noqa: E402
+from .analysis.compare import Comparison, compare, compare_stationary, fit_order  # noqa: E402
 from .analysis.predict import Prediction, predict, predict_stationary  # noqa: E402
 from .analysis.stationary import Stationary, StationarySolution, stationary  # noqa: E402
 
 __all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Prediction",
-            "predict_stationary", "compare", "Comparison", "fit_order"]
+            "predict_stationary", "compare", "Comparison", "fit_order", "compare_stationary"]
 
 # forced oscillators with stops: frequency responses, exact periodic orbits (appended, issue 7)
 from .forced import FrequencyResponse, frequency_response, periodic_orbits  # noqa: E402

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import VibroImpactError
 
-__all__ = ["Comparison", "compare", "fit_order"]
+__all__ = ["Comparison", "StationaryComparison", "compare", "compare_stationary", "fit_order"]
 
 
 @dataclass(frozen=True)
@@ -99,3 +99,41 @@ def fit_order(small, errors) -> float:
     if x.size < 2:
         raise VibroImpactError("fit_order needs at least two points")
     return float(np.polyfit(x, y, 1)[0])
+
+
+@dataclass(frozen=True)
+class StationaryComparison:
+    """A predicted stationary solution against a measured stationary simulation, like with like.
+
+    ``impact_speed``: predicted A(psi = j pi-) (x1 + eps x2 at second order) against the mean
+    |v-| of the last impacts (z = 0 there, so |s'| = |z'| = A); ``frequency``: predicted omega
+    against pi / <impact interval> (one impact per period pi/omega at one stop, two per 2 pi/omega
+    in a clearance). Errors are predicted minus measured.
+    """
+
+    order: int
+    impact_speed_pred: float
+    impact_speed_sim: float
+    impact_speed_err: float
+    frequency_pred: float
+    frequency_sim: float
+    frequency_err: float
+    stationary: bool
+    message: str
+
+    def to_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def compare_stationary(result, measurement, *, which: int = 0) -> StationaryComparison:
+    """Compare ``result.nontrivial[which]`` (:func:`stationary`) with a :class:`Measurement`."""
+    if not result.nontrivial:
+        raise VibroImpactError("the stationary result has no nontrivial solution to compare")
+    sol = result.nontrivial[which]
+    return StationaryComparison(
+        order=result.order, impact_speed_pred=sol.impact_speed,
+        impact_speed_sim=measurement.impact_speed,
+        impact_speed_err=sol.impact_speed - measurement.impact_speed,
+        frequency_pred=sol.frequency, frequency_sim=measurement.frequency,
+        frequency_err=sol.frequency - measurement.frequency,
+        stationary=bool(measurement.stationary), message=measurement.message)

@@ -143,6 +143,12 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size == 0 or np.any(np.diff(t) < 0) or t[0] < t0 - 1e-12:
         raise VibroImpactError("t must be a non-empty increasing 1-d array with t[0] >= t0")
+    if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
+        # fail fast: the first-order average already needs quadrature, so no closed
+        # form exists for the second order (the engine would try sympy.integrate)
+        raise VibroImpactError(
+            f"order {order} is not available for model {model.name!r}: its average has "
+            "no closed form (first order uses quadrature); use order=1")
     tr = transformed(model, order)
     sf = tr.standard_form
     sl = average(sf, order)

@@ -187,6 +187,12 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         raise VibroImpactError("second_order must be 'perturbative' or 'root', "
                                f"got {second_order!r}")
     if not isinstance(model, SlowFlow):
+        if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
+            # fail fast: the first-order average already needs quadrature, so no closed
+            # form exists for the second order (the engine would try sympy.integrate)
+            raise VibroImpactError(
+                f"order {order} is not available for model {model.name!r}: its average has "
+                "no closed form (first order uses quadrature); use order=1")
         tr = transformed(model, order)
         sl = average(tr.standard_form, order)
     params = {s.name: float(values[s.name]) for s in sl.parameters}

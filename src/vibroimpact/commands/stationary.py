@@ -73,7 +73,16 @@ def run(args) -> int:
     from ..model_file import resolve_model
 
     m = resolve_model(args.model, dict(args.params))
-    results = [stationary(m, o, second_order=args.second_order) for o in args.order]
+    from ..errors import VibroImpactError
+
+    results, skipped = [], {}
+    for o in args.order:
+        try:
+            results.append(stationary(m, o, second_order=args.second_order))
+        except VibroImpactError as exc:
+            if o == 1 or len(args.order) == 1:
+                raise
+            skipped[o] = str(exc)  # e.g. no closed-form second order: report, keep order 1
     meas = None
     if args.simulate:
         start = _simulate(m, results)
@@ -83,7 +92,8 @@ def run(args) -> int:
                                   window=100)
     if args.json:
         data = {"model": m.name, "parameters": dict(m.values),
-                "orders": [r.to_dict() for r in results]}
+                "orders": [r.to_dict() for r in results],
+                "unavailable": {str(k): v for k, v in skipped.items()}}
         if meas is not None:
             data["simulation"] = meas.to_dict()
             for od in data["orders"]:
@@ -107,6 +117,8 @@ def run(args) -> int:
             print(line)
             for c in sol.conditions:
                 print(f"             note: {c}")
+    for o, msg in skipped.items():
+        print(f"\norder {o}: not available - {msg}")
     if args.simulate:
         print()
         if meas is None:
