@@ -237,3 +237,45 @@ def test_errors_name_the_problem(stop):
         frequency_response(stop, [2.0])
     with pytest.raises(TransformError, match="resonance index"):
         forced_standard_form(stop, 0)
+
+
+# ------------------------------------------------------------------ second order
+def test_embedded_form_reproduces_first_order(stop):
+    from vibroimpact.averaging import average
+    from vibroimpact.forced.transform import C_sym, S_sym, embedded_standard_form
+
+    ff = forced_standard_form(stop, 2)
+    EA, EC, ES = average(embedded_standard_form(ff, 1), 1, method="structured").E[0]
+    E1A, E1X = ff.first_order()
+    on = {C_sym: sp.cos(chi_sym), S_sym: sp.sin(chi_sym)}
+    assert sp.simplify(EA.xreplace(on) - E1A) == 0
+    assert sp.simplify((C_sym * ES - S_sym * EC).xreplace(on) - E1X) == 0
+
+
+def test_second_order_restitution_and_damping_terms(stop):
+    from vibroimpact.forced.transform import slow_flow
+
+    (_, _), (E2A, E2X) = slow_flow(stop, 2, 2)
+    b, q, R, D, W = (sp.Symbol(k, real=True) for k in ("beta", "q", "R", "Delta", "Omega"))
+    # pure restitution: per impact A -> R A, so the exact mean rate is ln(R)/pi per unit psi;
+    # its eps^2 term is -(1 - R)^2 A/(2 pi)
+    e = sp.simplify(E2A.xreplace({b: 0, q: 0, D: 0}))
+    assert sp.simplify(e + (1 - R) ** 2 * A_sym / (2 * sp.pi)) == 0
+    # pure damping: the damped frequency sqrt(1 - beta^2) ~ 1 - beta^2/2 shifts chi by
+    # n (-beta^2/2) = -beta^2 (n = 2)
+    e = sp.simplify(E2X.xreplace({q: 0, D: 0, R: 1}))
+    assert sp.simplify(e + b**2) == 0
+
+
+def test_second_order_response_structure(stop):
+    r = frequency_response(stop, (1.85, 2.0), order=2)
+    assert r.order == 2 and r.status == "ok" and len(r.reference_branches) == 2
+    assert {b.stable for b in r.branches} == {True, False}
+    (fold,) = r.folds
+    (fold1,) = frequency_response(stop, (1.85, 2.0)).folds
+    # second order moves the fold by O(eps^2) relative to its O(eps) detuning
+    assert 1e-4 < fold.omega - fold1.omega < 3e-3
+    assert abs(fold.det) < 1e-10
+    assert "Delta**2" in r.backbone["expr"]
+    ax = r.plot()
+    assert any("first order" in t.get_text() for t in ax.get_legend().get_texts())

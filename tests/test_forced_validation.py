@@ -155,3 +155,37 @@ def test_full_response_with_exact_and_simulation():
     assert max(x["error_A"] / x["A_exact"] for x in far) < 0.01
     sim = [x for x in r.simulated if x["impacting"] and x["period1"]]
     assert sim and max(x["error_A"] / x["A_pred_stable"] for x in sim) < 0.03
+
+
+@pytest.mark.parametrize("kappa", [5.0, 8.0])
+def test_second_order_errors_scale_with_eps_squared(kappa):
+    from vibroimpact.forced.response import _FlowN
+
+    eps_values = (0.01, 0.005, 0.0025)
+    errs = []
+    for eps in eps_values:
+        m = _scaled(eps)
+        w = 2 - kappa * eps
+        flow = _FlowN(m, 2, 2, _Flow(m, 2))
+        rows = _match(w, 2, flow.predict(w, 1e-6, 10.0),
+                      periodic_orbits(m.with_params(Omega=w), 2))
+        assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
+        rows.sort(key=lambda r: r["stable_pred"])
+        errs.append([(r["error_A"], r["error_phase"]) for r in rows])
+    errs = np.array(errs)
+    for b in range(2):
+        for k in range(2):
+            slope = np.polyfit(np.log(eps_values), np.log(errs[:, b, k]), 1)[0]
+            assert 1.7 < slope < 2.3, (b, k, slope)
+
+
+def test_second_order_fold_against_exact_saddle_node():
+    errs = []
+    for eps in (0.02, 0.01):
+        m = _scaled(eps)
+        r = frequency_response(m, (2 - 10 * eps, 2 - 2 * eps), order=2)
+        (fold,) = r.folds
+        errs.append(abs(fold.omega - _exact_fold(m, 2 - 5 * eps, 2 - 2 * eps)))
+    # first order: ~8.7 eps^2; second order: O(eps^3)
+    assert errs[1] < 0.5 * 8.7 * 0.01**2
+    assert errs[1] < 0.25 * errs[0]

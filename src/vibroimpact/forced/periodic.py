@@ -134,6 +134,11 @@ class PeriodicOrbit:
         the unfolded coordinate z = |s - d| (the quantity A of the averaged theory).
     s_max : float
         Largest distance from the stop during the flight (max |s - d|).
+    A_psi, chi_psi : float
+        Means over the van der Pol angle psi = atan2(z, z') (0 at the impact, pi at the next)
+        of A = sqrt(z^2 + z'^2) and of chi = n psi - Omega t: in the zero-mean gauge these
+        are the slow variables A1, chi1 of the averaged theory to every order (the time mean
+        ``amplitude`` differs from ``A_psi`` by O(eps^2)).
     multipliers : ndarray
         Eigenvalues of the Jacobian of the impact map.
     stable : bool
@@ -149,6 +154,8 @@ class PeriodicOrbit:
     period: float
     amplitude: float
     s_max: float
+    A_psi: float
+    chi_psi: float
     multipliers: np.ndarray
     stable: bool
     admissible: bool
@@ -166,6 +173,7 @@ class _Shooter:
         self.d = model.stop_position(0)
         self.g = 1.0 if st.side == "lower" else -1.0
         self.R = model.numeric_R(0)
+        self.n = n
         self.T = n * math.pi / self.fl.W
         self.Tf = 2 * math.pi / self.fl.W
 
@@ -223,16 +231,25 @@ class _Shooter:
                                       bounds=(tt[i - 1], tt[i + 1]), method="bounded",
                                       options={"xatol": 1e-12})
                 admissible = bool(res.fun > 0)
-        xg, wg = np.polynomial.legendre.leggauss(96)
+        xg, wg = np.polynomial.legendre.leggauss(160)
         tq = t0 + 0.5 * self.T * (xg + 1.0)
         sq, vq = fl.state(t0, d, V, tq)
         amp = float(0.5 * np.sum(wg * np.hypot(sq - d, vq)))
+        # psi-means: dpsi/dt = (z'^2 - z z'') / A^2, psi = atan2(z, z') from 0 to pi
+        z, zd, zdd = g * (sq - d), g * vq, g * fl.accel(tq, sq, vq)
+        A2 = z * z + zd * zd
+        psid = (zd * zd - z * zdd) / A2
+        psi = np.arctan2(z, zd)
+        w = 0.5 * self.T * wg * psid / math.pi
+        A_psi = float(np.sum(w * np.sqrt(A2)))
+        chi_psi = float(np.sum(w * (self.n * psi - fl.W * tq)))
+        chi_psi = (chi_psi + math.pi) % (2 * math.pi) - math.pi
         J = self.jacobian(t0, V)
         mu = np.linalg.eigvals(J)
         return PeriodicOrbit(
             t0=float(t0), phase=float((fl.W * t0) % (2 * math.pi)), v_plus=float(V),
             v_minus=float(v1), period=self.T, amplitude=amp,
-            s_max=float(np.max(np.abs(s - d))), multipliers=mu,
+            s_max=float(np.max(np.abs(s - d))), A_psi=A_psi, chi_psi=chi_psi, multipliers=mu,
             stable=bool(np.max(np.abs(mu)) < 1.0), admissible=admissible)
 
 

@@ -29,7 +29,7 @@ import sympy as sp
 
 from .. import __version__
 from ..errors import TransformError, VibroImpactError
-from ..model import ImpactOscillator
+from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from .periodic import LinearForcedFlight, periodic_orbits
 from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances
 
@@ -104,6 +104,10 @@ class FrequencyResponse:
         Every validity problem found (grazing, coexisting motions, sticking, non-resonance).
     status : str
         "ok", "non-resonant" or "no-branch".
+    order : int
+        Averaging order of the branches (1 or 2).
+    reference_branches : tuple of Branch
+        At order 2: the first-order branches (drawn thin for comparison).
     message : str
     provenance : dict
     """
@@ -124,6 +128,8 @@ class FrequencyResponse:
     simulated: tuple = ()
     warnings: tuple = ()
     status: str = "ok"
+    order: int = 1
+    reference_branches: tuple = ()
     message: str = ""
     provenance: dict = field(default_factory=dict)
 
@@ -180,6 +186,8 @@ class FrequencyResponse:
 
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["branches"] = [{**asdict(b), "eigenvalues": conv(b.eigenvalues)} for b in self.branches]
+        d["reference_branches"] = [{**asdict(b), "eigenvalues": conv(b.eigenvalues)}
+                                   for b in self.reference_branches]
         d["folds"] = [asdict(f) for f in self.folds]
         return conv(d)
 
@@ -197,11 +205,16 @@ class FrequencyResponse:
         from ..plotting import _axes
 
         ax = _axes(ax)
+        for b in self.reference_branches:
+            ax.plot(b.omega, b.A, "-" if b.stable else "--", color="0.7", lw=0.9)
+        if self.reference_branches:
+            ax.plot([], [], "-", color="0.7", lw=0.9, label="first order (reference)")
         for b in self.branches:
             ax.plot(b.omega, b.A, "-" if b.stable else "--", color="C0" if b.stable else "C3",
                     lw=1.6, label=None)
-        ax.plot([], [], "-", color="C0", label="stable (averaged, 1st order)")
-        ax.plot([], [], "--", color="C3", label="unstable (averaged, 1st order)")
+        ordname = {1: "1st", 2: "2nd"}.get(self.order, f"order {self.order}")
+        ax.plot([], [], "-", color="C0", label=f"stable (averaged, {ordname} order)")
+        ax.plot([], [], "--", color="C3", label=f"unstable (averaged, {ordname} order)")
         if backbone and len(self.backbone.get("omega", ())):
             ax.plot(self.backbone["omega"], self.backbone["A"], "-.", color="0.5", lw=1,
                     label="backbone")
@@ -344,10 +357,266 @@ class _Flow:
             r = np.array(r)
         return np.sort(r[(r > lo) & (r < hi)])
 
+    def predict(self, W, lo, hi):
+        """[(A, chi, stable)] of every stationary point at one Omega."""
+        out = []
+        for a in self.roots(W, lo, hi):
+            chi, eig, _, _ = self.point(a, W)
+            out.append((float(a), chi, bool(np.max(eig.real) < 0)))
+        return out
+
     def point(self, A, W):
         chi = math.atan2(float(self.S(A, W)), float(self.C(A, W)))
         J = np.array(self.J(A, chi, W), dtype=float)
         return chi, np.linalg.eigvals(J), float(np.linalg.det(J)), float(np.trace(J))
+
+
+class _FlowN:
+    """Slow flow of order N >= 2 at fixed parameters: H(A, chi; Omega) = (E_A, E_chi) summed
+    over the orders (eps = 1).  No closed form in general (E_2 has sin chi cos chi, cos^2 chi):
+    stationary points by Newton from the first-order ones and pseudo-arclength continuation in
+    (Omega, A, chi)."""
+
+    def __init__(self, model: ImpactOscillator, n: int, order: int, first: _Flow):
+        from .transform import slow_flow
+
+        Ek = slow_flow(model, n, order)
+        self.first = first
+        self.Ek = Ek
+        self.E = tuple(sp.Add(*[row[i] for row in Ek]) for i in range(2))
+        W = first.Wsym
+        self.Wsym = W
+        vals = first.vals
+        Eb = [e.xreplace(vals) for e in self.E]
+        args = (A_sym, chi_sym, W)
+        self.H = sp.lambdify(args, Eb, "numpy")
+        self.Jfull = sp.lambdify(args, sp.Matrix(Eb).jacobian([A_sym, chi_sym, W]), "numpy")
+        # backbone: forcing amplitude -> 0 (the symbols multiplying the t-dependent terms of F)
+        F = model.F
+        trig_t = {a: 0 for a in F.atoms(sp.sin, sp.cos) if a.has(t_sym)}
+        amp = (sp.expand(F) - sp.expand(F).xreplace(trig_t)).free_symbols - {W, t_sym}
+        amp -= {s_sym, v_sym}
+        bb = sp.expand(self.E[1].xreplace({a: 0 for a in amp}))
+        self.backbone_text = "; ".join(f"{W} = {sp.simplify(e)}"
+                                       for e in sp.solve(sp.Eq(bb, 0), W))
+        self.backbone_sol = [e.xreplace(vals) for e in sp.solve(sp.Eq(bb, 0), W)]
+        self.rate_expr = first.rate_expr
+
+    def jac(self, A, chi, W):
+        return np.array(self.Jfull(A, chi, W), dtype=float)
+
+    def point(self, A, W, chi):
+        J = self.jac(A, chi, W)[:, :2]
+        return chi, np.linalg.eigvals(J), float(np.linalg.det(J)), float(np.trace(J))
+
+    def correct(self, A, chi, W):
+        def F(y):
+            return self.H(y[0], y[1], W)
+
+        def J(y):
+            return self.jac(y[0], y[1], W)[:, :2]
+
+        y, ok = _newton2(F, J, np.array([A, chi], float))
+        return (float(y[0]), float(y[1])) if ok and y[0] > 0 else None
+
+    def predict(self, W, lo, hi):
+        out = []
+        for a, chi, _ in self.first.predict(W, lo, hi):
+            c = self.correct(a, chi, W)
+            if c is None or not lo < c[0] < hi:
+                continue
+            if any(abs(c[0] - o[0]) < 1e-9 * (1 + c[0]) for o in out):
+                continue
+            _, eig, _, _ = self.point(c[0], W, c[1])
+            out.append((c[0], _wrap(c[1]), bool(np.max(eig.real) < 0)))
+        return sorted(out)
+
+
+def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
+    """Pseudo-arclength continuation of H(A, chi; W) = 0 in y = (W, A, chi), both ways."""
+    (wlo, whi), (alo, ahi) = box
+    sc = np.array([scale[0], scale[1], 1.0])
+
+    def Hs(z):
+        y = z * sc
+        return np.asarray(flow.H(y[1], y[2], y[0]), float)
+
+    def Js(z):
+        y = z * sc
+        J = flow.jac(y[1], y[2], y[0])          # columns A, chi, W
+        return np.array([J[:, 2], J[:, 0], J[:, 1]]).T * sc
+
+    def tangent(z, prev=None):
+        J = Js(z)
+        t = np.cross(J[0], J[1])
+        nt = np.linalg.norm(t)
+        if nt == 0:
+            return None
+        t /= nt
+        if prev is not None and np.dot(t, prev) < 0:
+            t = -t
+        return t
+
+    z0 = np.array(y0, float) / sc
+    halves = []
+    for direction in (1.0, -1.0):
+        z = z0.copy()
+        t = tangent(z)
+        if t is None:
+            break
+        t = direction * t
+        pts = [z * sc]
+        h = h0
+        for _ in range(max_steps):
+            pred = z + h * t
+            x = pred.copy()
+            ok = False
+            for _ in range(12):
+                f = np.concatenate([Hs(x), [np.dot(t, x - pred)]])
+                M = np.vstack([Js(x), t])
+                try:
+                    dx = np.linalg.solve(M, -f)
+                except np.linalg.LinAlgError:
+                    break
+                x = x + dx
+                if np.max(np.abs(dx)) < 1e-12:
+                    ok = True
+                    break
+            if not ok or np.linalg.norm(x - z) > 2.5 * h:
+                h *= 0.5
+                if h < 1e-7:
+                    break
+                continue
+            tn = tangent(x, t)
+            if tn is None:
+                break
+            z, t = x, tn
+            y = z * sc
+            pts.append(y)
+            h = min(h * 1.3, h0)
+            if not (wlo <= y[0] <= whi and alo <= y[1] <= ahi):
+                break
+            if len(pts) > 10 and np.linalg.norm((z - z0)[:2]) < 0.5 * h:
+                return np.array(pts), True
+        halves.append(np.array(pts))
+    if len(halves) == 1:
+        return halves[0], False
+    return np.vstack([halves[1][::-1], halves[0][1:]]), False
+
+
+def _second_order(out, model, first, n, order, box, scale, d_eff, grazing_ratio, detuning_tol,
+                  fl_lin):
+    """Replace the branches of a first-order result by those of order ``order``."""
+    from dataclasses import replace
+
+    flow = _FlowN(model, n, order, first)
+    (wlo, whi), (alo, ahi) = box
+    seeds = []
+    for b in out.branches:
+        for i in np.linspace(0, len(b.omega) - 1, 7).astype(int):
+            seeds.append((b.omega[i], b.A[i], b.chi[i]))
+    curves = []
+    h0 = 0.004
+    for w, a, chi in seeds:
+        if curves and any(np.min(np.hypot((c[:, 0] - w) / scale[0], (c[:, 1] - a) / scale[1]))
+                          < 0.02 for c in curves):
+            continue
+        c = flow.correct(a, chi, w)
+        if c is None:
+            continue
+        pts, _ = _trace_curve3(flow, (w, c[0], c[1]), box, h0, scale)
+        curves.append(pts)
+    branches, folds = [], []
+    for ci, pts in enumerate(curves):
+        inside = ((pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
+                  & (pts[:, 1] <= ahi))
+        pts = pts[inside]
+        if len(pts) < 2:
+            continue
+        info = [flow.point(a, w, chi) for w, a, chi in pts]
+        eig = np.array([i[1] for i in info])
+        det = np.array([i[2] for i in info])
+        stab = np.max(eig.real, axis=1) < 0
+        for i in range(len(pts) - 1):
+            if det[i] * det[i + 1] < 0:
+                f = _refine_fold3(flow, pts[i], pts[i + 1], det[i], det[i + 1])
+                if f is not None:
+                    folds.append(f)
+        start = 0
+        for i in range(1, len(pts) + 1):
+            if i == len(pts) or stab[i] != stab[start]:
+                sl = slice(start, min(i + 1, len(pts)))
+                om, aa = pts[sl, 0], pts[sl, 1]
+                flags = tuple(_flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin)
+                              for w, a in zip(om, aa, strict=True))
+                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa,
+                                       np.array([_wrap(x) for x in pts[sl, 2]]), eig[sl], flags))
+                start = i
+    peak = None
+    for pts in curves:
+        i = int(np.argmax(pts[:, 1]))
+        if 0 < i < len(pts) - 1:
+            # quadratic through three points along the curve
+            ss = np.array([-1.0, 0.0, 1.0])
+            ca = np.polyfit(ss, pts[i - 1:i + 2, 1], 2)
+            cw = np.polyfit(ss, pts[i - 1:i + 2, 0], 2)
+            sm = -ca[1] / (2 * ca[0]) if ca[0] != 0 else 0.0
+            cand = {"omega": float(np.polyval(cw, sm)), "A": float(np.polyval(ca, sm)),
+                    "interior": True}
+        else:
+            cand = {"omega": float(pts[i, 0]), "A": float(pts[i, 1]), "interior": False}
+        if peak is None or cand["A"] > peak["A"]:
+            peak = cand
+    A = np.geomspace(max(alo, 1e-9), ahi, 400)
+    bb = {"omega": np.array([]), "A": np.array([]), "expr": flow.backbone_text}
+    for sol in flow.backbone_sol:
+        f = sp.lambdify(A_sym, sol, "numpy")
+        with np.errstate(all="ignore"):
+            w = np.broadcast_to(np.asarray(f(A), float), A.shape).copy()
+        keep = np.isfinite(w) & (w >= wlo) & (w <= whi)
+        bb = {"omega": w[keep], "A": A[keep], "expr": flow.backbone_text}
+        break
+    eqs = tuple(f"dA/dpsi = {flow.E[0]}" if i == 0 else f"dchi/dpsi = {flow.E[1]}"
+                for i in range(2))
+    res = replace(out, order=order, branches=tuple(branches),
+                  folds=tuple(sorted(folds, key=lambda f: f.omega)), peak=peak, backbone=bb,
+                  equations=eqs, reference_branches=out.branches,
+                  closed_form=f"(first order) {out.closed_form}",
+                  message=f"{len(branches)} branch(es), {len(folds)} fold(s) near Omega ~ {n} "
+                  f"(order {order})",
+                  provenance={**out.provenance, "order": order,
+                              "method": f"order-{order} averaging, Newton from first order, "
+                              "pseudo-arclength in (Omega, A, chi)"})
+    return res, flow
+
+
+def _refine_fold3(flow, p, q, dp, dq):
+    lam = dp / (dp - dq)
+    y = np.asarray(p) + lam * (np.asarray(q) - np.asarray(p))   # (W, A, chi)
+
+    def G(y):
+        W, A, chi = y
+        h = flow.H(A, chi, W)
+        return np.array([h[0], h[1], np.linalg.det(flow.jac(A, chi, W)[:, :2])], float)
+
+    for _ in range(30):
+        g = G(y)
+        J = np.zeros((3, 3))
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = 1e-7 * max(1.0, abs(y[j]))
+            J[:, j] = (G(y + e) - G(y - e)) / (2 * e[j])
+        try:
+            dy = np.linalg.solve(J, -g)
+        except np.linalg.LinAlgError:
+            return None
+        y = y + dy
+        if np.max(np.abs(dy)) < 1e-12 * (1 + np.max(np.abs(y))):
+            break
+    else:
+        return None
+    W, A, chi = y
+    return Fold(omega=float(W), A=float(A), chi=float(_wrap(chi)), det=float(G(y)[2]))
 
 
 def _newton2(F, Jf, y, tol=1e-13, maxit=40):
@@ -452,7 +721,7 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
                        A_range: tuple[float, float] | None = None, exact: int | bool = False,
                        simulate: int | bool = False, sim_time: float | None = None,
                        grazing_ratio: float = 0.25, detuning_tol: float = 0.15,
-                       max_index: int | None = None) -> FrequencyResponse:
+                       max_index: int | None = None, order: int = 1) -> FrequencyResponse:
     """First-order frequency response ``A(Omega)`` of a forced one-stop impact oscillator.
 
     Parameters
@@ -481,6 +750,10 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
         Flag points with ``|Omega - n| / n`` above this ("non-resonant").
     max_index : int, optional
         Highest resonance index searched (default ``ceil(max(omega)) + 2``).
+    order : {1, 2}
+        Averaging order.  Order 1: implicit closed form + continuation; order 2: E_1 + E_2 of
+        the embedded (A, cos chi, sin chi) form, no closed form, stationary points continued in
+        (Omega, A, chi) from the first-order ones.
 
     Returns
     -------
@@ -488,6 +761,8 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     """
     if not isinstance(model, ImpactOscillator):
         raise ResponseError(f"model must be an ImpactOscillator, got {type(model).__name__}")
+    if order not in (1, 2):
+        raise ResponseError(f"order must be 1 or 2, got {order!r}")
     W = _omega_grid(omega)
     wlo, whi = float(W[0]), float(W[-1])
     P, fac = forcing_frequency(model)
@@ -596,6 +871,9 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
         warnings=tuple(warnings), status="ok",
         message=f"{len(branches)} branch(es), {len(folds)} fold(s) near Omega ~ {n}",
         provenance=prov)
+    if order > 1:
+        out, flow = _second_order(out, model, flow, n, order, box, scale, d_eff, grazing_ratio,
+                                  detuning_tol, fl_lin)
     if exact:
         m_exact = 25 if exact is True else int(exact)
         out = _with_exact(out, model, flow, n, np.linspace(wlo, whi, m_exact), alo, ahi)
@@ -752,11 +1030,7 @@ def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, 
 
 # ---------------------------------------------------------------------------------- validation
 def _predicted_at(flow, w, alo, ahi):
-    out = []
-    for a in flow.roots(w, alo, ahi):
-        chi, eig, det, tr = flow.point(a, w)
-        out.append((a, chi, bool(np.max(eig.real) < 0)))
-    return out
+    return flow.predict(w, alo, ahi)
 
 
 def _with_exact(out, model, flow, n, Ws, alo, ahi):
@@ -764,7 +1038,7 @@ def _with_exact(out, model, flow, n, Ws, alo, ahi):
 
     rows = []
     for w in Ws:
-        pred = _predicted_at(flow, w, alo, ahi)
+        pred = flow.predict(w, alo, ahi)
         try:
             orbs = periodic_orbits(model.with_params(**{flow.Wsym.name: float(w)}), n)
         except VibroImpactError as exc:
@@ -785,28 +1059,27 @@ def _match(w, n, pred, orbs):
         for j, o in enumerate(orbs):
             if j in used:
                 continue
-            cost = abs(o.amplitude - a) / max(a, 1e-12) + abs(_wrap(o.phase + chi)) / math.pi
+            cost = abs(o.A_psi - a) / max(a, 1e-12) + abs(_wrap(o.chi_psi - chi)) / math.pi
             if best is None or cost < best:
                 best, bj = cost, j
-        row = {"omega": w, "A_pred": float(a), "phase_pred": float((-chi) % (2 * math.pi)),
-               "stable_pred": st}
+        row = {"omega": w, "A_pred": float(a), "chi_pred": float(_wrap(chi)), "stable_pred": st}
         if bj is None:
-            row.update({"A_exact": math.nan, "phase_exact": math.nan, "stable_exact": None,
+            row.update({"A_exact": math.nan, "chi_exact": math.nan, "stable_exact": None,
                         "error_A": math.nan, "error_phase": math.nan,
                         "note": "no exact period-1 orbit"})
         else:
             used.add(bj)
             o = orbs[bj]
-            row.update({"A_exact": o.amplitude, "phase_exact": o.phase,
+            row.update({"A_exact": o.A_psi, "chi_exact": o.chi_psi,
                         "stable_exact": o.stable, "v_minus": o.v_minus,
-                        "error_A": abs(o.amplitude - a),
-                        "error_phase": abs(_wrap(o.phase + chi)),
+                        "error_A": abs(o.A_psi - a),
+                        "error_phase": abs(_wrap(o.chi_psi - chi)),
                         "note": "" if o.stable == st else "stability differs"})
         rows.append(row)
     for j, o in enumerate(orbs):
         if j not in used:
-            rows.append({"omega": w, "A_pred": math.nan, "phase_pred": math.nan,
-                         "stable_pred": None, "A_exact": o.amplitude, "phase_exact": o.phase,
+            rows.append({"omega": w, "A_pred": math.nan, "chi_pred": math.nan,
+                         "stable_pred": None, "A_exact": o.A_psi, "chi_exact": o.chi_psi,
                          "stable_exact": o.stable, "v_minus": o.v_minus, "error_A": math.nan,
                          "error_phase": math.nan, "note": "exact orbit without prediction"})
     return rows
@@ -862,7 +1135,7 @@ def sweep(model: ImpactOscillator, omegas, *, s0: float, v0: float, t_settle: fl
 def _with_simulation(out, model, flow, n, Ws, sim_time, lin):
     from dataclasses import replace
 
-    rate = float(flow.rate_expr.xreplace({A_sym: 1}))
+    rate = float(flow.rate_expr.xreplace({A_sym: 1}))  # first-order decay rate
     t_settle = sim_time or 60.0 / max(rate, 1e-6)
     A0 = out.peak["A"] if out.peak else 1.0
     d, g = lin["d"], lin["g"]
@@ -870,7 +1143,7 @@ def _with_simulation(out, model, flow, n, Ws, sim_time, lin):
     down = sweep(model, Ws[::-1], s0=d, v0=g * A0, t_settle=t_settle, direction="down")
     rows = up + down
     for r in rows:
-        pred = _predicted_at(flow, r["omega"], 1e-12, 1e9)
+        pred = flow.predict(r["omega"], 1e-12, 1e9)
         stab = [a for a, _, st in pred if st]
         r["A_pred_stable"] = (min(stab, key=lambda a: abs(a - r["A"])) if stab else math.nan)
         r["error_A"] = (abs(r["A"] - r["A_pred_stable"]) if r["impacting"] and stab

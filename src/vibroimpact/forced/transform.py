@@ -341,3 +341,114 @@ def resonances(model: ImpactOscillator, *, max_index: int = 8) -> tuple[Resonanc
     harmonics.
     """
     return _resonances_cached(model, int(max_index))
+
+
+# ---------------------------------------------------------------------------------- any order
+#: cos chi, sin chi as state variables of the embedded standard form
+C_sym, S_sym = sp.symbols("C S", real=True)
+
+
+def _eps_coeffs(expr, N):
+    """Coefficients [c_0, ..., c_N] of ``expr`` as a polynomial in eps (truncated)."""
+    e = sp.expand(expr)
+    return [e.coeff(eps_sym, k) for k in range(N + 1)]
+
+
+def _mul(a, b, N):
+    out = [sp.S.Zero] * (N + 1)
+    for i, ai in enumerate(a):
+        if ai == 0:
+            continue
+        for j in range(N + 1 - i):
+            if b[j] != 0:
+                out[i + j] += ai * b[j]
+    return [sp.expand(o) for o in out]
+
+
+def embedded_standard_form(ff: ForcedForm, order: int) -> StandardForm:
+    """The standard form (58) in x = (A, C, S) = (A, cos chi, sin chi), psi independent.
+
+    ``C' = -S chi'``, ``S' = C chi'``: the right-hand sides are trigonometric polynomials in psi
+    with coefficients rational in (A, C, S), inside the structured engine's class at every
+    order (chi inside ``cos(n psi - chi)`` is not).  ``A'/(1 + theta')`` and
+    ``n - Omega/(1 + theta')`` are expanded in eps by polynomial arithmetic (no ``series``).
+    Averaging commutes with the psi-independent embedding chi -> (cos chi, sin chi) up to the
+    gauge of u_2 (E_1, E_2 are the same as for (A, chi) in the zero-mean gauge).
+    """
+    key = ("embedded", ff.standard_form, order)
+    if key in _FORMS:
+        return _FORMS[key]
+    N = order
+
+    def cs(e):
+        e = sp.expand(sp.expand_trig(sp.expand(e)))
+        e = e.xreplace({sp.cos(chi_sym): C_sym, sp.sin(chi_sym): S_sym})
+        if e.has(chi_sym):
+            raise TransformError(f"cannot write {e} with cos chi, sin chi")
+        return e
+
+    P, c = ff.omega, ff.omega_factor
+    small = [s for s in ff.small if s not in (r_sym, nu_sym)]
+    scale = {s: eps_sym * s for s in small}
+    scale[P] = (ff.n - eps_sym * nu_sym) / c
+    a = _eps_coeffs(cs(ff.A_dot).xreplace(scale), N)
+    th = _eps_coeffs(cs(ff.theta_dot).xreplace(scale), N)
+    if a[0] != 0 or th[0] != 0:
+        raise TransformError("A' and theta' must vanish with the small parameters")
+    # 1/(1 + theta') = sum_k (-theta')^k, truncated at eps^N
+    inv = [sp.S.One] + [sp.S.Zero] * N
+    powk = [sp.S.One] + [sp.S.Zero] * N
+    neg = [-x for x in th]
+    for _ in range(N):
+        powk = _mul(powk, neg, N)
+        inv = [sp.expand(x + y) for x, y in zip(inv, powk, strict=True)]
+    rA = _mul(a, inv, N)
+    W = _eps_coeffs(ff.n - eps_sym * nu_sym, N)
+    rX = [sp.expand(-x) for x in _mul(W, inv, N)]
+    rX[0] += ff.n
+    if sp.simplify(rX[0]) != 0:
+        raise TransformError("dchi/dpsi must be O(eps)")
+    f = [(rA[k], sp.expand(-S_sym * rX[k]), sp.expand(C_sym * rX[k])) for k in range(1, N + 1)]
+    R = ff.model.stops[0].R
+    jumpA = -r_sym * A_sym if len(R.free_symbols) == 1 else (R - 1) * A_sym
+    g = [(jumpA, 0, 0)] + [(0, 0, 0)] * (N - 1)
+    dom = dict(ff.standard_form.domain)
+    dom.update({C_sym: (-1, 1), S_sym: (-1, 1)})
+    sf = StandardForm((A_sym, C_sym, S_sym), psi_sym, f, g, eps=eps_sym, domain=dom,
+                      small=ff.small, names=("A", "cos_chi", "sin_chi"))
+    _FORMS[key] = sf
+    return sf
+
+
+def _reduce_circle(e):
+    """Reduce a rational function of C, S modulo C^2 + S^2 = 1, then write C, S as cos, sin."""
+    num, den = sp.fraction(sp.together(e))
+    G = [C_sym**2 + S_sym**2 - 1]
+    _, num_r = sp.reduced(sp.expand(num), G, S_sym, C_sym)
+    _, den_r = sp.reduced(sp.expand(den), G, S_sym, C_sym)
+    back = {C_sym: sp.cos(chi_sym), S_sym: sp.sin(chi_sym)}
+    return sp.expand(num_r.xreplace(back)) / sp.factor(den_r.xreplace(back))
+
+
+def slow_flow(model: ImpactOscillator, n: int, order: int = 1) -> tuple:
+    """Averaged equations ``((E_A1, E_chi1), (E_A2, E_chi2), ...)`` up to ``order``.
+
+    In A, chi and the model's own symbols (eps = 1, nu = n - Omega, r = 1 - R put back).
+    Order 1 is the exact structured average of the (A, chi) form; order >= 2 averages the
+    embedded (A, cos chi, sin chi) form (:func:`embedded_standard_form`) and maps back with
+    ``E_chi = C E_S - S E_C``.
+    """
+    ff = forced_standard_form(model, n, order=1)
+    key = ("slow", ff.standard_form, order)
+    if key in _FORMS:
+        return _FORMS[key]
+    out = [tuple(sp.expand(ff.to_physical(e)) for e in ff.first_order())]
+    if order >= 2:
+        sl = average(embedded_standard_form(ff, order), order, method="structured")
+        for k in range(2, order + 1):
+            EA, EC, ES = sl.E[k - 1]
+            EA = _reduce_circle(EA)
+            EX = _reduce_circle(C_sym * ES - S_sym * EC)
+            out.append((ff.to_physical(EA), ff.to_physical(EX)))
+    _FORMS[key] = tuple(out)
+    return _FORMS[key]
