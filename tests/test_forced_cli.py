@@ -39,3 +39,11 @@ def test_response_errors(capsys):
     assert "not implemented" in capsys.readouterr().err
     assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 1
     assert "R" in capsys.readouterr().err
+
+
+def test_response_second_order(capsys):
+    rc = main(["response", "forced-stop", "--omega", "1.85:2.0:30", "--order", "2", "--exact",
+               "3"])
+    out = capsys.readouterr().out
+    assert rc == 0 and "second-order frequency response" in out
+    assert "implicit closed form (first order)" in out

@@ -61,6 +61,8 @@ def add_parser(subparsers) -> None:
                    help="forcing frequencies, e.g. 1.8:2.2:200")
     p.add_argument("--n", type=int, default=None,
                    help="resonance index (default: the resonance nearest the range)")
+    p.add_argument("--order", type=int, choices=(1, 2), default=1,
+                   help="averaging order (1: implicit closed form; 2: E1 + E2, continuation)")
     p.add_argument("--exact", type=_count, default=15, metavar="K",
                    help="compare with exact periodic orbits at K frequencies (default 15, 0: "
                    "off)")
@@ -88,7 +90,7 @@ def run(args) -> int:
 
     model = resolve_model(args.model, dict(args.params))
     r = frequency_response(model, args.omega, n=args.n, exact=args.exact,
-                           simulate=args.simulate, sim_time=args.sim_time)
+                           simulate=args.simulate, sim_time=args.sim_time, order=args.order)
     files = []
     if args.plot:
         from matplotlib.figure import Figure
@@ -105,13 +107,15 @@ def run(args) -> int:
         d["files"] = files
         print(json.dumps(d, indent=1))
         return EXIT_OK if r.status == "ok" else EXIT_ERROR
-    print(f"{r.model}: first-order frequency response, resonance Omega ~ {r.n} "
+    ordname = {1: "first", 2: "second"}[r.order]
+    print(f"{r.model}: {ordname}-order frequency response, resonance Omega ~ {r.n} "
           f"(first-order resonances found: {list(r.resonant_indices)})")
     print(f"status: {r.status} - {r.message}")
     for e in r.equations:
         print("  " + e)
     if r.closed_form:
-        print(f"  implicit closed form: {r.closed_form}")
+        print(f"  implicit closed form{' (first order)' if r.order > 1 else ''}: "
+              f"{r.closed_form.removeprefix('(first order) ')}")
     if r.backbone.get("expr"):
         print(f"  backbone: {r.backbone['expr']}")
     for b in r.branches:
@@ -125,7 +129,8 @@ def run(args) -> int:
         print(f"peak: A = {r.peak['A']:.6g} at Omega = {r.peak['omega']:.7g}")
     if r.exact:
         print("\nerrors against exact periodic orbits (shooting on the impact map):")
-        print(f"{'Omega':>9} {'A_pred':>9} {'A_exact':>9} {'|dA|':>9} {'|dphase|':>9} "
+        print("(A, chi of an exact orbit: means over the van der Pol angle psi)")
+        print(f"{'Omega':>9} {'A_pred':>9} {'A_exact':>9} {'|dA|':>9} {'|dchi|':>9} "
               f"{'stable':>7} {'exact':>6}  note")
         for x in r.exact:
             if "A_pred" not in x:
