@@ -134,8 +134,8 @@ def main(argv=None):
         for _ in range(2000):
             cnt = np.zeros(6, dtype=np.int64)
             state = np.array([0.0, 0.5, 0.5, 0.0, -1.0])
-            _stitching.stitch(0.0, 0.5, 0.5, 200.0, 0, 0.0, 1.0, 0.02, pos, sign, R, 1e-6, rec,
-                              imp, cnt, state)
+            _stitching.stitch(0.0, 0.5, 0.5, 200.0, 0, 0.0, 1.0, 0.02, pos, sign, R, 1e-6,
+                              np.inf, rec, imp, cnt, state)
             n += cnt[1]
         return n
     tk, n = best_time(kernel_only, 2)

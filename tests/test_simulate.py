@@ -323,3 +323,29 @@ def test_kernels_are_cached_on_disk_for_a_new_process(tmp_path):
                           check=True).stdout.split()[-1] for _ in range(2)]
     assert out[0] == "0" and int(out[1]) >= 1
     assert list((tmp_path / "models").glob("vi_*.py"))
+
+
+def test_slip_limit_in_exact_stitching_matches_the_integrators():
+    # friction-clearance with h2 = h3 = 0 is linear: auto stitches it, and the slip limit
+    # s' = v_b must end the run there too (the time agrees with both integrators)
+    m = vi.model("friction-clearance", Delta=1.0, v_b=1.2, h1=-0.05, h2=0.0, h3=0.0, R=0.95)
+    runs = {meth: vi.simulate(m, 0.0, 1.15, 50.0, method=meth, rtol=1e-12)
+            for meth in ("auto", "dopri5", "dop853")}
+    assert runs["auto"].method == "stitch"
+    for tr in runs.values():
+        assert tr.status == "slip_limit" and tr.v[-1] == pytest.approx(1.2, abs=1e-12)
+        assert tr.t[-1] == pytest.approx(runs["auto"].t[-1], abs=1e-9)
+
+
+@pytest.mark.parametrize("method, rtol, tol", [("dopri5", 1e-10, 1e-7), ("dop853", 1e-12, 1e-10)])
+def test_dense_output_has_the_accuracy_of_the_steps(method, rtol, tol):
+    # traj(t) between records uses the integrator's own interpolant (order 4 / 7), compared with
+    # the exact stitched solution away from the impacts (where a timing error of dt gives an
+    # O(1) velocity difference)
+    m = vi.model("oscillator-stop", **P1)
+    ex = vi.simulate(m, 0.5, 0.5, 100.0, method="stitch")
+    tr = vi.simulate(m, 0.5, 0.5, 100.0, method=method, rtol=rtol)
+    tq = np.linspace(0, 99.9, 20001)
+    away = np.min(np.abs(tq[:, None] - ex.impacts.t[None, :]), axis=1) > 1e-3
+    (s, v), (se, ve) = tr(tq), ex(tq)
+    assert np.max(np.abs(s - se)[away]) < tol and np.max(np.abs(v - ve)[away]) < tol

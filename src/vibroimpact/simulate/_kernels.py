@@ -194,6 +194,12 @@ def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
 
 
 @njit(cache=True, error_model="numpy")
+def _store_dense(dco, n, w, m):
+    for k in range(2 * m):
+        dco[k, n] = w[W_DENSE + k]
+
+
+@njit(cache=True, error_model="numpy")
 def _dense(y0, w, off, m, th):
     """Dense output at th in [0, 1] from the m coefficients w[off:off+m]."""
     val = w[off + m - 1]
@@ -338,14 +344,15 @@ def _release_time(t, t_end, pos, sign, p, dt):
 
 @njit(cache=True, error_model="numpy")
 def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
-              autonomous, chatter_v, max_steps, order, rec, imp, cnt, state):
+              autonomous, chatter_v, max_steps, order, rec, imp, cnt, state, dco):
     """Integrate from (t, s, v) to t_end with impacts; returns a status code.
 
     rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
     (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
     final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
     ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
-    ``order`` 5: DOPRI5; 8: DOP853.
+    ``order`` 5: DOPRI5; 8: DOP853. If ``dco`` has columns, ``dco[:, n]`` receives the dense
+    coefficients (s then v, see W_DENSE) of the step that ends at record n.
     """
     nstop = stop_pos.shape[0]
     m = 7 if order == 8 else 4
@@ -356,6 +363,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
     expo = -1.0 / 8.0 if order == 8 else -0.2
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
+    store_dense = dco.shape[1] > 0
     stuck = int(state[4])
     # counters live in registers during the loop; written back to cnt on exit
     nrec, nimp, nsteps = cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS]
@@ -379,6 +387,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             v = 0.0
             a = rhs(t, s, v, p) if t_rel < t_end else 0.0
             record(rec, nrec, t, s, v, a, 0.0 if t_rel < t_end else 1.0)
+            if store_dense:
+                dco[:, nrec] = 0.0
             nrec += 1
             if t_rel >= t_end:
                 status = STICKING
@@ -438,6 +448,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             t += h
             s, v, a = s1, v1, a1
             record(rec, nrec, t, s, v, a, 0.0)
+            if store_dense:
+                _store_dense(dco, nrec, w, m)
             nrec += 1
             h *= fac
             continue
@@ -453,8 +465,12 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 _step5(t, s, v, a, he, p, rtol, atol, w)
             nrhs += n_eval
             te, se, ve = t + he, w[0], w[1]
+            if store_dense:
+                _store_dense(dco, nrec, w, m)  # the interval up to the event record
         else:
             te, se, ve = t, s, v
+            if store_dense:
+                dco[:, nrec] = 0.0
         if which == nstop:
             # slip limit: Newton on v = vlim with v' = a
             ae = rhs(te, se, ve, p)
@@ -493,6 +509,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         a = rhs(t, s, v, p)
         nrhs += 2
         record(rec, nrec, t, s, v, a, 0.0)
+        if store_dense:
+            dco[:, nrec] = 0.0
         nrec += 1
         # chatter: a geometric sequence of ever shorter flights ending at rest on the stop
         a_away = sg * rhs(t, pos, 0.0, p)
@@ -502,6 +520,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 t = min(t + tacc, t_end)
                 s, v, a = pos, 0.0, 0.0
                 record(rec, nrec, t, s, v, 0.0, 1.0)
+                if store_dense:
+                    dco[:, nrec] = 0.0
                 nrec += 1
                 stuck = which
                 continue

@@ -19,6 +19,7 @@ from vibroimpact.simulate._impact import (
     DONE,
     IMPACTS_FULL,
     RECORDS_FULL,
+    SLIP_LIMIT,
     STICKING,
     chatter_accumulation_time,
     record,
@@ -140,9 +141,15 @@ def _impact_time_constant(d, v0, a, sign):
 
 
 @njit(cache=True, error_model="numpy")
-def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_v,
+def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_v, vlim,
            rec, imp, cnt, state):
-    """Stitch exact flights from (t, s, v) to t_end; same outputs as ``_kernels.integrate``."""
+    """Stitch exact flights from (t, s, v) to t_end; same outputs as ``_kernels.integrate``.
+
+    ``vlim``: the law holds only while v < vlim (friction models); the first time v reaches it
+    ends the run with status SLIP_LIMIT. The velocity of a linear flight obeys the same
+    oscillator equation as x = s - s_eq, with initial values (v, a), so its first passage
+    through vlim is found exactly like an impact.
+    """
     nstop = stop_pos.shape[0]
     beta = 0.5 * c
     wd = math.sqrt(k - beta * beta) if kind == KIND_OSCILLATOR else 0.0
@@ -179,6 +186,25 @@ def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_
             if tau > 0.0 and tau <= tmax and (which < 0 or tau < best):
                 best = tau
                 which = i
+        if vlim < math.inf and v < vlim:
+            horizon = best if which >= 0 else tmax
+            if kind == KIND_OSCILLATOR:
+                a0 = f0 - k * s - c * v
+                tau_s = _impact_time_oscillator(v, a0, beta, wd, vlim, -1.0, horizon)
+            else:
+                tau_s = (vlim - v) / f0 if f0 > 0.0 else -1.0
+            if 0.0 < tau_s <= horizon:
+                if kind == KIND_OSCILLATOR:
+                    x, _ = flight(kind, s - seq, v, tau_s, beta, wd, f0)
+                    s = x + seq
+                else:
+                    s, _ = flight(kind, s, v, tau_s, beta, wd, f0)
+                t += tau_s
+                v = vlim
+                record(rec, cnt[C_RECORDS], t, s, v, f0 - k * s - c * v, 0.0)
+                cnt[C_RECORDS] += 1
+                status = SLIP_LIMIT
+                break
         if which < 0:
             if kind == KIND_OSCILLATOR:
                 x, v = flight(kind, s - seq, v, tmax, beta, wd, f0)

@@ -10,7 +10,7 @@ from .. import __version__
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from . import _impact as K
-from .trajectory import Impacts, Trajectory, _Hermite, _LinearFlight
+from .trajectory import Impacts, Trajectory, _Hermite, _LinearFlight, _RKDense
 
 METHODS = ("auto", "stitch", "dopri5", "dop853", "scipy")
 
@@ -34,7 +34,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
              rtol: float = 1e-10, atol: float | None = None, method: str = "auto",
              max_step: float | None = None, chatter_velocity: float | None = None,
              max_impacts: int | None = None, max_steps: int = 100_000_000,
-             scipy_method: str = "RK45") -> Trajectory:
+             scipy_method: str = "RK45", dense_output: bool = True) -> Trajectory:
     """Simulate ``s'' = F(s, s', t)`` with impacts ``s'+ = -R s'-`` from (s0, v0) to t_end.
 
     Parameters
@@ -67,6 +67,10 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         the stop (default ``max(1e-6 * scale, 10 * atol)``, scale = the initial |s|, |v|).
     max_impacts : int, optional
         Stop (status ``"max_impacts"``) after this many impacts.
+    dense_output : bool
+        Keep the integrator's own interpolant of every step (order 4 for dopri5, 7 for dop853),
+        so that ``traj(t)`` is as accurate as the steps; ``False`` saves memory on very long
+        runs and interpolates by quintic Hermite on (s, s', s'') instead.
 
     Returns
     -------
@@ -149,6 +153,8 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         q = 0.125 if method == "dop853" else 0.2  # step ~ tolerance^(1/(order+1))
         n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 1.0, 2.0 * rtol**q) + 64))
     rec = np.empty((5, n_cap))
+    m_dense = 7 if method == "dop853" else 4
+    dco = np.zeros((2 * m_dense, n_cap if dense_output and method != "stitch" else 0))
     imp = np.empty((4, int(min(256, imp_cap))))
     cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
     rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if state[4] >= 0 else 0.0)
@@ -167,13 +173,16 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         state[3] = h
         if method == "stitch":
             status = kernel_stitch(state[0], state[1], state[2], t_end, kd, f0, k, c, pos, sign,
-                                   R, chatter_v, rec, imp, cnt, state)
+                                   R, chatter_v, vlim, rec, imp, cnt, state)
         else:
             status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
                                vlim, rtol, atol, h_max, num.autonomous, chatter_v,
-                               max_steps, 8 if method == "dop853" else 5, rec, imp, cnt, state)
+                               max_steps, 8 if method == "dop853" else 5, rec, imp, cnt, state,
+                               dco)
         h = state[3] if state[3] > 0 else h
         if status == K.RECORDS_FULL:
+            if dco.shape[1]:
+                dco = _grow(dco, cnt[K.C_RECORDS], 4 * rec.shape[1])
             rec = _grow(rec, cnt[K.C_RECORDS], 4 * rec.shape[1])
         elif status == K.IMPACTS_FULL:
             if cnt[K.C_IMPACTS] >= imp_cap:
@@ -184,6 +193,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
             break
     n, m = int(cnt[K.C_RECORDS]), int(cnt[K.C_IMPACTS])
     rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+    dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
     # accelerations at the initial record(s), before and after an impact at t0
     for j in range(2 if pre_impact is not None else 1):
         if rec[4, j] == 0.0:
@@ -198,7 +208,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     if method == "stitch":
         interp = _LinearFlight(t, s, v, rest, f0, k, c)
     else:
-        interp = _Hermite(t, s, v, a, rest)
+        interp = _RKDense(t, s, v, rest, dco) if dco.shape[1] else _Hermite(t, s, v, a, rest)
     return Trajectory(t, s, v, a, impacts, status_name, message, method, cdict, provenance,
                       sticking, interp)
 
