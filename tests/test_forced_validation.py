@@ -189,3 +189,72 @@ def test_second_order_fold_against_exact_saddle_node():
     # first order: ~8.7 eps^2; second order: O(eps^3)
     assert errs[1] < 0.5 * 8.7 * 0.01**2
     assert errs[1] < 0.25 * errs[0]
+
+
+def test_preloaded_stop_sweeps_jump_both_ways():
+    """Delta < 0 (hardening): sweeping down follows the stable branch to the fold and drops;
+    sweeping up stays on a low-velocity (chattering, not period-1) motion past the fold and
+    jumps up later: two-way hysteresis around the fold."""
+    m = vi.model("forced-stop", Delta=-0.01, q=0.02)
+    r = frequency_response(m, (1.95, 2.2), simulate=8)
+    (fold,) = r.folds
+    assert 2.0 < fold.omega < 2.03
+    up = {round(p["omega"], 6): p for p in r.simulated if p["direction"] == "up"}
+    down = {round(p["omega"], 6): p for p in r.simulated if p["direction"] == "down"}
+    for w, p in down.items():
+        if w > fold.omega:
+            assert p["period1"] and p["error_A"] < 0.02 * p["A_pred_stable"]
+        else:
+            assert p["A"] < 0.1 and not p["period1"]
+    w_h = min(w for w in down if w > fold.omega)          # between the fold and the up-jump
+    assert down[w_h]["A"] > 10 * up[w_h]["A"] and not up[w_h]["period1"]
+    assert any(w.startswith("pre-loaded stop") for w in r.warnings)
+
+
+UPPER = """
+name = "forced-upper"
+equation = "-2*beta*v - s - k3*s**3 + q*cos(w*t)"
+[[stops]]
+position = "Delta"
+side = "upper"
+R = "R"
+[parameters.beta]
+value = 0.01
+small = true
+[parameters.q]
+value = 0.01
+small = true
+[parameters.k3]
+value = 0.0
+small = true
+[parameters.w]
+value = 2.0
+range = [0, "inf"]
+[parameters.Delta]
+value = 0.01
+small = true
+[parameters.R]
+value = 0.99
+range = [0, 1]
+"""
+
+
+def test_user_model_file_upper_stop_and_nonlinear_flight(tmp_path):
+    from vibroimpact.model_file import load_model
+
+    p = tmp_path / "upper.toml"
+    p.write_text(UPPER)
+    m = load_model(p)
+    # upper stop, linear flight (k3 = 0): the mirror image of forced-stop, exact orbits agree
+    r = frequency_response(m, (1.85, 1.98), exact=3)
+    ref = frequency_response(vi.model("forced-stop"), (1.85, 1.98))
+    assert r.folds[0].omega == pytest.approx(ref.folds[0].omega, abs=1e-9)
+    ok = [x for x in r.exact if np.isfinite(x["error_A"])]
+    assert len(ok) == 4 and max(x["error_A"] / x["A_exact"] for x in ok) < 0.01  # 1.98: none
+    assert all(x["stable_pred"] == x["stable_exact"] for x in ok)
+    # weak cubic spring: Duffing hardening of the backbone, 2 * 3 k3 A^2 / 8; exact orbits
+    # unavailable (nonlinear flights) and said so
+    r = frequency_response(m.with_params(k3=0.05), (1.85, 1.95), exact=3)
+    assert "3*A**2*k3/4" in r.backbone["expr"]
+    assert r.exact == () and any("no exact periodic orbits" in w for w in r.warnings)
+    assert any(w.startswith("nonlinear flights") for w in r.warnings)

@@ -958,14 +958,38 @@ def _backbone(flow, n, alo, ahi, wlo, whi):
 
 
 def _linear_data(model):
-    """Offset of the stop from the static equilibrium and the forcing amplitude."""
-    fl = LinearForcedFlight.from_model(model)
+    """Offset of the stop from the static equilibrium and the forcing amplitude.
+
+    For flights that are not linear the data come from the linearization about the static
+    equilibrium (``linearized`` True): the non-impacting motion is then an estimate."""
     st = model.stops[0]
     g = 1.0 if st.side == "lower" else -1.0
     d = model.stop_position(0)
+    linearized = False
+    try:
+        fl = LinearForcedFlight.from_model(model)
+    except TransformError:
+        linearized = True
+        vals = {p.symbol: model.values[p.name] for p in model.parameters}
+        P, fac = forcing_frequency(model)
+        F = sp.expand(model.F.xreplace(vals))
+        trig = {a: 0 for a in F.atoms(sp.sin, sp.cos) if a.has(t_sym)}
+        F0 = F.xreplace(trig).xreplace({v_sym: 0})
+        try:
+            s_eq = float(sp.nsolve(F0, s_sym, 0.0))
+        except (ValueError, TypeError, ZeroDivisionError):
+            s_eq = 0.0
+        at = {s_sym: s_eq, v_sym: 0}
+        k = float(-sp.diff(F.xreplace(trig), s_sym).xreplace(at))
+        c = float(-sp.diff(F.xreplace(trig), v_sym).xreplace(at))
+        W0 = float((fac * P).xreplace(vals))
+        Ft = sp.expand(sp.expand_trig(F - F.xreplace(trig))).xreplace(at)
+        qc = float(Ft.coeff(sp.cos(W0 * t_sym)))
+        qs = float(Ft.coeff(sp.sin(W0 * t_sym)))
+        fl = LinearForcedFlight(k, c, k * s_eq, qc, qs, W0)
     eq = fl.f0 / fl.k
     return {"flight": fl, "d": d, "g": g, "equilibrium": eq, "gap": g * (eq - d),
-            "forcing": math.hypot(fl.qc, fl.qs), "k": fl.k}
+            "forcing": math.hypot(fl.qc, fl.qs), "k": fl.k, "linearized": linearized}
 
 
 def _nonimpacting(model, W, lin):
@@ -1005,6 +1029,10 @@ def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, 
         out.append(f"near-grazing: parts of {len(graz)} branch(es) have |d|/A > {grazing_ratio:g}"
                    f" (down to A = {amin:.3g}, stop distance |d| = {d_eff:.3g}); the first-order "
                    "theory needs |d| << A there and the exact orbit may not exist (see flags)")
+    if lin.get("linearized"):
+        out.append("nonlinear flights: the non-impacting motion and the stop distance are "
+                   "estimated from the linearization about the static equilibrium, and exact "
+                   "periodic orbits (linear flights only) are not available")
     if np.any(nonimp["exists"]):
         om = nonimp["omega"][nonimp["exists"]]
         out.append(f"coexisting non-impacting motion (the linear forced response stays clear of "
@@ -1037,13 +1065,13 @@ def _with_exact(out, model, flow, n, Ws, alo, ahi):
     from dataclasses import replace
 
     rows = []
+    try:
+        periodic_orbits(model.with_params(**{flow.Wsym.name: float(Ws[0])}), n, samples=8)
+    except VibroImpactError as exc:
+        return replace(out, warnings=out.warnings + (f"no exact periodic orbits: {exc}",))
     for w in Ws:
         pred = flow.predict(w, alo, ahi)
-        try:
-            orbs = periodic_orbits(model.with_params(**{flow.Wsym.name: float(w)}), n)
-        except VibroImpactError as exc:
-            rows.append({"omega": float(w), "note": f"no exact orbits: {exc}"})
-            continue
+        orbs = periodic_orbits(model.with_params(**{flow.Wsym.name: float(w)}), n)
         rows += _match(float(w), n, pred, orbs)
     return replace(out, exact=tuple(rows))
 
