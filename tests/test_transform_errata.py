@@ -26,9 +26,9 @@ def test_eq49_printed_upper_bound_admits_motions_that_reach_the_belt_speed():
     z0 = np.pi / 2 + 1e-3  # M = -1: s' < 0
     t0, s0, v0 = tr.to_original(np.array([[E]]), np.array([z0]))
     assert v0[0] < 0 and abs(v0[0]) < vb  # the impact speed satisfies s' < v_b
-    # method="dopri5": the exact-stitching path does not check v_limit between impacts (reported)
-    traj = vi.simulate(m, float(s0[0]), float(v0[0]), 20.0, method="dopri5")
-    assert traj.status == "slip_limit"  # the mass reaches v_b near s = 0
+    for method in ("auto", "dopri5"):  # auto: exact stitching (h2 = h3 = 0), checks v_b too
+        traj = vi.simulate(m, float(s0[0]), float(v0[0]), 20.0, method=method)
+        assert traj.status == "slip_limit"  # the mass reaches v_b near s = 0
     assert traj.v[-1] == pytest.approx(vb) and abs(traj.s[-1]) < D
     assert any("slip limit" in msg for msg in tr.validity(np.array([E])))
     # and just below the corrected bound the motion stays in pure slip for a while
