@@ -32,15 +32,13 @@ def _table(rows: list[dict]) -> list[str]:
 
 
 def _errata_titles() -> list[str]:
-    here = Path(__file__).resolve()
-    for base in [here.parents[3], Path.cwd()]:
-        p = base / "docs" / "errata.md"
-        if p.exists():
-            import re
+    """Section titles of docs/errata.md (shipped with the package as vibroimpact/data)."""
+    import re
+    from importlib.resources import files
 
-            return [re.sub(r"^\d+\.\s*", "", line[3:].strip())
-                    for line in p.read_text().splitlines() if line.startswith("## ")]
-    return []
+    text = files("vibroimpact").joinpath("data", "errata.md").read_text(encoding="utf-8")
+    return [re.sub(r"^\d+\.\s*", "", line[3:].strip())
+            for line in text.splitlines() if line.startswith("## ")]
 
 
 def render_report(results: list[FigureResult], timings: dict[str, float],
