@@ -1,13 +1,15 @@
-"""Frequency response of a harmonically forced oscillator with a stop (issue 7).
+"""Frequency responses of a harmonically forced oscillator with a stop (issue 7).
 
     python examples/forced_response.py [out.png]
 
-Left: the first-order response of ``forced-stop`` near Omega ~ 2 (stable branch solid, unstable
-dashed, fold, backbone), exact period-1 orbits (+, x) and simulated sweeps up (filled circles)
-and down (open circles) in Omega: sweeping up, the motion follows the stable impacting branch to
-the fold and jumps down to the coexisting non-impacting motion; sweeping down it stays there.
-Right: the error of the first-order amplitude against the exact orbits when beta, q, 1 - R,
-Delta and the detuning 2 - Omega are scaled together by eps: slope 1 (the averaging theorem).
+(a) ``forced-stop`` with a gap (Delta > 0, softening) near Omega ~ 2: first-order branches
+    (stable solid, unstable dashed), fold, backbone, exact period-1 orbits (+, x) and simulated
+    sweeps up (filled circles) and down (open circles): sweeping up, the motion follows the
+    stable impacting branch to the fold and drops to the coexisting non-impacting motion.
+(b) a pre-loaded stop (Delta < 0, hardening): sweeping down follows the branch to the fold and
+    drops to a low-velocity chattering motion (grey), sweeping up jumps back later.
+(c) error of the averaged amplitude against the exact orbits when beta, q, 1 - R, Delta and the
+    detuning 2 - Omega are scaled together by eps: slope 1 at first order, 2 at second order.
 """
 
 from __future__ import annotations
@@ -16,50 +18,53 @@ import sys
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 import vibroimpact as vi
-from vibroimpact.forced import frequency_response, periodic_orbits
-from vibroimpact.forced.response import _Flow, _match, _predicted_at
+from vibroimpact.forced import exact_errors, frequency_response
 
 
-def error_scaling(eps_values=(0.04, 0.02, 0.01, 0.005, 0.0025), kappa=6.0):
+def error_scaling(order, eps_values=(0.02, 0.01, 0.005, 0.0025), kappa=6.0):
     """|A_averaged - A_exact| on both branches at Omega = 2 - kappa eps."""
-    out = {"eps": np.array(eps_values), "stable": [], "unstable": []}
+    out = {"stable": [], "unstable": []}
     for eps in eps_values:
         m = vi.model("forced-stop", beta=eps, q=eps, R=1 - eps, Delta=eps)
-        w = 2 - kappa * eps
-        rows = _match(w, 2, _predicted_at(_Flow(m, 2), w, 1e-6, 10.0),
-                      periodic_orbits(m.with_params(Omega=w), 2))
-        for r in rows:
+        for r in exact_errors(m, [2 - kappa * eps], order=order):
             out["stable" if r["stable_pred"] else "unstable"].append(r["error_A"])
-    return out
+    return np.array(eps_values), out
 
 
 def main(path="forced_response.png"):
-    m = vi.model("forced-stop", beta=0.01, q=0.01, R=0.99, Delta=0.01)
-    r = frequency_response(m, (1.8, 2.05), exact=12, simulate=21)
-    fig = Figure(figsize=(11, 4.2), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2, width_ratios=(1.6, 1))
-    r.plot(ax1)
-    sc = error_scaling()
-    for key, mk in (("stable", "o-"), ("unstable", "s--")):
-        e = np.array(sc[key])
-        slope = np.polyfit(np.log(sc["eps"]), np.log(e), 1)[0]
-        ax2.loglog(sc["eps"], e, mk, label=f"{key} branch, slope {slope:.2f}")
-    ax2.loglog(sc["eps"], 0.2 * sc["eps"], ":", color="0.5", label="slope 1")
-    ax2.set_xlabel(r"$\varepsilon$  ($\beta=q=1-R=\Delta=\varepsilon$, $\Omega=2-6\varepsilon$)")
-    ax2.set_ylabel(r"$|A_1 - A_\mathrm{exact}|$")
-    ax2.set_title("first-order error vs exact periodic orbits", fontsize=9)
-    ax2.legend(fontsize=8)
-    ax2.grid(alpha=0.3, which="both")
-    from matplotlib.ticker import NullFormatter
-
-    ax2.xaxis.set_minor_formatter(NullFormatter())
-    ax2.yaxis.set_minor_formatter(NullFormatter())
-    fig.savefig(path, dpi=130)
+    gap = frequency_response(vi.model("forced-stop", beta=0.01, q=0.01, R=0.99, Delta=0.01),
+                             (1.8, 2.05), exact=12, simulate=21)
+    pre = frequency_response(vi.model("forced-stop", beta=0.01, q=0.02, R=0.99, Delta=-0.01),
+                             (1.95, 2.2), exact=8, simulate=21)
+    fig = Figure(figsize=(15, 4.4), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(1, 3, width_ratios=(1.3, 1.3, 1))
+    gap.plot(ax1)
+    pre.plot(ax2, legend=False)
+    ax1.set_title("(a) " + ax1.get_title(), fontsize=9)
+    ax2.set_title("(b) " + ax2.get_title(), fontsize=9)
+    for order, mk in ((1, "o"), (2, "s")):
+        eps, sc = error_scaling(order)
+        for key, ls in (("stable", "-"), ("unstable", "--")):
+            e = np.array(sc[key])
+            slope = np.polyfit(np.log(eps), np.log(e), 1)[0]
+            ax3.loglog(eps, e, mk + ls, ms=4, label=f"order {order}, {key}: slope {slope:.2f}")
+    ax3.loglog(eps, 0.25 * eps, ":", color="0.5", label=r"$\propto\varepsilon$")
+    ax3.loglog(eps, 1.0 * eps**2, "-.", color="0.5", label=r"$\propto\varepsilon^2$")
+    ax3.set_xlabel(r"$\varepsilon$  ($\beta=q=1-R=\Delta=\varepsilon$, $\Omega=2-6\varepsilon$)")
+    ax3.set_ylabel(r"$|A_\mathrm{averaged} - A_\mathrm{exact}|$")
+    ax3.set_title("(c) error against exact periodic orbits", fontsize=9)
+    ax3.legend(fontsize=7)
+    ax3.grid(alpha=0.3, which="both")
+    ax3.xaxis.set_minor_formatter(NullFormatter())
+    fig.savefig(path, dpi=120)
     print(f"wrote {path}")
-    print("\n".join(r.warnings))
-    return r
+    for r in (gap, pre):
+        print(f"{r.parameters}: folds {[round(f.omega, 6) for f in r.folds]}, peak {r.peak}")
+        print("  " + "\n  ".join(r.warnings))
+    return gap, pre
 
 
 if __name__ == "__main__":

@@ -7,9 +7,16 @@
 from __future__ import annotations
 
 from .periodic import LinearForcedFlight, PeriodicOrbit, periodic_orbits
-from .response import Branch, Fold, FrequencyResponse, frequency_response, sweep
-from .transform import ForcedForm, Resonance, forced_standard_form, forcing_frequency, resonances
+from .response import Branch, Fold, FrequencyResponse, exact_errors, frequency_response, sweep
+from .transform import (
+    ForcedForm,
+    Resonance,
+    forced_standard_form,
+    forcing_frequency,
+    resonances,
+    slow_flow,
+)
 
-__all__ = ["forced_standard_form", "ForcedForm", "forcing_frequency", "resonances", "Resonance",
-           "frequency_response", "FrequencyResponse", "Branch", "Fold", "sweep",
+__all__ = ["forced_standard_form", "slow_flow", "ForcedForm", "forcing_frequency", "resonances", "Resonance",
+           "frequency_response", "FrequencyResponse", "Branch", "Fold", "sweep", "exact_errors",
            "periodic_orbits", "PeriodicOrbit", "LinearForcedFlight"]

@@ -33,7 +33,8 @@ from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from .periodic import LinearForcedFlight, periodic_orbits
 from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances
 
-__all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations"]
+__all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations",
+           "exact_errors", "sweep"]
 
 
 class ResponseError(VibroImpactError, ValueError):
@@ -1178,3 +1179,19 @@ def _with_simulation(out, model, flow, n, Ws, sim_time, lin):
                         else math.nan)
     return replace(out, simulated=tuple(rows),
                    provenance={**out.provenance, "sim_time_per_point": t_settle})
+
+
+def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1) -> list[dict]:
+    """Averaged stationary points of order 1 or 2 against exact period-1 orbits, per Omega.
+
+    One row per predicted or exact point: ``A_pred``, ``A_exact`` (psi-mean), ``chi_pred``,
+    ``chi_exact``, ``error_A``, ``error_phase``, ``stable_pred``, ``stable_exact``, ``note``.
+    """
+    first = _Flow(model, n)
+    flow = first if order == 1 else _FlowN(model, n, order, first)
+    W = first.Wsym.name
+    rows = []
+    for w in np.atleast_1d(np.asarray(omegas, float)):
+        orbs = periodic_orbits(model.with_params(**{W: float(w)}), n)
+        rows += _match(float(w), n, flow.predict(float(w), 1e-9, 1e9), orbs)
+    return rows
