@@ -279,3 +279,24 @@ def test_second_order_response_structure(stop):
     assert "Delta**2" in r.backbone["expr"]
     ax = r.plot()
     assert any("first order" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_sharp_fold_of_a_lightly_damped_stop_is_continued_through():
+    # beta = 1e-3, 1 - R = 1e-3: the fold is 1e-4 wide in Omega at A ~ 3 (a regression: the
+    # corrector used to stall at the rounding floor of N near the peak)
+    m = vi.model("forced-stop", Delta=0.02, q=0.01, beta=0.001, R=0.999)
+    r = frequency_response(m, (1.8, 2.2))
+    bh, Q, D, nu_f, A_f = _hand(m)
+    assert len(r.branches) == 2 and len({b.curve for b in r.branches}) == 1
+    (fold,) = r.folds
+    assert fold.omega == pytest.approx(2 - nu_f, abs=1e-9)
+    assert fold.A == pytest.approx(A_f, rel=1e-7)
+    assert r.peak["A"] == pytest.approx(Q / bh, rel=1e-9)
+
+
+def test_no_fold_when_the_stop_is_close_to_equilibrium():
+    # Delta < q/3 (D < Q): one branch across Omega = 2, no fold; Delta = 0: the backbone is
+    # vertical at Omega = 2 and the peak sits on it
+    r = frequency_response(vi.model("forced-stop", Delta=0.0, q=0.01), (1.8, 2.2))
+    assert not r.folds and len(r.branches) == 1 and r.branches[0].stable
+    assert r.peak["omega"] == pytest.approx(2.0, abs=1e-9)

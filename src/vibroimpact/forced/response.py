@@ -480,9 +480,11 @@ def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
                 except np.linalg.LinAlgError:
                     break
                 x = x + dx
-                if np.max(np.abs(dx)) < 1e-12:
+                if np.max(np.abs(dx)) < 1e-10:
                     ok = True
                     break
+            else:
+                ok = bool(np.max(np.abs(dx)) < 1e-8)
             if not ok or np.linalg.norm(x - z) > 2.5 * h:
                 h *= 0.5
                 if h < 1e-7:
@@ -621,6 +623,8 @@ def _refine_fold3(flow, p, q, dp, dq):
 
 
 def _newton2(F, Jf, y, tol=1e-13, maxit=40):
+    """Newton; converged at |dy| < tol, or at the rounding floor (|dy| < 1e-9) after maxit."""
+    dy = np.full(len(y), np.inf)
     for _ in range(maxit):
         f = np.asarray(F(y), float)
         J = np.asarray(Jf(y), float)
@@ -631,7 +635,8 @@ def _newton2(F, Jf, y, tol=1e-13, maxit=40):
         y = y + dy
         if np.max(np.abs(dy)) < tol * (1 + np.max(np.abs(y))):
             return y, True
-    return y, False
+    return y, bool(np.all(np.isfinite(y)) and
+                   np.max(np.abs(dy)) < 1e-9 * (1 + np.max(np.abs(y))))
 
 
 def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
@@ -681,9 +686,12 @@ def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
                 except np.linalg.LinAlgError:
                     break
                 z = z + dz
-                if np.max(np.abs(dz)) < 1e-12:
+                # scaled coordinates are O(1); N carries rounding ~1e-16 of its largest terms
+                if np.max(np.abs(dz)) < 1e-10:
                     ok = True
                     break
+            else:
+                ok = bool(np.max(np.abs(dz)) < 1e-8)
             if not ok or np.linalg.norm(z - ys) > 2.5 * h:
                 h *= 0.5
                 if h < 1e-7:
@@ -915,7 +923,9 @@ def _refine_fold(flow, p, q):
                 [flow.NAW(y[1], y[0]), flow.NAA(y[1], y[0])]]
 
     y, ok = _newton2(F, J, y0)
-    if not ok or np.hypot(*(y - y0)) > 10 * np.hypot(*(np.asarray(p) - np.asarray(q))) + 1e-9:
+    span = np.abs(np.asarray(p) - np.asarray(q)) + 1e-12
+    if not ok or np.any(np.abs(y - y0) > 20 * np.max(span)) and \
+            np.any(np.abs(y - y0) / span > 20):
         return None
     chi, _, det, _ = flow.point(y[1], y[0])
     return Fold(omega=float(y[0]), A=float(y[1]), chi=float(chi), det=float(det))
