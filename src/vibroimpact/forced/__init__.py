@@ -17,6 +17,7 @@ from .transform import (
     slow_flow,
 )
 
-__all__ = ["forced_standard_form", "slow_flow", "ForcedForm", "forcing_frequency", "resonances", "Resonance",
+__all__ = ["forced_standard_form", "slow_flow", "ForcedForm", "forcing_frequency", "resonances",
+           "Resonance",
            "frequency_response", "FrequencyResponse", "Branch", "Fold", "sweep", "exact_errors",
            "periodic_orbits", "PeriodicOrbit", "LinearForcedFlight"]
