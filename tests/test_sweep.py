@@ -48,6 +48,17 @@ def crash_always(model, x, **_):
     return {"f": x + 0.5}
 
 
+def kernel_cache_use(model, x, **_):
+    """Simulates in the worker and reports how its integrator kernel was obtained."""
+    from vibroimpact.simulate.codegen import kernel_module
+
+    m = vi.model("friction-stop", Delta=0.05 + 0.01 * x)
+    vi.simulate(m, 0.0, 0.1, 20.0, method="dopri5", rtol=1e-8)
+    k = kernel_module(m).integrate
+    sig = next(iter(k.signatures))
+    return {"hits": k.stats.cache_hits.get(sig, 0), "misses": k.stats.cache_misses.get(sig, 0)}
+
+
 def frame(res: SweepResult):
     return res.frame.drop(columns=VOLATILE)
 
@@ -253,6 +264,15 @@ def test_task_the_workers_cannot_import_is_an_error_per_point(monkeypatch):
     assert all("could not be loaded in the worker" in m and "vi_sweep_only_here" in m
                for m in res.frame["message"])
     assert list(res.frame["attempts"]) == [1, 1, 1]  # not retried: it cannot work
+
+
+def test_workers_load_kernels_from_the_disk_cache():
+    kernel_cache_use(None, 0)  # compiled (or loaded) here, written to the on-disk cache
+    res = sweep(kernel_cache_use, {"x": [0, 1, 2, 3]}, executor="processes", workers=2,
+                progress=False)
+    assert res.status_counts == {"ok": 4}, res.rows[0]["message"]
+    # every worker process loaded the machine code from the cache: no compilation there
+    assert (res.frame["hits"] >= 1).all() and (res.frame["misses"] == 0).all()
 
 
 # ------------------------------------------------------------------------------------- dask
