@@ -229,8 +229,10 @@ def test_result_views(frc, tmp_path):
 
 
 def test_errors_name_the_problem(stop):
-    with pytest.raises(TransformError, match="clearance"):
-        frequency_response(vi.model("forced-clearance"), (1.4, 1.6))
+    with pytest.raises(TransformError, match="2 stops"):
+        forced_standard_form(vi.model("forced-clearance"), 1)
+    with pytest.raises(ResponseError, match="first order only"):
+        frequency_response(vi.model("forced-clearance"), (1.4, 1.6), order=2)
     with pytest.raises(TransformError, match="does not depend on t"):
         forced_standard_form(vi.model("oscillator-stop"), 2)
     with pytest.raises(ResponseError, match="omega"):

@@ -35,8 +35,8 @@ def test_response_non_resonant_exit_code(capsys):
 def test_response_errors(capsys):
     assert main(["response", "forced-stop", "--omega", "2:1"]) == 2
     assert "LO:HI:NUM" in capsys.readouterr().err
-    assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10"]) == 1
-    assert "not implemented" in capsys.readouterr().err
+    assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10", "--order", "2"]) == 1
+    assert "first order only" in capsys.readouterr().err
     assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 1
     assert "R" in capsys.readouterr().err
 

@@ -210,9 +210,18 @@ class FrequencyResponse:
             ax.plot(b.omega, b.A, "-" if b.stable else "--", color="0.7", lw=0.9)
         if self.reference_branches:
             ax.plot([], [], "-", color="0.7", lw=0.9, label="first order (reference)")
+        faded = False
         for b in self.branches:
-            ax.plot(b.omega, b.A, "-" if b.stable else "--", color="C0" if b.stable else "C3",
-                    lw=1.6, label=None)
+            graz = np.array(["near-grazing" in f for f in b.flags], bool)
+            ls, col = ("-" if b.stable else "--"), ("C0" if b.stable else "C3")
+            ax.plot(b.omega, np.where(graz, np.nan, b.A), ls, color=col, lw=1.6)
+            if graz.any():
+                # keep the joining point so that the faded part continues the line
+                g2 = graz | np.r_[graz[1:], False] | np.r_[False, graz[:-1]]
+                ax.plot(b.omega, np.where(g2, b.A, np.nan), ls, color=col, lw=1.0, alpha=0.3)
+                faded = True
+        if faded:
+            ax.plot([], [], "-", color="0.5", alpha=0.3, label="near-grazing (outside validity)")
         ordname = {1: "1st", 2: "2nd"}.get(self.order, f"order {self.order}")
         ax.plot([], [], "-", color="C0", label=f"stable (averaged, {ordname} order)")
         ax.plot([], [], "--", color="C3", label=f"unstable (averaged, {ordname} order)")
@@ -254,13 +263,17 @@ class FrequencyResponse:
                 ax.plot(om, amp, ":", color="0.3", lw=1,
                         label="non-impacting motion (exists)")
         ax.set_xlabel(r"forcing frequency $\Omega$")
-        ax.set_ylabel(r"amplitude $A$ of $z=|s-d|$")
+        clearance = self.provenance.get("kind") == "clearance"
+        ax.set_ylabel(r"amplitude $a=\sqrt{s^2+\dot s^2}$" if clearance
+                      else r"amplitude $A$ of $z=|s-d|$")
         ax.set_xlim(*self.omega_range)
         tops = [float(np.max(b.A)) for b in self.branches]
         tops += [r["A"] for r in self.simulated if np.isfinite(r["A"])]
         ax.set_ylim(0, 1.25 * max(tops) if tops else None)
         pars = ", ".join(f"{k}={v:g}" for k, v in self.parameters.items() if k != "Omega")
-        ax.set_title(f"{self.model}: response near $\\Omega\\approx{self.n}$  ({pars})",
+        near = (f"{self.n}\\,\\omega(a)" if clearance and self.n != 1 else
+                r"\omega(a)" if clearance else f"{self.n}")
+        ax.set_title(f"{self.model}: response near $\\Omega\\approx{near}$  ({pars})",
                      fontsize=9)
         if legend:
             ax.legend(fontsize=7, loc="best")
@@ -773,6 +786,12 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     if order not in (1, 2):
         raise ResponseError(f"order must be 1 or 2, got {order!r}")
     W = _omega_grid(omega)
+    if len(model.stops) == 2:
+        if order != 1:
+            raise ResponseError("the clearance response is first order only (order=1)")
+        return _clearance_response(model, W, n=n, A_range=A_range, exact=exact,
+                                   simulate=simulate, sim_time=sim_time,
+                                   grazing_ratio=grazing_ratio, max_index=max_index)
     wlo, whi = float(W[0]), float(W[-1])
     P, fac = forcing_frequency(model)
     if fac != 1:
@@ -1091,16 +1110,23 @@ def _wrap(x):
     return (x + math.pi) % (2 * math.pi) - math.pi
 
 
+def _assign(cost, limit):
+    """Optimal pairing (rows: predictions, columns: exact orbits), pairs with cost < limit."""
+    from scipy.optimize import linear_sum_assignment
+
+    if cost.size == 0:
+        return {}
+    r, c = linear_sum_assignment(cost)
+    return {int(i): int(j) for i, j in zip(r, c, strict=True) if cost[i, j] < limit}
+
+
 def _match(w, n, pred, orbs):
     rows, used = [], set()
-    for a, chi, st in pred:
-        best, bj = None, None
-        for j, o in enumerate(orbs):
-            if j in used:
-                continue
-            cost = abs(o.A_psi - a) / max(a, 1e-12) + abs(_wrap(o.chi_psi - chi)) / math.pi
-            if best is None or cost < best:
-                best, bj = cost, j
+    cost = np.array([[abs(o.A_psi - a) / max(a, 1e-12) + abs(_wrap(o.chi_psi - chi)) / math.pi
+                      for o in orbs] for a, chi, _ in pred]).reshape(len(pred), len(orbs))
+    pairs = _assign(cost, 0.5)
+    for i, (a, chi, st) in enumerate(pred):
+        bj = pairs.get(i)
         row = {"omega": w, "A_pred": float(a), "chi_pred": float(_wrap(chi)), "stable_pred": st}
         if bj is None:
             row.update({"A_exact": math.nan, "chi_exact": math.nan, "stable_exact": None,
@@ -1136,7 +1162,8 @@ def sweep(model: ImpactOscillator, omegas, *, s0: float, v0: float, t_settle: fl
     from ..simulate import simulate as _sim
 
     W = forcing_frequency(model)[0].name
-    d = model.stop_position(0)
+    # amplitude about the stop (one stop, z = |s - d|) or about the centre (clearance)
+    d = model.stop_position(0) if len(model.stops) == 1 else 0.0
     rows = []
     t0, s, v = 0.0, float(s0), float(v0)
     phase = 0.0
@@ -1204,4 +1231,171 @@ def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1)
     for w in np.atleast_1d(np.asarray(omegas, float)):
         orbs = periodic_orbits(model.with_params(**{W: float(w)}), n)
         rows += _match(float(w), n, flow.predict(float(w), 1e-9, 1e9), orbs)
+    return rows
+
+
+# ---------------------------------------------------------------------------------- clearance
+def _clearance_response(model, W, *, n, A_range, exact, simulate, sim_time, grazing_ratio,
+                        max_index):
+    """First-order response of a forced clearance oscillator (energy-angle slow form)."""
+    from dataclasses import replace
+
+    from .clearance import ClearanceFlow, clearance_orbits, clearance_resonances
+
+    wlo, whi = float(W[0]), float(W[-1])
+    params = {p.name: float(model.values[p.name]) for p in model.parameters}
+    prov = {"model": model.name, "version": __version__, "order": 1,
+            "method": "energy-angle slow form, quadrature averages, pseudo-arclength"}
+    found = clearance_resonances(model, max_index=int(max_index or 7))
+    if n is None:
+        n = found[0]
+    if n not in found:
+        return _empty(model, params, n, found, (wlo, whi), "non-resonant",
+                      f"n = {n} is not a first-order resonance of {model.name!r} (odd n only: "
+                      f"{list(found)})", prov)
+    flow = ClearanceFlow(model, n)
+    D = flow.Delta
+    lo = A_range[0] if A_range else D * (1 + 1e-4)
+    hi = A_range[1] if A_range else 50 * D
+    Wfine = np.linspace(wlo, whi, max(201, 2 * len(W)))
+    flow.set_grid(wlo, whi, lo, hi)
+    roots = [flow.roots(w, lo, hi) for w in Wfine]
+    flat = [(w, a) for w, rr in zip(Wfine, roots, strict=True) for a in rr]
+    bb_a = np.geomspace(D * (1 + 1e-4), hi, 600)
+    bb_w = np.array([n * flow.omega(a) for a in bb_a])
+    keep = (bb_w >= wlo) & (bb_w <= whi)
+    backbone = {"omega": bb_w[keep], "A": bb_a[keep], "expr": flow.backbone_text}
+    fl0 = LinearForcedFlight.from_model(model)
+    nonimp = _nonimpacting(model, W, {"flight": fl0, "d": 0.0, "gap": D})
+    prov["kind"] = "clearance"
+    base = dict(model=model.name, parameters=params, n=n, resonant_indices=found,
+                equations=("da/dphi = <v f>/(a omega(a)) - (1-R)(a^2-Delta^2)/(pi a)",
+                           "dchi/dphi = n - Omega/omega(a) + (Omega/omega^2) <phi_a v f / a>",
+                           "omega(a) = pi/(2 asin(Delta/a)); averages by quadrature"),
+                closed_form=flow.closed_form, omega_range=(wlo, whi), backbone=backbone,
+                nonimpacting=nonimp, provenance=prov)
+    if not flat:
+        return FrequencyResponse(**base, branches=(), folds=(), peak=None, status="no-branch",
+                                 message="no stationary impacting motion in the range",
+                                 warnings=("no stationary impacting motion in the range",))
+    amax = max(a for _, a in flat)
+    scale = (whi - wlo, amax - D)
+    box = ((wlo, whi), (lo, hi))
+    curves, covered = [], [False] * len(flat)
+    h0 = 0.004
+    for k, (w, a) in enumerate(flat):
+        if covered[k]:
+            continue
+        pts, _ = _trace_curve(flow, (w, a), box, h0, scale)
+        curves.append(pts)
+        for j, (wj, aj) in enumerate(flat):
+            if not covered[j] and np.min(np.hypot((pts[:, 0] - wj) / scale[0],
+                                                  (pts[:, 1] - aj) / scale[1])) < 3 * h0:
+                covered[j] = True
+        covered[k] = True
+    branches, folds = [], []
+    for ci, pts in enumerate(curves):
+        inside = (pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > lo) & (pts[:, 1] < hi)
+        pts = pts[inside]
+        if len(pts) < 2:
+            continue
+        info = [flow.point(a, w) for w, a in pts]
+        chi = np.array([i[0] for i in info])
+        eig = np.array([i[1] for i in info])
+        det = np.array([i[2] for i in info])
+        stab = np.max(eig.real, axis=1) < 0
+        for i in range(len(pts) - 1):
+            if det[i] * det[i + 1] < 0:
+                f = _refine_fold(flow, pts[i], pts[i + 1])
+                if f is not None:
+                    folds.append(f)
+        start = 0
+        for i in range(1, len(pts) + 1):
+            if i == len(pts) or stab[i] != stab[start]:
+                sl = slice(start, min(i + 1, len(pts)))
+                om, aa = pts[sl, 0], pts[sl, 1]
+                flags = []
+                for w, a in zip(om, aa, strict=True):
+                    f = []
+                    if math.sqrt(max(a * a - D * D, 0.0)) / a < grazing_ratio:
+                        f.append("near-grazing")
+                    j = int(np.argmin(np.abs(W - w)))
+                    if nonimp["exists"][j]:
+                        f.append("coexists-nonimpacting")
+                    flags.append(",".join(f))
+                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa, chi[sl],
+                                       eig[sl], tuple(flags)))
+                start = i
+    warnings = []
+    graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
+    if graz:
+        warnings.append(f"near-grazing: parts of {len(graz)} branch(es) have impact speed "
+                        f"sqrt(a^2 - Delta^2) < {grazing_ratio:g} a (a close to Delta = {D:g}); "
+                        "the averaged theory is not valid there and no exact orbit may exist")
+    if np.any(nonimp["exists"]):
+        om = nonimp["omega"][nonimp["exists"]]
+        warnings.append(f"coexisting non-impacting motion (the linear forced response stays "
+                        f"inside the clearance) for Omega in [{om.min():.4g}, {om.max():.4g}]")
+    warnings.append("strongly nonlinear resonance: the first-order theory is valid in an O(eps) "
+                    "band about the backbone Omega = n omega(a), where the branches lie")
+    out = FrequencyResponse(**base, branches=tuple(branches),
+                            folds=tuple(sorted(folds, key=lambda f: f.omega)),
+                            peak=_peak(flow, curves, box), warnings=tuple(warnings),
+                            status="ok",
+                            message=f"{len(branches)} branch(es), {len(folds)} fold(s) near "
+                            f"Omega ~ {n} omega(a) (clearance)")
+    if exact:
+        rows = []
+        for w in np.linspace(wlo, whi, 25 if exact is True else int(exact)):
+            orbs = clearance_orbits(model.with_params(**{flow.Wsym.name: float(w)}), n)
+            rows += _match_clearance(float(w), flow.predict(float(w), lo, hi), orbs)
+        out = replace(out, exact=tuple(rows))
+    if simulate:
+        Ws = np.linspace(wlo, whi, 25 if simulate is True else int(simulate))
+        a0 = out.peak["A"] if out.peak else 1.5 * D
+        rate = flow.r / math.pi + fl0.c / 2
+        t_settle = sim_time or 60.0 / max(rate, 1e-6)
+        v0 = math.sqrt(max(a0 * a0 - D * D, 1e-12))
+        rows = (sweep(model, Ws, s0=-D, v0=v0, t_settle=t_settle, direction="up")
+                + sweep(model, Ws[::-1], s0=-D, v0=v0, t_settle=t_settle, direction="down"))
+        for r in rows:
+            stab = [a for a, _, st in flow.predict(r["omega"], lo, hi) if st]
+            r["A_pred_stable"] = (min(stab, key=lambda a: abs(a - r["A"])) if stab
+                                  else math.nan)
+            r["error_A"] = (abs(r["A"] - r["A_pred_stable"]) if r["impacting"] and stab
+                            else math.nan)
+        out = replace(out, simulated=tuple(rows),
+                      provenance={**out.provenance, "sim_time_per_point": t_settle})
+    return out
+
+
+def _match_clearance(w, pred, orbs):
+    """Pair predictions with exact symmetric orbits; chi is compared at the lower impact."""
+    rows, used = [], set()
+    cost = np.array([[abs(o.amplitude - a) / a + abs(_wrap(o.phase + chi)) / math.pi
+                      for o in orbs] for a, chi, _ in pred]).reshape(len(pred), len(orbs))
+    pairs = _assign(cost, 0.5)
+    for i, (a, chi, st) in enumerate(pred):
+        bj = pairs.get(i)
+        row = {"omega": w, "A_pred": float(a), "chi_pred": float(_wrap(chi)), "stable_pred": st}
+        if bj is None:
+            row.update({"A_exact": math.nan, "chi_exact": math.nan, "stable_exact": None,
+                        "error_A": math.nan, "error_phase": math.nan,
+                        "note": "no exact period-1 orbit"})
+        else:
+            used.add(bj)
+            o = orbs[bj]
+            row.update({"A_exact": o.amplitude, "chi_exact": float(_wrap(-o.phase)),
+                        "stable_exact": o.stable, "v_minus": o.v_plus,
+                        "error_A": abs(o.amplitude - a),
+                        "error_phase": abs(_wrap(o.phase + chi)),
+                        "note": "" if o.stable == st else "stability differs"})
+        rows.append(row)
+    for j, o in enumerate(orbs):
+        if j not in used:
+            rows.append({"omega": w, "A_pred": math.nan, "chi_pred": math.nan,
+                         "stable_pred": None, "A_exact": o.amplitude,
+                         "chi_exact": float(_wrap(-o.phase)), "stable_exact": o.stable,
+                         "error_A": math.nan, "error_phase": math.nan,
+                         "note": "exact orbit without prediction"})
     return rows

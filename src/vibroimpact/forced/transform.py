@@ -163,8 +163,8 @@ def _unfold_one_sided(model: ImpactOscillator):
     if len(model.stops) != 1:
         raise TransformError(
             f"model {model.name!r} has {len(model.stops)} stops; the forced van der Pol form "
-            "is built for one stop (forced-stop). The clearance (two stops, energy-angle "
-            "variables) is not implemented yet")
+            "is built for one stop (forced-stop); for a clearance use the energy-angle form "
+            "of vibroimpact.forced.clearance (frequency_response dispatches to it)")
     st = model.stops[0]
     if st.R.has(s_sym, v_sym, t_sym):
         raise TransformError(f"model {model.name!r}: R must be constant")
