@@ -8,6 +8,8 @@
     stable impacting branch to the fold and drops to the coexisting non-impacting motion.
 (b) a pre-loaded stop (Delta < 0, hardening): sweeping down follows the branch to the fold and
     drops to a low-velocity chattering motion (grey), sweeping up jumps back later.
+(d) ``forced-clearance`` (two stops, Delta = 1): the energy-angle response hugging the hardening
+    backbone Omega = omega(a), its fold, exact symmetric orbits and a simulated sweep up.
 (c) error of the averaged amplitude against the exact orbits when beta, q, 1 - R, Delta and the
     detuning 2 - Omega are scaled together by eps: slope 1 at first order, 2 at second order.
 """
@@ -39,12 +41,16 @@ def main(path="forced_response.png"):
                              (1.8, 2.05), exact=12, simulate=21)
     pre = frequency_response(vi.model("forced-stop", beta=0.01, q=0.02, R=0.99, Delta=-0.01),
                              (1.95, 2.2), exact=8, simulate=21)
-    fig = Figure(figsize=(15, 4.4), layout="constrained")
-    ax1, ax2, ax3 = fig.subplots(1, 3, width_ratios=(1.3, 1.3, 1))
+    clr = frequency_response(vi.model("forced-clearance"), (1.2, 1.8), exact=6, simulate=13)
+    fig = Figure(figsize=(13, 8.4), layout="constrained")
+    (ax1, ax2), (ax3, ax4) = fig.subplots(2, 2)
     gap.plot(ax1)
     pre.plot(ax2, legend=False)
+    clr.plot(ax4, legend=False)
+    ax4.set_ylim(0.95, 1.3)
     ax1.set_title("(a) " + ax1.get_title(), fontsize=9)
     ax2.set_title("(b) " + ax2.get_title(), fontsize=9)
+    ax4.set_title("(d) " + ax4.get_title(), fontsize=9)
     for order, mk in ((1, "o"), (2, "s")):
         eps, sc = error_scaling(order)
         for key, ls in (("stable", "-"), ("unstable", "--")):
@@ -61,10 +67,10 @@ def main(path="forced_response.png"):
     ax3.xaxis.set_minor_formatter(NullFormatter())
     fig.savefig(path, dpi=120)
     print(f"wrote {path}")
-    for r in (gap, pre):
+    for r in (gap, pre, clr):
         print(f"{r.parameters}: folds {[round(f.omega, 6) for f in r.folds]}, peak {r.peak}")
         print("  " + "\n  ".join(r.warnings))
-    return gap, pre
+    return gap, pre, clr
 
 
 if __name__ == "__main__":
