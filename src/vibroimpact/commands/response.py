@@ -108,8 +108,9 @@ def run(args) -> int:
         print(json.dumps(d, indent=1))
         return EXIT_OK if r.status == "ok" else EXIT_ERROR
     ordname = {1: "first", 2: "second"}[r.order]
-    print(f"{r.model}: {ordname}-order frequency response, resonance Omega ~ {r.n} "
-          f"(first-order resonances found: {list(r.resonant_indices)})")
+    near = (f"{r.n} omega(a)" if r.provenance.get("kind") == "clearance" else f"{r.n}")
+    print(f"{r.model}: {ordname}-order frequency response, resonance Omega ~ {near} "
+          f"(first-order resonances found: n = {list(r.resonant_indices)})")
     print(f"status: {r.status} - {r.message}")
     for e in r.equations:
         print("  " + e)
