@@ -168,3 +168,10 @@ def test_second_order_unavailable_fails_fast(capsys):
     assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2: 2 skipped
     out = capsys.readouterr().out
     assert "order 2: not available" in out and "nontrivial E =" in out
+
+
+def test_conservative_slow_flow_is_refused_with_a_reason():
+    # beta = 0, R = 1: E1 vanishes identically (no dissipation): every amplitude is stationary
+    m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
+    with pytest.raises(vi.VibroImpactError, match="vanishes identically"):
+        vi.stationary(m, order=2)

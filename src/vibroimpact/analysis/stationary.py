@@ -271,6 +271,13 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         return abs(float(np.ravel(v)[0]))
 
     sols = []
+    probe = np.geomspace(lo, hi, 25)
+    if all(abs(E1(a)) <= 1e-14 * max(1.0, a) for a in probe):
+        raise VibroImpactError(
+            "the first-order amplitude equation vanishes identically (E1 = 0: no dissipation "
+            "and no energy input to first order, e.g. beta = 0 and R = 1), so every amplitude is "
+            "stationary: there is no isolated stationary solution to report; give the model "
+            "some damping or restitution loss")
     first_roots = _roots_1d(E1, lo, hi)
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
@@ -292,12 +299,15 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if order == 2:
             d1 = dE(a11, 1)
             e2 = Ek[1](a11, *pv)
-            x_pert = {name: a11 - e2 / d1}  # Eq. (84)
+            # Eq. (84); a double root of E1 (d1 = 0) has no perturbative correction
+            x_pert = {name: a11 - e2 / d1} if d1 != 0.0 else None
             rr = _roots_1d(Etot, max(lo, 0.5 * a11), min(hi, 2 * a11), n=200)
             if rr:
                 x_root = {name: min(rr, key=lambda r: abs(r - a11))}
-            a = x_pert[name] if second_order == "perturbative" or x_root is None \
-                else x_root[name]
+            if second_order == "perturbative" and x_pert is not None or x_root is None:
+                a = x_pert[name] if x_pert is not None else a11
+            else:
+                a = x_root[name]
         lam = dE(a, order)
         x = x_dummy.copy()
         x[ia] = a
