@@ -349,3 +349,14 @@ def test_dense_output_has_the_accuracy_of_the_steps(method, rtol, tol):
     away = np.min(np.abs(tq[:, None] - ex.impacts.t[None, :]), axis=1) > 1e-3
     (s, v), (se, ve) = tr(tq), ex(tq)
     assert np.max(np.abs(s - se)[away]) < tol and np.max(np.abs(v - ve)[away]) < tol
+
+
+@pytest.mark.parametrize("method", ["stitch", "dopri5", "dop853"])
+def test_at_rest_in_the_equilibrium_on_the_stop_nothing_happens(method):
+    # Delta = 0, (s0, v0) = (0, 0): the mass rests where the spring is relaxed, touching the
+    # stop with zero contact force: no motion, no impacts (found by review: stitching used to
+    # report phantom impacts with v- = -0 every pi/2)
+    tr = vi.simulate(vi.model("oscillator-stop", Delta=0.0), 0.0, 0.0, 10.0, method=method)
+    assert len(tr.impacts) == 0 and tr.status == "done"
+    s, v = tr(np.linspace(0, 10, 11))
+    assert np.all(s == 0.0) and np.all(v == 0.0)

@@ -197,6 +197,8 @@ def _format_summary(traj, files: Sequence[str], n_show: int = 3) -> str:
 def _save_plot(traj, model, path: str) -> None:
     from matplotlib.figure import Figure
 
+    from .plotting import save_figure
+
     fig = Figure(figsize=(9.5, 6.0), layout="constrained")
     ax_s, ax_v = fig.subplots(2, 1, sharex=True)
     label = f"simulation ({traj.method})"
@@ -214,7 +216,7 @@ def _save_plot(traj, model, path: str) -> None:
                  fontsize=11)
     for ax in (ax_s, ax_v):
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
 
 
 def _cmd_simulate(args) -> int:
@@ -274,8 +276,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK
     if args.command is None:
-        return _error("a command is required: models, simulate or reproduce "
-                      f"(see '{PROG} --help')", EXIT_USAGE)
+        names = ["models", "simulate", "reproduce"] + [n for n, _ in _plugins()]
+        return _error(f"a command is required: {', '.join(names)} (see '{PROG} --help')",
+                      EXIT_USAGE)
     try:
         run = _COMMANDS.get(args.command) or dict(_plugins())[args.command].run
         return run(args)

@@ -265,7 +265,7 @@ class ImpactOscillator:
             if st.sign * (s0 - d) < -tol:
                 rel = ">=" if st.side == "lower" else "<="
                 raise ModelError(f"initial state s0 = {s0:g} violates stop {i} of model "
-                                 f"{self.name!r}: a {st.side} stop requires s {rel} {d:g}")
+                                 f"{self.name!r}: the {st.side} stop requires s {rel} {d:g}")
 
     @property
     def is_autonomous(self) -> bool:

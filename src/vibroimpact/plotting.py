@@ -43,3 +43,22 @@ def plot_trajectory(traj, *, ax=None, velocity=False, n=4000, label=None, **kwar
                  + ", ".join(f"{k}={v:g}" for k, v in params.items()), fontsize=9)
     ax.legend(loc="upper right", fontsize=8)
     return ax
+
+
+def save_figure(fig, path, *, dpi: int = 120) -> None:
+    """``fig.savefig(path)`` after checking that matplotlib can write the file's format.
+
+    Raises :class:`~vibroimpact.errors.VibroImpactError` naming the supported suffixes
+    instead of matplotlib's error from deep inside its backends.
+    """
+    from pathlib import Path
+
+    from .errors import VibroImpactError
+
+    supported = fig.canvas.get_supported_filetypes()
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in supported:
+        raise VibroImpactError(f"cannot write a plot to {str(path)!r}: unsupported format "
+                               f"{('.' + suffix) if suffix else '(no suffix)'}; use one of "
+                               + ", ".join("." + k for k in sorted(supported)))
+    fig.savefig(path, dpi=dpi)

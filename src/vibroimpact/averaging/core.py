@@ -58,7 +58,11 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
     frozen dataclass), so a repeated call costs a dictionary look-up.
     """
     if not isinstance(sf, StandardForm):
-        raise AveragingError(f"average needs a StandardForm, got {type(sf).__name__}")
+        inner = getattr(sf, "standard_form", None)  # a Transformed (vibroimpact.transform)
+        if not isinstance(inner, StandardForm):
+            raise AveragingError(f"average needs a StandardForm (or the result of "
+                                 f"vibroimpact.transform), got {type(sf).__name__}")
+        sf = inner
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise AveragingError(f"order must be an integer >= 1, got {order!r}")
     if method not in METHODS:

@@ -180,6 +180,8 @@ def plot_sweep(res, path: str) -> None:
     frequency against the first varied parameter, one curve per value of the others."""
     from matplotlib.figure import Figure
 
+    from ..plotting import save_figure
+
     x_name = next(iter(res.varied))
     others = [k for k in res.varied if k != x_name]
     cols = res.columns
@@ -228,4 +230,4 @@ def plot_sweep(res, path: str) -> None:
                       for k, v in res.fixed.items())
     fig.suptitle(f"{res.model or res.task}: sweep over {x_name}" + (f"; {fixed}" if fixed
                                                                      else ""), fontsize=10)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)

@@ -81,6 +81,8 @@ def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
     g_lo = sign * (x0 - g_off)
     # envelope: |x| <= X exp(-beta tau); once the stop is out of reach it stays so (beta >= 0)
     X = math.sqrt(x0 * x0 + ((v0 + beta * x0) / wd) ** 2)
+    if X == 0.0:
+        return -1.0  # at rest in the equilibrium: no motion, no impact (even on the stop)
     reach = sign * g_off  # g = sign*x - reach; g < 0 needs sign*x < reach
     while t_lo < tmax:
         if beta >= 0.0 and -X * math.exp(-beta * t_lo) > reach:

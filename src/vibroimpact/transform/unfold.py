@@ -174,7 +174,7 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
         if len(m.stops) != 1 or m.stops[0].side != side:
             raise TransformError(
                 f"model {m.name!r}: {kind} needs exactly one {side} stop, the model has "
-                + ", ".join(f"a {st.side} stop at {st.position}" for st in m.stops)
+                + ", ".join(f"{st.side} stop at {st.position}" for st in m.stops)
                 + ("; use chain=('clearance', ...) for two stops" if len(m.stops) == 2 else ""))
         d = m.stops[0].position
         sg = 1 if side == "lower" else -1
