@@ -21,20 +21,17 @@ from ..cli import EXIT_ERROR, EXIT_OK, _assignment
 def _omega(text: str) -> np.ndarray:
     parts = text.split(":")
     try:
-        if len(parts) == 3:
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 2 or not 0 < a < b:
+        if len(parts) in (2, 3):
+            a, b = float(parts[0]), float(parts[1])
+            n = int(parts[2]) if len(parts) == 3 else 121
+            if n < 2 or not (math.isfinite(a) and math.isfinite(b) and 0 < a < b):
                 raise ValueError
             return np.linspace(a, b, n)
-        if len(parts) == 2:
-            a, b = float(parts[0]), float(parts[1])
-            if not 0 < a < b:
-                raise ValueError
-            return np.linspace(a, b, 121)
     except ValueError:
         pass
     raise argparse.ArgumentTypeError(
-        f"expected LO:HI:NUM with 0 < LO < HI and NUM >= 2 (e.g. 1.8:2.2:200), got {text!r}")
+        f"expected LO:HI:NUM with finite 0 < LO < HI and NUM >= 2 (e.g. 1.8:2.2:200; a bound "
+        f"starting with '-' must be given as --omega=LO:HI:NUM), got {text!r}")
 
 
 def _count(text: str) -> int:
@@ -58,9 +55,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
                    metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set q=0.02")
     p.add_argument("--omega", type=_omega, required=True, metavar="LO:HI:NUM",
-                   help="forcing frequencies, e.g. 1.8:2.2:200")
+                   help="forcing frequencies, finite 0 < LO < HI, NUM >= 2, e.g. 1.8:2.2:200; "
+                   "a value starting with '-' (negative or lower bound) must be given as "
+                   "--omega=LO:HI:NUM")
     p.add_argument("--n", type=int, default=None,
-                   help="resonance index (default: the resonance nearest the range)")
+                   help="resonance index, 1..12 (default: the resonance nearest the range)")
     p.add_argument("--order", type=int, choices=(1, 2), default=1,
                    help="averaging order (1: implicit closed form; 2: E1 + E2, continuation)")
     p.add_argument("--exact", type=_count, default=15, metavar="K",
@@ -109,7 +108,8 @@ def run(args) -> int:
         return EXIT_OK if r.status == "ok" else EXIT_ERROR
     ordname = {1: "first", 2: "second"}[r.order]
     near = (f"{r.n} omega(a)" if r.provenance.get("kind") == "clearance" else f"{r.n}")
-    print(f"{r.model}: {ordname}-order frequency response, resonance Omega ~ {near} "
+    near = f"Omega ~ {near}" if r.n else "none"
+    print(f"{r.model}: {ordname}-order frequency response, resonance {near} "
           f"(first-order resonances found: n = {list(r.resonant_indices)})")
     print(f"status: {r.status} - {r.message}")
     for e in r.equations:

@@ -35,6 +35,7 @@ from scipy.optimize import brentq
 
 from ..errors import TransformError
 from ..model import ImpactOscillator
+from ._common import check_int, check_model, stationary_points
 from .periodic import LinearForcedFlight
 
 __all__ = ["ClearanceFlow", "clearance_orbits", "clearance_resonances", "ClearanceOrbit"]
@@ -221,11 +222,8 @@ class ClearanceFlow:
         return np.array(out)
 
     def predict(self, W, lo, hi):
-        out = []
-        for a in self.roots(W, lo, hi):
-            chi, eig, _, _ = self.point(a, W)
-            out.append((float(a), chi, bool(np.max(eig.real) < 0)))
-        return out
+        """[(a, chi, stable)] of every stationary point at one Omega."""
+        return stationary_points(self, W, lo, hi)
 
     def forcing_strength(self, a=None):
         """|averaged forcing| in E_a at amplitude a (default 2 Delta)."""
@@ -264,6 +262,9 @@ class ClearanceOrbit:
 
 def clearance_orbits(model: ImpactOscillator, n: int = 1, *, samples: int = 720):
     """All symmetric period-1 orbits of index n (odd) of a forced linear clearance oscillator."""
+    check_model(model)
+    n = check_int("n", n, 1)
+    samples = check_int("samples", samples, 2)
     if n % 2 == 0:
         raise TransformError(f"symmetric clearance orbits need an odd index n, got {n}")
     D, R, _ = _clearance_data(model)

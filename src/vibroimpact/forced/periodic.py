@@ -30,6 +30,7 @@ from scipy.optimize import brentq
 
 from ..errors import TransformError
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+from ._common import check_int, check_model
 
 __all__ = ["LinearForcedFlight", "PeriodicOrbit", "periodic_orbits"]
 
@@ -272,7 +273,10 @@ def periodic_orbits(model: ImpactOscillator, n: int = 2, *, samples: int = 720,
     -------
     tuple of PeriodicOrbit, sorted by amplitude.
     """
-    sh = _Shooter(model, int(n))
+    check_model(model)
+    n = check_int("n", n, 1)
+    samples = check_int("samples", samples, 2)
+    sh = _Shooter(model, n)
     grid = np.linspace(0.0, sh.Tf, samples + 1)
     r = np.asarray(sh.residual(grid), float)
     out = []

@@ -28,17 +28,14 @@ import numpy as np
 import sympy as sp
 
 from .. import __version__
-from ..errors import TransformError, VibroImpactError
+from ..errors import TransformError, VibroImpactError, check_range
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+from ._common import ResponseError, check_int, check_model, stationary_points
 from .periodic import LinearForcedFlight, periodic_orbits
-from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances
+from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances_at
 
 __all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations",
            "exact_errors", "sweep"]
-
-
-class ResponseError(VibroImpactError, ValueError):
-    """Bad arguments of :func:`frequency_response`."""
 
 
 # ---------------------------------------------------------------------------------- results
@@ -83,7 +80,8 @@ class FrequencyResponse:
     n : int
         Resonance index: chi = n psi - Omega t, impacts every n pi / Omega.
     resonant_indices : tuple of int
-        All first-order resonances n found for the model (up to the checked index).
+        The first-order resonances n found among the indices tried (one stop: those whose
+        resonance can meet the range; clearance: n <= max_index).
     equations : tuple of str
         ``dA/dpsi = ...``, ``dchi/dpsi = ...`` (first order, eps = 1).
     closed_form : str
@@ -373,11 +371,7 @@ class _Flow:
 
     def predict(self, W, lo, hi):
         """[(A, chi, stable)] of every stationary point at one Omega."""
-        out = []
-        for a in self.roots(W, lo, hi):
-            chi, eig, _, _ = self.point(a, W)
-            out.append((float(a), chi, bool(np.max(eig.real) < 0)))
-        return out
+        return stationary_points(self, W, lo, hi)
 
     def point(self, A, W):
         chi = math.atan2(float(self.S(A, W)), float(self.C(A, W)))
@@ -446,6 +440,27 @@ class _FlowN:
         return sorted(out)
 
 
+def _correct(F, J, pred, t):
+    """Pseudo-arclength corrector: Newton on ``F(z) = 0, t.(z - pred) = 0`` from ``pred``.
+
+    Scaled coordinates are O(1): converged at |dz| < 1e-10, or < 1e-8 after 12 steps (F carries
+    rounding ~1e-16 of its largest terms).  Returns ``(z, converged)``.
+    """
+    z = np.array(pred, float)
+    dz = np.full(len(z), np.inf)
+    for _ in range(12):
+        f = np.concatenate([np.asarray(F(z), float).ravel(), [np.dot(t, z - pred)]])
+        M = np.vstack([np.asarray(J(z), float), t])
+        try:
+            dz = np.linalg.solve(M, -f)
+        except np.linalg.LinAlgError:
+            return z, False
+        z = z + dz
+        if np.max(np.abs(dz)) < 1e-10:
+            return z, True
+    return z, bool(np.max(np.abs(dz)) < 1e-8)
+
+
 def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
     """Pseudo-arclength continuation of H(A, chi; W) = 0 in y = (W, A, chi), both ways."""
     (wlo, whi), (alo, ahi) = box
@@ -482,22 +497,7 @@ def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
         pts = [z * sc]
         h = h0
         for _ in range(max_steps):
-            pred = z + h * t
-            x = pred.copy()
-            ok = False
-            for _ in range(12):
-                f = np.concatenate([Hs(x), [np.dot(t, x - pred)]])
-                M = np.vstack([Js(x), t])
-                try:
-                    dx = np.linalg.solve(M, -f)
-                except np.linalg.LinAlgError:
-                    break
-                x = x + dx
-                if np.max(np.abs(dx)) < 1e-10:
-                    ok = True
-                    break
-            else:
-                ok = bool(np.max(np.abs(dx)) < 1e-8)
+            x, ok = _correct(Hs, Js, z + h * t, t)
             if not ok or np.linalg.norm(x - z) > 2.5 * h:
                 h *= 0.5
                 if h < 1e-7:
@@ -544,30 +544,16 @@ def _second_order(out, model, first, n, order, box, scale, d_eff, grazing_ratio,
         curves.append(pts)
     branches, folds = [], []
     for ci, pts in enumerate(curves):
-        inside = ((pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
-                  & (pts[:, 1] <= ahi))
-        pts = pts[inside]
+        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
+                  & (pts[:, 1] <= ahi)]
         if len(pts) < 2:
             continue
         info = [flow.point(a, w, chi) for w, a, chi in pts]
-        eig = np.array([i[1] for i in info])
-        det = np.array([i[2] for i in info])
-        stab = np.max(eig.real, axis=1) < 0
-        for i in range(len(pts) - 1):
-            if det[i] * det[i + 1] < 0:
-                f = _refine_fold3(flow, pts[i], pts[i + 1], det[i], det[i + 1])
-                if f is not None:
-                    folds.append(f)
-        start = 0
-        for i in range(1, len(pts) + 1):
-            if i == len(pts) or stab[i] != stab[start]:
-                sl = slice(start, min(i + 1, len(pts)))
-                om, aa = pts[sl, 0], pts[sl, 1]
-                flags = tuple(_flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin)
-                              for w, a in zip(om, aa, strict=True))
-                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa,
-                                       np.array([_wrap(x) for x in pts[sl, 2]]), eig[sl], flags))
-                start = i
+        _split_curve(ci, pts, info, np.array([_wrap(x) for x in pts[:, 2]]),
+                     lambda i, det, pts=pts: _refine_fold3(flow, pts[i], pts[i + 1], det[i],
+                                                           det[i + 1]),
+                     lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin),
+                     branches, folds)
     peak = None
     for pts in curves:
         i = int(np.argmax(pts[:, 1]))
@@ -686,25 +672,8 @@ def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
         h = h0
         for _ in range(max_steps):
             ys = np.array([y[0] / sx, y[1] / sy])
-            pred = ys + h * t
-            z = pred.copy()
-            ok = False
-            for _ in range(12):
-                yy = np.array([z[0] * sx, z[1] * sy])
-                g = grad(yy)
-                f = np.array([F(yy), np.dot(t, z - pred)])
-                Jm = np.array([g, t])
-                try:
-                    dz = np.linalg.solve(Jm, -f)
-                except np.linalg.LinAlgError:
-                    break
-                z = z + dz
-                # scaled coordinates are O(1); N carries rounding ~1e-16 of its largest terms
-                if np.max(np.abs(dz)) < 1e-10:
-                    ok = True
-                    break
-            else:
-                ok = bool(np.max(np.abs(dz)) < 1e-8)
+            z, ok = _correct(lambda z: [F(np.array([z[0] * sx, z[1] * sy]))],
+                             lambda z: [grad(np.array([z[0] * sx, z[1] * sy]))], ys + h * t, t)
             if not ok or np.linalg.norm(z - ys) > 2.5 * h:
                 h *= 0.5
                 if h < 1e-7:
@@ -728,15 +697,104 @@ def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
     return np.vstack([halves[1][::-1], halves[0][1:]]), False
 
 
+#: highest resonance index averaged by :func:`frequency_response` (symbolic cost grows with n)
+MAX_INDEX = 12
+
+
 def _omega_grid(omega):
-    if isinstance(omega, (tuple, list)) and len(omega) == 2:
-        w = np.linspace(float(omega[0]), float(omega[1]), 121)
-    else:
+    if isinstance(omega, (str, bytes)):
+        raise ResponseError(f"omega must be (lo, hi) with 0 < lo < hi or an array of positive "
+                            f"frequencies, got the string {omega!r} (the LO:HI:NUM form is for "
+                            "the command line, --omega)")
+    try:
         w = np.asarray(omega, float).ravel()
-    if w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise ResponseError(f"omega must be two positive numbers (lo, hi) or an array of at "
-                            f"least two positive frequencies, got {omega!r}")
+    except (TypeError, ValueError):
+        raise ResponseError(f"omega must be (lo, hi) with 0 < lo < hi or an array of positive "
+                            f"frequencies, got {omega!r}") from None
+    if w.size < 2 or not all(math.isfinite(x) for x in w.tolist()) or np.any(w <= 0):
+        raise ResponseError(f"omega must be (lo, hi) with 0 < lo < hi (finite) or an array of "
+                            f"at least two finite positive frequencies, got {omega!r}")
+    if w.size == 2:
+        if not w[0] < w[1]:
+            raise ResponseError(f"omega = (lo, hi) needs lo < hi, got {omega!r}")
+        return np.linspace(w[0], w[1], 121)
     return np.sort(w)
+
+
+def _count_arg(name, value):
+    """``exact`` / ``simulate``: a bool or an integer >= 0 (number of frequencies)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and value >= 0:
+        return int(value)
+    raise ResponseError(f"{name} must be a bool or an integer >= 0 (number of frequencies), "
+                        f"got {value!r}")
+
+
+def _index_arg(name, value, high=None):
+    """A positive integer (resonance index), at most ``high``."""
+    return check_int(name, value, 1, high)
+
+
+def _check_args(A_range, sim_time, grazing_ratio, detuning_tol):
+    if A_range is not None:
+        try:
+            lo, hi = (float(x) for x in A_range)
+        except (TypeError, ValueError):
+            raise ResponseError(f"A_range must be (lo, hi) with 0 < lo < hi, got "
+                                f"{A_range!r}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+            raise ResponseError(f"A_range must be (lo, hi) with 0 < lo < hi (finite), got "
+                                f"{A_range!r}")
+        A_range = (lo, hi)
+    if sim_time is not None:
+        sim_time = check_range("sim_time", sim_time, 0, None, low_open=True,
+                               error=ResponseError)
+    grazing_ratio = check_range("grazing_ratio", grazing_ratio, 0, 1, error=ResponseError)
+    detuning_tol = check_range("detuning_tol", detuning_tol, 0, 1, low_open=True,
+                               high_open=True, error=ResponseError)
+    return A_range, sim_time, grazing_ratio, detuning_tol
+
+
+def _candidate_indices(wlo, whi, tol, kmax):
+    """Resonance indices n whose resonance Omega ~ n (within the relative detuning ``tol``)
+    can meet [wlo, whi], nearest to the centre first; and whether the range needs n > kmax."""
+    centre = 0.5 * (wlo + whi)
+    lo_n = max(1, math.ceil(wlo / (1 + tol) - 1e-12))
+    hi_n = math.floor(whi / (1 - tol) + 1e-12)
+    cand = sorted(range(lo_n, min(hi_n, kmax) + 1), key=lambda k: (abs(k - centre), k))
+    return cand, hi_n > kmax and lo_n > kmax
+
+
+def _small_warnings(model, W):
+    """A warning for every declared small parameter (and 1 - R) with |value| > SMALL."""
+    Rsyms = set().union(*(st.R.free_symbols for st in model.stops)) if model.stops else set()
+    names, bad = [], []
+    for p in model.parameters:
+        v = float(model.values[p.name])
+        if p.symbol in Rsyms:
+            names.append("1 - R")
+            if abs(1 - v) > SMALL:
+                bad.append(("1 - R", 1 - v))
+            continue
+        if not p.small or p.symbol == W:
+            continue
+        names.append(p.name if p.low is not None and p.low >= 0 else f"|{p.name}|")
+        if abs(v) > SMALL:
+            bad.append((p.name, v))
+    if not Rsyms and model.stops:
+        R = float(model.numeric_R(0))
+        names.append("1 - R")
+        if abs(1 - R) > SMALL:
+            bad.append(("1 - R", 1 - R))
+    assume = ", ".join(names)
+    return [f"{k} = {v:g} is not small: the averaged response assumes {assume} << 1 "
+            f"(here |{k}| > {SMALL:g}), the branches are outside the validity of the theory"
+            for k, v in bad]
+
+
+#: a declared small parameter above this (in absolute value) triggers a warning
+SMALL = 0.2
 
 
 def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | None = None,
@@ -771,7 +829,11 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     detuning_tol : float
         Flag points with ``|Omega - n| / n`` above this ("non-resonant").
     max_index : int, optional
-        Highest resonance index searched (default ``ceil(max(omega)) + 2``).
+        Highest resonance index averaged, 1..12 (default 12).  Only the indices n whose
+        resonance ``|Omega - n|/n <= detuning_tol`` can meet the range are averaged (the
+        nearest resonant one to the centre is used); a range needing n > max_index gives a
+        "non-resonant" result ("Omega range beyond the resonances computed").  For a clearance
+        (odd n, Omega ~ n omega(a)) the default is 7.
     order : {1, 2}
         Averaging order.  Order 1: implicit closed form + continuation; order 2: E_1 + E_2 of
         the embedded (A, cos chi, sin chi) form, no closed form, stationary points continued in
@@ -781,46 +843,90 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     -------
     FrequencyResponse
     """
-    if not isinstance(model, ImpactOscillator):
-        raise ResponseError(f"model must be an ImpactOscillator, got {type(model).__name__}")
-    if order not in (1, 2):
+    check_model(model)
+    if isinstance(order, bool) or order not in (1, 2):
         raise ResponseError(f"order must be 1 or 2, got {order!r}")
     W = _omega_grid(omega)
+    if n is not None:
+        n = _index_arg("n", n)
+    kmax = MAX_INDEX if max_index is None else _index_arg("max_index", max_index, MAX_INDEX)
+    exact, simulate = _count_arg("exact", exact), _count_arg("simulate", simulate)
+    A_range, sim_time, grazing_ratio, detuning_tol = _check_args(A_range, sim_time,
+                                                                 grazing_ratio, detuning_tol)
+    P, fac = forcing_frequency(model)
+    small = _small_warnings(model, P)
     if len(model.stops) == 2:
         if order != 1:
             raise ResponseError("the clearance response is first order only (order=1)")
-        return _clearance_response(model, W, n=n, A_range=A_range, exact=exact,
-                                   simulate=simulate, sim_time=sim_time,
-                                   grazing_ratio=grazing_ratio, max_index=max_index)
+        out = _clearance_response(model, W, n=n, A_range=A_range, exact=exact,
+                                  simulate=simulate, sim_time=sim_time,
+                                  grazing_ratio=grazing_ratio,
+                                  max_index=min(kmax, max_index or 7))
+    else:
+        out = _one_stop_response(model, W, P, fac, n=n, A_range=A_range, exact=exact,
+                                 simulate=simulate, sim_time=sim_time,
+                                 grazing_ratio=grazing_ratio, detuning_tol=detuning_tol,
+                                 kmax=kmax, explicit_max=max_index is not None, order=order)
+    if small:
+        from dataclasses import replace
+
+        out = replace(out, warnings=tuple(small) + tuple(out.warnings))
+    return out
+
+
+def _one_stop_response(model, W, P, fac, *, n, A_range, exact, simulate, sim_time,
+                       grazing_ratio, detuning_tol, kmax, explicit_max, order):
     wlo, whi = float(W[0]), float(W[-1])
-    P, fac = forcing_frequency(model)
     if fac != 1:
         raise ResponseError(f"the forcing frequency of {model.name!r} is {fac}*{P}; "
                             "frequency_response expects cos(P t) with P the varied parameter")
-    kmax = int(max_index or math.ceil(whi) + 2)
-    res = resonances(model, max_index=kmax)
-    found = tuple(r.n for r in res)
     centre = 0.5 * (wlo + whi)
     warnings: list[str] = []
     params = {p.name: float(model.values[p.name]) for p in model.parameters}
     prov = {"model": model.name, "version": __version__, "order": 1,
             "method": "first-order averaging, implicit closed form, pseudo-arclength"}
+    cand, beyond = _candidate_indices(wlo, whi, detuning_tol, kmax)
+    if n is not None:
+        if n > kmax:
+            raise ResponseError(f"n = {n} is beyond the resonances computed (n <= {kmax}, "
+                                f"max_index at most {MAX_INDEX})")
+        cand = [n]
+    elif beyond and not cand:
+        msg = (f"Omega range beyond the resonances computed (n <= {kmax}): [{wlo:g}, {whi:g}] "
+               f"needs n > {kmax}" + ("" if explicit_max else
+                                      f" (max_index is at most {MAX_INDEX})"))
+        return _empty(model, params, 0, (), (wlo, whi), "non-resonant", msg, prov)
+    # average only the candidate indices; the nearest resonant one to the centre is used
+    found = []
+    for k in cand:
+        if resonances_at(model, k):
+            found.append(k)
+            if n is None:
+                break
+    if n is None and not found:
+        # nothing resonant in the window: name the nearest resonance outside it (cheap indices)
+        near = range(1, min(kmax, 2 * math.ceil(whi) + 2) + 1)
+        for k in sorted(set(near) - set(cand), key=lambda k: (abs(k - centre), k)):
+            if resonances_at(model, k):
+                found.append(k)
+                break
+    found = tuple(sorted(found))
     if n is None:
         if not found:
             return _empty(model, params, 0, found, (wlo, whi), "non-resonant",
-                          f"no first-order resonance n <= {kmax}: the averaged forcing "
-                          "vanishes for every n; no forced impacting branch at first order",
+                          f"no first-order resonance Omega ~ n near [{wlo:g}, {whi:g}] "
+                          f"(n tried: {sorted(cand)}, |Omega - n|/n <= {detuning_tol:g}): the "
+                          "averaged forcing vanishes; no forced impacting branch at first order",
                           prov)
-        n = min(found, key=lambda k: abs(k - centre))
+        n = found[0]
     elif n not in found:
         return _empty(model, params, n, found, (wlo, whi), "non-resonant",
                       f"Omega ~ {n} is not a first-order resonance of {model.name!r} "
-                      f"(the averaged forcing vanishes; resonant indices: {list(found)})", prov)
+                      "(the averaged forcing vanishes at this n)", prov)
     if abs(centre - n) / n > detuning_tol:
         return _empty(model, params, n, found, (wlo, whi), "non-resonant",
                       f"the range {wlo:g}..{whi:g} is far from the resonance Omega ~ {n} "
-                      f"(|Omega - n|/n > {detuning_tol:g}); first-order resonances of "
-                      f"{model.name!r}: Omega ~ {list(found)}", prov)
+                      f"(|Omega - n|/n > {detuning_tol:g}); choose n nearer the range", prov)
     flow = _Flow(model, n)
     fl_lin = _linear_data(model)
     d_eff = abs(fl_lin["gap"])
@@ -861,31 +967,15 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     # ------------------------------------------------------------- stability, branches, folds
     branches, folds = [], []
     for ci, pts in enumerate(curves):
-        inside = ((pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
-                  & (pts[:, 1] <= ahi))
-        pts = pts[inside]
+        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
+                  & (pts[:, 1] <= ahi)]
         if len(pts) < 2:
             continue
         info = [flow.point(a, w) for w, a in pts]
-        chi = np.array([i[0] for i in info])
-        eig = np.array([i[1] for i in info])
-        det = np.array([i[2] for i in info])
-        stab = np.max(eig.real, axis=1) < 0
-        for i in range(len(pts) - 1):
-            if det[i] * det[i + 1] < 0:
-                f = _refine_fold(flow, pts[i], pts[i + 1])
-                if f is not None:
-                    folds.append(f)
-        start = 0
-        for i in range(1, len(pts) + 1):
-            if i == len(pts) or stab[i] != stab[start]:
-                sl = slice(start, min(i + 1, len(pts)))
-                om, aa = pts[sl, 0], pts[sl, 1]
-                flags = tuple(_flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin)
-                              for w, a in zip(om, aa, strict=True))
-                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa, chi[sl],
-                                       eig[sl], flags))
-                start = i
+        _split_curve(ci, pts, info, np.array([i[0] for i in info]),
+                     lambda i, det, pts=pts: _refine_fold(flow, pts[i], pts[i + 1]),
+                     lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin),
+                     branches, folds)
     folds = sorted(folds, key=lambda f: f.omega)
     peak = _peak(flow, curves, box)
     backbone = _backbone(flow, n, alo, max(ahi, amax), wlo, whi)
@@ -910,6 +1000,32 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
         out = _with_simulation(out, model, flow, n, np.linspace(wlo, whi, m_sim), sim_time,
                                fl_lin)
     return out
+
+
+def _split_curve(ci, pts, info, chi, refine, flag_of, branches, folds):
+    """Cut one traced curve ``pts`` (rows (Omega, A, ...)) into pieces of one stability type.
+
+    ``info[i] = (chi, eigenvalues, det J, trace J)`` at ``pts[i]``; appends a :class:`Branch`
+    per piece to ``branches`` (flags from ``flag_of(Omega, A)``) and to ``folds`` the refined
+    saddle-node ``refine(i, det)`` at every sign change of det J between points i and i + 1.
+    """
+    eig = np.array([i[1] for i in info])
+    det = np.array([i[2] for i in info])
+    stab = np.max(eig.real, axis=1) < 0
+    for i in range(len(pts) - 1):
+        if det[i] * det[i + 1] < 0:
+            f = refine(i, det)
+            if f is not None:
+                folds.append(f)
+    start = 0
+    for i in range(1, len(pts) + 1):
+        if i == len(pts) or stab[i] != stab[start]:
+            sl = slice(start, min(i + 1, len(pts)))
+            om, aa = pts[sl, 0], pts[sl, 1]
+            flags = tuple(flag_of(w, a) for w, a in zip(om, aa, strict=True))
+            branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa, chi[sl],
+                                   eig[sl], flags))
+            start = i
 
 
 def _empty(model, params, n, found, rng, status, message, prov):
@@ -1079,6 +1195,14 @@ def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, 
         else:
             out.append("pre-loaded stop: the mass presses on the stop between lift-offs; "
                        "low-velocity impacts may chatter and stick for part of a period")
+    F = lin["forcing"]
+    weak = [b for b in branches if F / max(float(np.min(b.A)), 1e-300) > SMALL]
+    if weak:
+        amin = min(float(np.min(b.A)) for b in weak)
+        out.append(f"forcing not small against the amplitude: the van der Pol phase "
+                   f"theta' = -h sin(psi)/A is O(eps) only if |h|/A <= (|d| + q)/A + 2 beta "
+                   f"<< 1, but q/A > {SMALL:g} (A < {F / SMALL:.3g}, q = {F:.3g}) on "
+                   f"{len(weak)} branch(es), down to A = {amin:.3g}")
     nonres = [b for b in branches if any("non-resonant" in f for f in b.flags)]
     if nonres:
         out.append(f"non-resonant: part of the range has |Omega - {n}|/{n} > {detuning_tol:g}, "
@@ -1120,11 +1244,17 @@ def _assign(cost, limit):
     return {int(i): int(j) for i, j in zip(r, c, strict=True) if cost[i, j] < limit}
 
 
-def _match(w, n, pred, orbs):
-    rows, used = [], set()
-    cost = np.array([[abs(o.A_psi - a) / max(a, 1e-12) + abs(_wrap(o.chi_psi - chi)) / math.pi
-                      for o in orbs] for a, chi, _ in pred]).reshape(len(pred), len(orbs))
+def _pair_rows(w, pred, orbs, exact_of):
+    """Rows pairing predicted stationary points ``(A, chi, stable)`` with exact orbits.
+
+    ``exact_of(o) -> (A_exact, chi_exact, v)`` reads an orbit; the pairing is optimal in
+    ``|dA|/A + |dchi|/pi`` (pairs with cost < 0.5), unpaired points on either side get a row.
+    """
+    ex = [exact_of(o) for o in orbs]
+    cost = np.array([[abs(e[0] - a) / max(a, 1e-12) + abs(_wrap(e[1] - chi)) / math.pi
+                      for e in ex] for a, chi, _ in pred]).reshape(len(pred), len(orbs))
     pairs = _assign(cost, 0.5)
+    rows, used = [], set()
     for i, (a, chi, st) in enumerate(pred):
         bj = pairs.get(i)
         row = {"omega": w, "A_pred": float(a), "chi_pred": float(_wrap(chi)), "stable_pred": st}
@@ -1134,20 +1264,25 @@ def _match(w, n, pred, orbs):
                         "note": "no exact period-1 orbit"})
         else:
             used.add(bj)
-            o = orbs[bj]
-            row.update({"A_exact": o.A_psi, "chi_exact": o.chi_psi,
-                        "stable_exact": o.stable, "v_minus": o.v_minus,
-                        "error_A": abs(o.A_psi - a),
-                        "error_phase": abs(_wrap(o.chi_psi - chi)),
+            (A_e, chi_e, v), o = ex[bj], orbs[bj]
+            row.update({"A_exact": A_e, "chi_exact": chi_e, "stable_exact": o.stable,
+                        "v_minus": v, "error_A": abs(A_e - a),
+                        "error_phase": abs(_wrap(chi_e - chi)),
                         "note": "" if o.stable == st else "stability differs"})
         rows.append(row)
     for j, o in enumerate(orbs):
         if j not in used:
+            A_e, chi_e, v = ex[j]
             rows.append({"omega": w, "A_pred": math.nan, "chi_pred": math.nan,
-                         "stable_pred": None, "A_exact": o.A_psi, "chi_exact": o.chi_psi,
-                         "stable_exact": o.stable, "v_minus": o.v_minus, "error_A": math.nan,
+                         "stable_pred": None, "A_exact": A_e, "chi_exact": chi_e,
+                         "stable_exact": o.stable, "v_minus": v, "error_A": math.nan,
                          "error_phase": math.nan, "note": "exact orbit without prediction"})
     return rows
+
+
+def _match(w, n, pred, orbs):
+    """One stop: chi, A of an exact orbit are its psi-means."""
+    return _pair_rows(w, pred, orbs, lambda o: (o.A_psi, o.chi_psi, o.v_minus))
 
 
 def sweep(model: ImpactOscillator, omegas, *, s0: float, v0: float, t_settle: float,
@@ -1293,39 +1428,23 @@ def _clearance_response(model, W, *, n, A_range, exact, simulate, sim_time, graz
                                                   (pts[:, 1] - aj) / scale[1])) < 3 * h0:
                 covered[j] = True
         covered[k] = True
+    def flag_of(w, a):
+        f = []
+        if math.sqrt(max(a * a - D * D, 0.0)) / a < grazing_ratio:
+            f.append("near-grazing")
+        if nonimp["exists"][int(np.argmin(np.abs(W - w)))]:
+            f.append("coexists-nonimpacting")
+        return ",".join(f)
+
     branches, folds = [], []
     for ci, pts in enumerate(curves):
-        inside = (pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > lo) & (pts[:, 1] < hi)
-        pts = pts[inside]
+        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > lo) & (pts[:, 1] < hi)]
         if len(pts) < 2:
             continue
         info = [flow.point(a, w) for w, a in pts]
-        chi = np.array([i[0] for i in info])
-        eig = np.array([i[1] for i in info])
-        det = np.array([i[2] for i in info])
-        stab = np.max(eig.real, axis=1) < 0
-        for i in range(len(pts) - 1):
-            if det[i] * det[i + 1] < 0:
-                f = _refine_fold(flow, pts[i], pts[i + 1])
-                if f is not None:
-                    folds.append(f)
-        start = 0
-        for i in range(1, len(pts) + 1):
-            if i == len(pts) or stab[i] != stab[start]:
-                sl = slice(start, min(i + 1, len(pts)))
-                om, aa = pts[sl, 0], pts[sl, 1]
-                flags = []
-                for w, a in zip(om, aa, strict=True):
-                    f = []
-                    if math.sqrt(max(a * a - D * D, 0.0)) / a < grazing_ratio:
-                        f.append("near-grazing")
-                    j = int(np.argmin(np.abs(W - w)))
-                    if nonimp["exists"][j]:
-                        f.append("coexists-nonimpacting")
-                    flags.append(",".join(f))
-                branches.append(Branch(len(branches), ci, bool(stab[start]), om, aa, chi[sl],
-                                       eig[sl], tuple(flags)))
-                start = i
+        _split_curve(ci, pts, info, np.array([i[0] for i in info]),
+                     lambda i, det, pts=pts: _refine_fold(flow, pts[i], pts[i + 1]), flag_of,
+                     branches, folds)
     warnings = []
     graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
     if graz:
@@ -1371,31 +1490,5 @@ def _clearance_response(model, W, *, n, A_range, exact, simulate, sim_time, graz
 
 def _match_clearance(w, pred, orbs):
     """Pair predictions with exact symmetric orbits; chi is compared at the lower impact."""
-    rows, used = [], set()
-    cost = np.array([[abs(o.amplitude - a) / a + abs(_wrap(o.phase + chi)) / math.pi
-                      for o in orbs] for a, chi, _ in pred]).reshape(len(pred), len(orbs))
-    pairs = _assign(cost, 0.5)
-    for i, (a, chi, st) in enumerate(pred):
-        bj = pairs.get(i)
-        row = {"omega": w, "A_pred": float(a), "chi_pred": float(_wrap(chi)), "stable_pred": st}
-        if bj is None:
-            row.update({"A_exact": math.nan, "chi_exact": math.nan, "stable_exact": None,
-                        "error_A": math.nan, "error_phase": math.nan,
-                        "note": "no exact period-1 orbit"})
-        else:
-            used.add(bj)
-            o = orbs[bj]
-            row.update({"A_exact": o.amplitude, "chi_exact": float(_wrap(-o.phase)),
-                        "stable_exact": o.stable, "v_minus": o.v_plus,
-                        "error_A": abs(o.amplitude - a),
-                        "error_phase": abs(_wrap(o.phase + chi)),
-                        "note": "" if o.stable == st else "stability differs"})
-        rows.append(row)
-    for j, o in enumerate(orbs):
-        if j not in used:
-            rows.append({"omega": w, "A_pred": math.nan, "chi_pred": math.nan,
-                         "stable_pred": None, "A_exact": o.amplitude,
-                         "chi_exact": float(_wrap(-o.phase)), "stable_exact": o.stable,
-                         "error_A": math.nan, "error_phase": math.nan,
-                         "note": "exact orbit without prediction"})
-    return rows
+    return _pair_rows(w, pred, orbs,
+                      lambda o: (o.amplitude, float(_wrap(-o.phase)), o.v_plus))

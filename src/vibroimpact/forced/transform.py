@@ -38,6 +38,7 @@ from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from ..transform.unfold import branch_reduce, sigma_sym, z_sym, zdot_sym
 
 __all__ = ["ForcedForm", "Resonance", "forced_standard_form", "forcing_frequency", "resonances",
+           "resonances_at",
            "A_sym", "chi_sym", "psi_sym", "nu_sym", "r_sym", "eps_sym"]
 
 A_sym = sp.Symbol("A", positive=True)
@@ -264,6 +265,16 @@ def _build(model, n, order, A_range):
                       small=tuple(small) + (r_sym, nu_sym), order=order)
 
 
+def _chi_to_cs(e, C, S, message):
+    """``e`` with cos chi -> C, sin chi -> S after trigonometric expansion; ``message``
+    (formatted with the expression) is raised when chi is left inside another function."""
+    e = sp.expand(sp.expand_trig(sp.expand(e)))
+    e = e.xreplace({sp.cos(chi_sym): C, sp.sin(chi_sym): S})
+    if e.has(chi_sym):
+        raise TransformError(message.format(e))
+    return e
+
+
 _C, _S = sp.symbols("C_chi S_chi", real=True)
 _FIRST: dict = {}
 
@@ -272,14 +283,8 @@ def _first_order(sf: StandardForm) -> tuple:
     if sf in _FIRST:
         return _FIRST[sf]
 
-    def lin(e):
-        e = sp.expand(sp.expand_trig(sp.expand(e)))
-        e = e.xreplace({sp.cos(chi_sym): _C, sp.sin(chi_sym): _S})
-        if e.has(chi_sym):
-            raise TransformError(f"f1 = {e} is not linear in cos(chi), sin(chi)")
-        return e
-
-    f1 = [lin(e) for e in sf.f_k(1)]
+    f1 = [_chi_to_cs(e, _C, _S, "f1 = {} is not linear in cos(chi), sin(chi)")
+          for e in sf.f_k(1)]
     dom = dict(sf.domain)
     dom.update({_C: (-1, 1), _S: (-1, 1)})
     sf1 = StandardForm(sf.x[:1] + (sp.Dummy("chi_dummy"),), sf.phi, [f1], [sf.g_k(1)],
@@ -312,19 +317,28 @@ def _model_key(model):
 _RES: dict = {}
 
 
-def _resonances_cached(model, max_index):
-    key = (_model_key(model), max_index)
-    if key in _RES:
-        return _RES[key]
-    out = []
-    for n in range(1, max_index + 1):
+def _resonance(model, n):
+    """The :class:`Resonance` at index n, or None when the averaged forcing vanishes."""
+    key = (_model_key(model), n)
+    if key not in _RES:
         ff = forced_standard_form(model, n, order=1)
         E1 = ff.first_order()
         forcing = tuple(_chi_part(e) for e in E1)
-        if any(f != 0 for f in forcing):
-            out.append(Resonance(n, float(sp.Integer(n) / ff.omega_factor), E1, forcing))
-    _RES[key] = tuple(out)
+        _RES[key] = (Resonance(n, float(sp.Integer(n) / ff.omega_factor), E1, forcing)
+                     if any(f != 0 for f in forcing) else None)
     return _RES[key]
+
+
+def _resonances_cached(model, max_index):
+    return tuple(r for r in (_resonance(model, n) for n in range(1, max_index + 1))
+                 if r is not None)
+
+
+def resonances_at(model: ImpactOscillator, n: int) -> bool:
+    """Whether Omega ~ n is a first-order resonance (the slow phase chi survives in E_1)."""
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise TransformError(f"resonance index n must be an integer >= 1, got {n!r}")
+    return _resonance(model, n) is not None
 
 
 def _chi_part(e):
@@ -340,7 +354,9 @@ def resonances(model: ImpactOscillator, *, max_index: int = 8) -> tuple[Resonanc
     the unfolding multiplies the forcing by sgn z, and ``sgn(sin psi) cos psi`` has only even
     harmonics.
     """
-    return _resonances_cached(model, int(max_index))
+    if isinstance(max_index, bool) or not isinstance(max_index, int) or max_index < 1:
+        raise TransformError(f"max_index must be an integer >= 1, got {max_index!r}")
+    return _resonances_cached(model, max_index)
 
 
 # ---------------------------------------------------------------------------------- any order
@@ -381,11 +397,7 @@ def embedded_standard_form(ff: ForcedForm, order: int) -> StandardForm:
     N = order
 
     def cs(e):
-        e = sp.expand(sp.expand_trig(sp.expand(e)))
-        e = e.xreplace({sp.cos(chi_sym): C_sym, sp.sin(chi_sym): S_sym})
-        if e.has(chi_sym):
-            raise TransformError(f"cannot write {e} with cos chi, sin chi")
-        return e
+        return _chi_to_cs(e, C_sym, S_sym, "cannot write {} with cos chi, sin chi")
 
     P, c = ff.omega, ff.omega_factor
     small = [s for s in ff.small if s not in (r_sym, nu_sym)]
