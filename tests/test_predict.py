@@ -73,3 +73,118 @@ def test_elastic_case_is_exact():
 def test_bad_times_are_rejected():
     with pytest.raises(VibroImpactError, match="increasing"):
         predict(vi.model("oscillator-stop"), 0.0, 1.0, [3.0, 1.0])
+
+
+# ---------------------------------------------------------------- input checks and validity flags
+OS = vi.model("oscillator-stop")  # Delta = 0.01, beta = 0.01, R = 0.99
+
+
+@pytest.mark.parametrize("t", [[np.nan], [0.0, np.inf], [1.0, np.nan]])
+def test_non_finite_times_are_rejected_fast(t):
+    with pytest.raises(vi.SimulationError, match="finite times"):  # was: a hang in solve_ivp
+        predict(OS, 0.5, 0.0, t)
+
+
+@pytest.mark.parametrize("s0, v0, name", [(np.nan, 0.0, "s0"), (0.5, np.inf, "v0"),
+                                          ("a", 0.0, "s0")])
+def test_bad_initial_state_values_are_rejected(s0, v0, name):
+    with pytest.raises(vi.SimulationError, match=name):
+        predict(OS, s0, v0, [10.0])
+
+
+def test_horizon_far_beyond_t_star_is_refused_or_flagged():
+    with pytest.raises(vi.SimulationError, match=r"far beyond the horizon of validity t\*"):
+        predict(OS, 0.5, 0.0, [1e6])                     # was: s = v = nan, no message
+    p = predict(OS, 0.5, 0.0, np.linspace(0.0, 2000.0, 5))  # 20 t*: A1 reaches 0 on the way
+    assert p.status == "warning"
+    if not np.all(np.isfinite(p.s)):
+        assert any("not defined (NaN)" in c for c in p.validity)
+
+
+@pytest.mark.parametrize("bad, expect", [
+    ((None, 0.5, 0.0, [10.0]), "model must be an ImpactOscillator .* got NoneType"),
+    (("oscillator-stop", 0.5, 0.0, [10.0]), r"got str; .*vibroimpact.model\('oscillator-stop'\)"),
+    ((OS, "a", 0.0, [10.0]), "s0 must be a real number"),
+])
+def test_wrong_argument_types_give_clear_errors(bad, expect):
+    with pytest.raises(VibroImpactError, match=expect):
+        predict(*bad)
+
+
+def test_initial_state_beyond_the_stop_is_refused_like_simulate():
+    with pytest.raises(vi.SimulationError, match="violates stop 0"):
+        predict(OS, -0.5, 0.0, [10.0])
+
+
+@pytest.mark.parametrize("s0, v0, what", [(0.0, 0.0, "at rest"),
+                                          (0.005, 0.0, "below the distance")])
+def test_no_impacts_is_flagged(s0, v0, what):
+    p = predict(OS, s0, v0, [10.0])
+    assert p.status == "warning"
+    (c,) = [c for c in p.validity if "no impacts" in c]
+    assert what in c and "averaging theorem does not apply" in c
+
+
+def test_prediction_flags_parameters_that_are_not_small():
+    p = predict(vi.model("oscillator-stop", beta=0.5, R=0.1), 0.5, 0.0, [1.0])
+    assert any("beta = 0.5 is not small" in c for c in p.validity)
+    assert any("1 - R = 0.9 is not small" in c and "beta, 1 - R, |Delta| << 1" in c
+               for c in p.validity)
+    assert not any("not small" in c for c in predict(OS, 0.5, 0.0, [1.0]).validity)
+
+
+# ---------------------------------------------------------------- compare and fit_order
+@pytest.fixture(scope="module")
+def pair():
+    m = vi.model("oscillator-stop", beta=0.05, R=0.95, Delta=0.05)
+    t = np.linspace(0.0, 10.0, 101)
+    return m, predict(m, 0.0, 1.0, t), vi.simulate(m, 0.0, 1.0, 10.0)
+
+
+def test_compare_argument_types(pair):
+    _, pred, traj = pair
+    with pytest.raises(VibroImpactError, match="prediction must be a Prediction .* NoneType"):
+        compare(None, None)
+    with pytest.raises(VibroImpactError, match="swapped"):
+        compare(traj, pred)
+    with pytest.raises(VibroImpactError, match="trajectory must be a Trajectory"):
+        compare(pred, pred)
+    with pytest.raises(VibroImpactError, match="result must be a Stationary .* NoneType"):
+        vi.compare_stationary(None, None)
+
+
+def test_compare_refuses_other_model_or_parameters(pair):
+    m, pred, _ = pair
+    other = vi.simulate(m.with_params(beta=0.01), 0.0, 1.0, 10.0)
+    with pytest.raises(VibroImpactError, match=r"different parameter values: beta = 0.05"):
+        compare(pred, other)
+    fs = vi.simulate(vi.model("friction-stop"), 0.0, -0.5, 10.0)
+    with pytest.raises(VibroImpactError, match="model 'oscillator-stop' but the trajectory"):
+        compare(pred, fs)
+
+
+def test_compare_says_when_the_horizon_is_shortened(pair):
+    m, pred, traj = pair
+    assert not compare(pred, traj).horizon_shortened
+    short = vi.simulate(m, 0.0, 1.0, 5.0)
+    c = compare(pred, short)
+    assert c.horizon_shortened and c.horizon == pytest.approx(5.0)
+    assert "trajectory ends at t = 5" in c.message
+    assert compare(pred, traj, horizon=20.0).horizon_shortened
+
+
+@pytest.mark.parametrize("small, errors, expect", [
+    ([1, 2], [1], "same length"),
+    ([1], [1], "at least 2"),
+    ([1, 2, 3], [0, 0, 0], "errors must be positive"),
+    ([0, 1], [1, 2], "small must be positive"),
+    ([2, 2], [1, 2], "distinct"),
+    (["a", 1], [1, 2], "small must be a 1-d sequence"),
+])
+def test_fit_order_validates(small, errors, expect):
+    with pytest.raises(VibroImpactError, match=expect):
+        fit_order(small, errors)
+
+
+def test_fit_order_slope():
+    assert fit_order([0.1, 0.01], [0.2, 0.002]) == pytest.approx(2.0)

@@ -175,3 +175,105 @@ def test_conservative_slow_flow_is_refused_with_a_reason():
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
     with pytest.raises(vi.VibroImpactError, match="vanishes identically"):
         vi.stationary(m, order=2)
+
+
+# ---------------------------------------------------------------- input checks and notes
+def test_wrong_model_types():
+    with pytest.raises(vi.VibroImpactError, match="model must be an ImpactOscillator.*NoneType"):
+        stationary(None)
+    by_name = stationary("friction-stop")  # a catalogue name is resolved
+    assert by_name.model == "friction-stop" and len(by_name.nontrivial) == 1
+    assert stationary("oscillator-stop", params={"beta": 0.02}).params["beta"] == 0.02
+
+
+@pytest.mark.parametrize("domain", [(1, 0), (-1, 0.5), (0, 1), (0.1, math.inf), (1,), None])
+def test_domain_is_validated(domain):
+    fs = vi.model("friction-stop")
+    if domain is None:
+        assert stationary(fs, domain=(0.1, 5)).nontrivial
+        return
+    with pytest.raises(vi.VibroImpactError, match="domain"):
+        stationary(fs, domain=domain)
+
+
+def test_params_with_a_model_are_applied_and_validated():
+    m = vi.model("oscillator-stop")
+    with pytest.raises(vi.ModelError, match="R = 1.5 is outside"):
+        stationary(m, params={"R": 1.5})
+    with pytest.raises(vi.ModelError, match="no parameter 'gamma'"):
+        stationary(m, params={"gamma": 1})
+    fs = vi.model("friction-stop")
+    a = stationary(fs, params={"h3": 0.1}).nontrivial[0].x["A"]
+    assert a == pytest.approx(stationary(fs.with_params(h3=0.1)).nontrivial[0].x["A"])
+
+
+def _trivial(m):
+    (t,) = [s for s in stationary(m).solutions if s.kind == "trivial"]
+    return t.conditions[0]
+
+
+def test_trivial_note_fits_the_case():
+    gap = _trivial(vi.model("oscillator-stop", Delta=0.01))
+    assert "without touching the lower stop" in gap and "stable in the slow flow" in gap
+    pre = _trivial(vi.model("oscillator-stop", Delta=-0.05))
+    assert "pre-compressed" in pre and "rests pressed on the stop" in pre
+    assert "without touching" not in pre
+    fric = _trivial(vi.model("friction-stop"))
+    assert "unstable" in fric and "upper stop at s = 0.05" in fric
+
+
+@pytest.mark.parametrize("params, flagged", [
+    (dict(Delta=-0.5), ["Delta = -0.5"]),
+    (dict(beta=0.5, R=0.1), ["beta = 0.5", "1 - R = 0.9"]),
+])
+def test_large_small_parameters_are_flagged(params, flagged):
+    st = stationary(vi.model("oscillator-stop", **params))
+    for f in flagged:
+        assert f"{f} is not small (> 0.2)" in st.message
+    assert "beta, 1 - R, |Delta| << 1" in st.message
+
+
+def test_large_small_parameter_flag_on_nontrivial_solutions():
+    st = stationary(vi.model("friction-stop", h3=0.3))
+    assert st.status == "warning"
+    assert all(any("h3 = 0.3 is not small" in c for c in s.conditions) for s in st.nontrivial)
+    assert not any("not small" in c for s in stationary(vi.model("friction-stop")).nontrivial
+                   for c in s.conditions)
+
+
+def test_order_check_is_shared_by_stationary_and_predict():
+    import importlib
+
+    pr = importlib.import_module("vibroimpact.analysis.predict")
+    st = importlib.import_module("vibroimpact.analysis.stationary")
+
+    import inspect
+
+    m = vi.model("friction-clearance")
+    with pytest.raises(vi.VibroImpactError, match="no closed form") as e1:
+        vi.predict(m, 0.0, 1.0, [1.0], order=2)
+    with pytest.raises(vi.VibroImpactError, match="no closed form") as e2:
+        stationary(m, 2)
+    assert str(e1.value) == str(e2.value)
+    # one helper (predict.check_order_available), not two copies of the check
+    assert "no closed form" not in inspect.getsource(st)
+    assert "no closed form" in inspect.getsource(pr.check_order_available)
+
+
+def test_cli_unsettled_simulation_is_an_error(capsys):
+    from vibroimpact.cli import main
+
+    assert main(["stationary", "friction-stop", "--order", "1", "--simulate",
+                 "--t-max", "1"]) == 1
+    out = capsys.readouterr().out
+    assert "not stationary:" in out and "nan" not in out.split("simulation")[-1]
+    assert "omega pred" not in out
+
+
+def test_cli_flags_parameters_that_are_not_small(capsys):
+    from vibroimpact.cli import main
+
+    assert main(["stationary", "oscillator-stop", "--order", "1", "--set", "beta=0.5",
+                 "--set", "R=0.1"]) == 0
+    out = capsys.readouterr().out
+    assert "beta = 0.5 is not small" in out

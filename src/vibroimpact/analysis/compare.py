@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import VibroImpactError
+from ..errors import VibroImpactError, check_range
 
 __all__ = ["Comparison", "StationaryComparison", "compare", "compare_stationary", "fit_order"]
 
@@ -38,6 +38,11 @@ class Comparison:
         ``max |s_pred - s_sim|`` over the last 2 pi before the horizon.
     order : int
     n_points : int
+    horizon_shortened : bool
+        True when the horizon is earlier than the last prediction time (the trajectory ends
+        first, or ``horizon=`` is beyond it); an explicit shorter ``horizon=`` is not flagged.
+    message : str
+        ``"ok"``, or why the horizon is shorter than the prediction.
     """
 
     horizon: float
@@ -48,9 +53,41 @@ class Comparison:
     s_err_at_horizon: float
     order: int
     n_points: int
+    horizon_shortened: bool = False
+    message: str = "ok"
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def _check_pair(prediction, trajectory) -> None:
+    """Types (swapped arguments named) and the provenance: same model, same parameters."""
+    from ..simulate import Trajectory
+    from .predict import Prediction
+
+    if isinstance(prediction, Trajectory) and isinstance(trajectory, Prediction):
+        raise VibroImpactError("compare(prediction, trajectory): the arguments are swapped; "
+                               "pass the Prediction (vibroimpact.predict) first and the "
+                               "Trajectory (vibroimpact.simulate) second")
+    if not isinstance(prediction, Prediction):
+        raise VibroImpactError("prediction must be a Prediction (see vibroimpact.predict), "
+                               f"got {type(prediction).__name__}")
+    if not isinstance(trajectory, Trajectory):
+        raise VibroImpactError("trajectory must be a Trajectory (see vibroimpact.simulate), "
+                               f"got {type(trajectory).__name__}")
+    prov = trajectory.provenance or {}
+    name = prov.get("model")
+    if name is not None and name != prediction.model:
+        raise VibroImpactError(f"the prediction is of model {prediction.model!r} but the "
+                               f"trajectory of model {name!r}: compare like with like")
+    tpar = prov.get("parameters") or {}
+    diff = [f"{k} = {prediction.params[k]:g} (prediction) vs {tpar[k]:g} (trajectory)"
+            for k in sorted(set(prediction.params) & set(tpar))
+            if not math.isclose(float(prediction.params[k]), float(tpar[k]),
+                                rel_tol=1e-12, abs_tol=1e-15)]
+    if diff:
+        raise VibroImpactError("the prediction and the trajectory have different parameter "
+                               f"values: {'; '.join(diff)}; compare like with like")
 
 
 def compare(prediction, trajectory, *, horizon: float | None = None,
@@ -67,9 +104,23 @@ def compare(prediction, trajectory, *, horizon: float | None = None,
     guard : float
         Half width of the windows around simulated impacts excluded from ``v_err_max_away``.
     """
+    _check_pair(prediction, trajectory)
     t = prediction.t
     t_end = min(float(t[-1]), trajectory.t_end)
-    horizon = t_end if horizon is None else min(float(horizon), t_end)
+    notes = []
+    if trajectory.t_end < float(t[-1]) - 1e-12:
+        notes.append(f"the trajectory ends at t = {trajectory.t_end:.6g} ({trajectory.status}), "
+                     f"before the prediction's last time {float(t[-1]):.6g}: the horizon is "
+                     "shortened to it")
+    if horizon is not None:
+        horizon = check_range("horizon", horizon, error=VibroImpactError)
+        if horizon > t_end + 1e-12:
+            notes.append(f"horizon = {horizon:g} is beyond the last common time "
+                         f"{t_end:.6g}: shortened to it")
+        horizon = min(horizon, t_end)
+    else:
+        horizon = t_end
+    guard = check_range("guard", guard, 0.0, None, error=VibroImpactError)
     sel = t <= horizon + 1e-12
     if not np.any(sel):
         raise VibroImpactError("no prediction times inside the horizon")
@@ -89,16 +140,44 @@ def compare(prediction, trajectory, *, horizon: float | None = None,
                       s_err_rms=float(np.sqrt(np.mean(ds**2))), v_err_max=float(dv.max()),
                       v_err_max_away=float(dv[away].max()) if np.any(away) else math.nan,
                       s_err_at_horizon=float(ds[last].max()), order=prediction.order,
-                      n_points=int(tq.size))
+                      n_points=int(tq.size), horizon_shortened=bool(notes),
+                      message="; ".join(notes) or "ok")
 
 
 def fit_order(small, errors) -> float:
-    """Least-squares slope of log(error) against log(small parameter) (the error order)."""
-    x = np.log(np.abs(np.asarray(small, dtype=float)))
-    y = np.log(np.abs(np.asarray(errors, dtype=float)))
-    if x.size < 2:
-        raise VibroImpactError("fit_order needs at least two points")
-    return float(np.polyfit(x, y, 1)[0])
+    """Least-squares slope of log(error) against log(small parameter) (the error order).
+
+    ``small`` and ``errors``: equally long 1-d sequences (at least two points) of positive,
+    finite values, with at least two distinct values of ``small``.
+    """
+    try:
+        n_small, n_err = len(small), len(errors)
+    except TypeError:
+        n_small = n_err = None  # scalars: reported below
+    if n_small is not None and n_small != n_err:
+        raise VibroImpactError(f"small and errors must have the same length, got {n_small} and "
+                               f"{n_err}")
+    arrays = []
+    for name, val in (("small", small), ("errors", errors)):
+        try:
+            a = np.asarray(val, dtype=float)
+        except (TypeError, ValueError):
+            raise VibroImpactError(f"{name} must be a 1-d sequence of positive numbers, "
+                                   f"got {val!r}") from None
+        if a.ndim != 1 or a.size < 2:
+            raise VibroImpactError(f"{name} must be a 1-d sequence of at least 2 positive "
+                                   f"numbers, got {a.size} value(s)")
+        if not np.all(np.isfinite(a) & (a > 0)):
+            raise VibroImpactError(f"{name} must be positive and finite (a log-log fit), got "
+                                   f"{a.tolist()}")
+        arrays.append(a)
+    x, y = arrays
+    if x.size != y.size:
+        raise VibroImpactError(f"small and errors must have the same length, got {x.size} and "
+                               f"{y.size}")
+    if np.ptp(x) == 0:
+        raise VibroImpactError("small must have at least two distinct values to fit a slope")
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
 @dataclass(frozen=True)
@@ -127,6 +206,19 @@ class StationaryComparison:
 
 def compare_stationary(result, measurement, *, which: int = 0) -> StationaryComparison:
     """Compare ``result.nontrivial[which]`` (:func:`stationary`) with a :class:`Measurement`."""
+    from .measure import Measurement
+    from .stationary import Stationary
+
+    if isinstance(result, Measurement) and isinstance(measurement, Stationary):
+        raise VibroImpactError("compare_stationary(result, measurement): the arguments are "
+                               "swapped; pass the Stationary (vibroimpact.stationary) first and "
+                               "the Measurement (vibroimpact.measure) second")
+    if not isinstance(result, Stationary):
+        raise VibroImpactError("result must be a Stationary (see vibroimpact.stationary), got "
+                               f"{type(result).__name__}")
+    if not isinstance(measurement, Measurement):
+        raise VibroImpactError("measurement must be a Measurement (see vibroimpact.measure or "
+                               f"simulate_to_stationarity), got {type(measurement).__name__}")
     if not result.nontrivial:
         raise VibroImpactError("the stationary result has no nontrivial solution to compare")
     sol = result.nontrivial[which]

@@ -22,11 +22,69 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from ..errors import VibroImpactError
+from ..errors import SimulationError, VibroImpactError, check_range
 
 __all__ = ["Prediction", "predict", "predict_stationary", "transformed"]
 
 _EPS = sp.Symbol("epsilon")
+
+#: a declared small parameter (Parameter.small, and 1 - R) above this is reported as not small
+SMALL_THRESHOLD = 0.2
+#: horizons beyond this many t* = O(1/eps) are refused (the slow flow has long left its domain)
+MAX_HORIZON_T_STAR = 1000.0
+
+
+def check_model(model, what: str = "model"):
+    """Raise unless ``model`` is an :class:`ImpactOscillator` (the style of ``simulate``)."""
+    from ..model import ImpactOscillator
+
+    if not isinstance(model, ImpactOscillator):
+        hint = (f"; for a catalogue name use vibroimpact.model({model!r})"
+                if isinstance(model, str) else "")
+        raise SimulationError(f"{what} must be an ImpactOscillator (see vibroimpact.model), "
+                              f"got {type(model).__name__}{hint}")
+    return model
+
+
+def check_order_available(model, order: int) -> None:
+    """Fail fast when ``order > 1`` is asked of a model whose first-order average is numeric
+    (quadrature): no closed form exists for the second order (the engine would try
+    sympy.integrate for a long time). Shared by :func:`predict` and :func:`stationary`."""
+    from ..averaging import average
+
+    if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
+        raise VibroImpactError(
+            f"order {order} is not available for model {model.name!r}: its average has "
+            "no closed form (first order uses quadrature); use order=1")
+
+
+def small_parameter_conditions(model, threshold: float = SMALL_THRESHOLD) -> list[str]:
+    """Messages for the declared small parameters (``Parameter.small``, and 1 - R of every stop)
+    whose magnitude exceeds ``threshold`` (default 0.2): the averaging theorem assumes them
+    << 1, so its O(eps) error bounds say nothing there."""
+    vals = model.values
+    r_names = {str(x) for st in model.stops for x in st.R.free_symbols}
+    assumed, big = [], []
+    for p in model.parameters:
+        if p.small:
+            neg = p.low is None or p.low < 0
+            assumed.append(f"|{p.name}|" if neg else p.name)
+            if abs(float(vals[p.name])) > threshold:
+                big.append(f"{p.name} = {float(vals[p.name]):g}")
+        elif p.name in r_names and "1 - R" not in assumed:
+            assumed.append("1 - R")
+    for i in range(len(model.stops)):
+        one_minus = 1.0 - model.numeric_R(i)
+        if "1 - R" not in assumed:
+            assumed.append("1 - R")
+        if abs(one_minus) > threshold:
+            where = "" if len(model.stops) == 1 else f" (stop {i})"
+            item = f"1 - R{where} = {one_minus:g}"
+            if item not in big:
+                big.append(item)
+    return [f"{item} is not small (> {threshold:g}): the averaging theorem assumes "
+            f"{', '.join(assumed)} << 1, so its O(eps) error bounds do not hold"
+            for item in big]
 
 
 # ---------------------------------------------------------------------------- the transformation
@@ -107,6 +165,8 @@ class Prediction:
 
 
 def _t_star(model, x1_path, t_path, kind) -> float:
+    """t* = 1/max(small sizes) (``kind="apriori"``: that only), and for the van der Pol form
+    the first time A1 reaches |Delta| on the slow path."""
     pv = model.values
     sizes = [abs(pv[p.name]) for p in model.parameters if p.small and pv[p.name] != 0]
     sizes += [1 - model.numeric_R(i) for i in range(len(model.stops))]
@@ -140,15 +200,35 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     """
     from ..averaging import average
 
-    t = np.asarray(t, dtype=float)
-    if t.ndim != 1 or t.size == 0 or np.any(np.diff(t) < 0) or t[0] < t0 - 1e-12:
-        raise VibroImpactError("t must be a non-empty increasing 1-d array with t[0] >= t0")
-    if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
-        # fail fast: the first-order average already needs quadrature, so no closed
-        # form exists for the second order (the engine would try sympy.integrate)
-        raise VibroImpactError(
-            f"order {order} is not available for model {model.name!r}: its average has "
-            "no closed form (first order uses quadrature); use order=1")
+    check_model(model)
+    s0 = check_range("s0", s0, error=SimulationError)
+    v0 = check_range("v0", v0, error=SimulationError)
+    t0 = check_range("t0", t0, error=SimulationError)
+    if isinstance(order, bool) or order not in (1, 2):
+        raise SimulationError(f"order must be 1 or 2, got {order!r}")
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise SimulationError(f"t must be a 1-d array of real times, got {t!r}") from None
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+        raise SimulationError("t must be a non-empty 1-d array of finite times (>= t0, "
+                              f"increasing), got {t.tolist() if t.size < 6 else t!r}")
+    if np.any(np.diff(t) < 0) or t[0] < t0 - 1e-12:
+        raise SimulationError(f"t must be a non-empty increasing 1-d array with t[0] >= t0 = "
+                              f"{t0:g}")
+    try:
+        model.check_state(s0, v0)
+    except VibroImpactError as exc:
+        raise SimulationError(str(exc)) from None
+    ts0 = _t_star(model, None, None, "apriori")
+    if float(t[-1]) - t0 > MAX_HORIZON_T_STAR * ts0:
+        raise SimulationError(
+            f"t[-1] - t0 = {float(t[-1]) - t0:g} is far beyond the horizon of validity "
+            f"t* = {ts0:.4g} = O(1/eps) of the averaged prediction (at most "
+            f"{MAX_HORIZON_T_STAR:g} t* = {MAX_HORIZON_T_STAR * ts0:.4g} accepted): the slow "
+            "flow has long left its domain and s, v are not defined there; use "
+            "vibroimpact.simulate for long horizons")
+    check_order_available(model, order)
     tr = transformed(model, order)
     sf = tr.standard_form
     sl = average(sf, order)
@@ -217,15 +297,42 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
         psi = zq
         ts = _t_star(model, yy[:-1], tt, "energy")
         valid = tr.validity(x1)
+    valid = [*valid, *_no_motion_conditions(model, tr, s0, v0),
+             *small_parameter_conditions(model)]
+    s = np.asarray(s, dtype=float)
+    v = np.asarray(v, dtype=float)
+    bad = ~(np.isfinite(s) & np.isfinite(v))
+    if np.any(bad):
+        t_bad = float(t[np.argmax(bad)])
+        valid.append(f"s, v are not defined (NaN) from t = {t_bad:.4g} on: the slow flow left "
+                     f"its domain (amplitude reached 0) far beyond t* = {ts:.4g} = O(1/eps)")
     if t[-1] > ts:
         valid = [*valid, f"horizon t = {t[-1]:.4g} exceeds t* = {ts:.4g} = O(1/eps): errors may "
                  "exceed O(eps)"]
     status = "warning" if valid else "ok"
     msg = "; ".join(valid) if valid else "all validity conditions hold"
-    return Prediction(t=t, s=np.asarray(s, dtype=float), v=np.asarray(v, dtype=float),
+    return Prediction(t=t, s=s, v=v,
                       x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi), order=order,
                       model=model.name, params=dict(model.values), t_star=ts,
                       validity=tuple(valid), status=status, message=msg, s0=s0, v0=v0)
+
+
+def _no_motion_conditions(model, tr, s0: float, v0: float) -> list[str]:
+    """Van der Pol form (one stop): the unperturbed motion s = r cos(t - t1) about s = 0 with
+    r = sqrt(s0^2 + v0^2) reaches the stop only if r >= the distance to it; otherwise there are
+    no impacts and the averaging theorem (which needs an amplitude >> |Delta|) does not apply."""
+    if kind_of(tr) != "vdp" or len(model.stops) != 1:
+        return []
+    r = math.hypot(s0, v0)
+    d = model.stop_position(0)
+    reach = -model.stops[0].sign * d  # lower stop at d: needs -r <= d; upper: r >= d
+    if r >= reach and r > 0:
+        return []
+    what = ("the initial state (s0, v0) = (0, 0) is at rest: no motion" if r == 0 else
+            f"the initial amplitude sqrt(s0^2 + v0^2) = {r:.4g} is below the distance "
+            f"{reach:.4g} to the stop")
+    return [f"{what}, no impacts: the averaging theorem does not apply (it needs an "
+            "amplitude >> |Delta| and impacts)"]
 
 
 def predict_stationary(model, result, t, *, t_impact: float = 0.0, which: int = -1):

@@ -131,6 +131,50 @@ def _roots_1d(fun, lo, hi, n=400, logscale=True):
     return out
 
 
+def _check_order(order) -> None:
+    if isinstance(order, bool) or order not in (1, 2):
+        raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
+
+
+def _check_domain(domain) -> tuple[float, float]:
+    """``(lo, hi)`` with 0 < lo < hi, both finite, or a clear error."""
+    try:
+        lo, hi = (float(x) for x in domain)
+    except (TypeError, ValueError):
+        raise VibroImpactError("domain must be a pair (low, high) of real amplitudes with "
+                               f"0 < low < high, got {domain!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise VibroImpactError(f"domain = ({lo:g}, {hi:g}) is not valid: it must be finite with "
+                               "0 < low < high (amplitudes/energies are positive)")
+    return lo, hi
+
+
+def _trivial_note(model, lam: float) -> str:
+    """What the trivial solution A1 = 0 of the van der Pol slow flow means for ``model``."""
+    head = ("A1 = 0 is outside the domain of the averaging theorem (A >> |Delta| fails); it is "
+            "the slow flow's trivial solution, ")
+    head += ("stable in the slow flow (small motions die out)" if lam < 0 else
+             "unstable in the slow flow (small motions grow: self-excitation towards the "
+             "nontrivial solution)" if lam > 0 else "neutral in the slow flow")
+    if model is None or len(model.stops) != 1:
+        return head
+    st = model.stops[0]
+    d = model.stop_position(0)
+    gap = st.sign * (0.0 - d)  # > 0: the equilibrium s = 0 is on the free side of the stop
+    delta = model.values.get("Delta")
+    dtext = f"Delta = {delta:g}" if delta is not None else f"stop at s = {d:g}"
+    if gap > 0:
+        rest = (f"; at rest ({dtext}) the mass sits at its equilibrium s = 0 without touching "
+                f"the {st.side} stop at s = {d:g}")
+    elif gap == 0:
+        rest = (f"; at rest ({dtext}) the equilibrium s = 0 is on the {st.side} stop "
+                "(grazing)")
+    else:
+        rest = (f"; at rest ({dtext}, pre-compressed) the equilibrium s = 0 lies beyond the "
+                f"{st.side} stop, so the mass rests pressed on the stop at s = {d:g}")
+    return head + rest
+
+
 def stationary(model, order: int | None = None, *, second_order: str = "perturbative",
                domain: tuple[float, float] | None = None, params=None,
                transformation=None) -> Stationary:
@@ -138,8 +182,9 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
 
     Parameters
     ----------
-    model : ImpactOscillator or SlowFlow
-        A model with bound parameter values (the transformation and the averaging are derived
+    model : ImpactOscillator, SlowFlow or str
+        A catalogue name or a TOML model file (:func:`vibroimpact.model_file.resolve_model`),
+        a model with bound parameter values (the transformation and the averaging are derived
         from it), or a slow flow from :func:`vibroimpact.average` (then pass ``params``; the
         frequency assumes the van der Pol time t = phi - theta unless ``transformation`` is
         given, and the impact speed and validity need ``transformation``).
@@ -151,20 +196,33 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), the
         slip limit of Eq. 49).
     params : mapping, optional
-        Parameter values by name (slow-flow input only).
+        Parameter values by name. For a slow flow: the values of its parameters. For a model
+        (or a catalogue name / model file): applied through ``model.with_params(**params)``,
+        which validates names and ranges (an unknown name or a value out of range raises).
     transformation : Transformed, optional
         The transformation the slow flow came from (slow-flow input only).
 
     Returns
     -------
     Stationary
+        Every nontrivial solution's ``conditions`` (and the result's ``message``, status
+        ``"warning"``) say when a declared small parameter (``Parameter.small``, 1 - R) exceeds
+        0.2: the averaging theorem assumes them << 1.
     """
     from ..averaging import SlowFlow, average
-    from .predict import kind_of, transformed
+    from ..model import ImpactOscillator
+    from .predict import check_order_available, kind_of, small_parameter_conditions, transformed
 
+    if isinstance(model, str):
+        # a catalogue name or a TOML model file; params (if any) are its parameter values
+        from ..model_file import resolve_model
+
+        model = resolve_model(model, dict(params or {}))
+        params = None
     if isinstance(model, SlowFlow):
         sl = model
         order = sl.order if order is None else order
+        _check_order(order)
         if order > sl.order:
             raise VibroImpactError(f"the slow flow has order {sl.order} < {order}")
         tr = transformation
@@ -176,25 +234,35 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if missing:
             raise VibroImpactError(f"stationary(slow_flow) needs params for {missing}")
         model_name = tr.model.name if tr is not None else "slow flow"
-    else:
+        oscillator = tr.model if tr is not None else None
+    elif isinstance(model, ImpactOscillator):
         order = 1 if order is None else order
+        _check_order(order)
+        if transformation is not None:
+            raise VibroImpactError("transformation is for a slow-flow input only; a model is "
+                                   "transformed by stationary() itself")
+        if params:
+            # applied (and validated against the parameter ranges) through with_params
+            model = model.with_params(**dict(params))
         tr = None
         values = dict(model.values)
         model_name = model.name
-    if order not in (1, 2):
-        raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
+        oscillator = model
+    else:
+        raise VibroImpactError(
+            "model must be an ImpactOscillator (see vibroimpact.model), a SlowFlow (see "
+            "vibroimpact.average) or a catalogue name / model file, got "
+            f"{type(model).__name__}")
     if second_order not in ("perturbative", "root"):
         raise VibroImpactError("second_order must be 'perturbative' or 'root', "
                                f"got {second_order!r}")
+    if domain is not None:
+        domain = _check_domain(domain)
     if not isinstance(model, SlowFlow):
-        if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
-            # fail fast: the first-order average already needs quadrature, so no closed
-            # form exists for the second order (the engine would try sympy.integrate)
-            raise VibroImpactError(
-                f"order {order} is not available for model {model.name!r}: its average has "
-                "no closed form (first order uses quadrature); use order=1")
+        check_order_available(model, order)
         tr = transformed(model, order)
         sl = average(tr.standard_form, order)
+    not_small = small_parameter_conditions(oscillator) if oscillator is not None else []
     params = {s.name: float(values[s.name]) for s in sl.parameters}
     pv = [params[s.name] for s in sl.parameters]
     xs = sl.x
@@ -284,9 +352,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         a0 = 1e-9
         if abs(E1(a0)) <= 10 * a0 * abs(dE(a0, 1)) + 1e-14:  # E1(A) -> 0 as A -> 0
             lam = float(dE(a0, 1))
-            conds = ("A1 = 0 is outside the domain of the averaging theorem (A >> |Delta| fails); "
-                     "it is the slow flow's trivial solution: for Delta > 0 the mass rests at "
-                     "its equilibrium s = 0 without touching the stop",)
+            conds = (_trivial_note(oscillator, lam),)
             sols.append(StationarySolution(
                 kind="trivial", x={str(xs[ia]): 0.0}, x_first={str(xs[ia]): 0.0},
                 eigenvalues=(lam,), stable=lam < 0, frequency=math.nan, impact_speed=0.0,
@@ -332,6 +398,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             omega = 2 * np.pi / T
         imp = impact_speed(x)
         conds = list(tr.validity(x.reshape(n, 1))) if tr is not None else []
+        conds += not_small  # a warning: the solution exists, its error bound does not hold
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(
             kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
@@ -341,7 +408,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     status = "ok" if not msgs else "warning"
     if not any(s.kind == "nontrivial" for s in sols):
         status, msgs = "none", ["no nontrivial stationary solution on the domain "
-                                f"[{lo:.3g}, {hi:.3g}]"]
+                                f"[{lo:.3g}, {hi:.3g}]", *not_small]
     return Stationary(model=model_name, params=dict(values), order=order,
                       second_order=second_order, solutions=tuple(sols), slow_flow=sl,
                       status=status, message="; ".join(dict.fromkeys(msgs)) or "ok")

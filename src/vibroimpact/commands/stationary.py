@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..cli import EXIT_OK, _assignment
+from ..cli import EXIT_ERROR, EXIT_OK, _assignment
 
 
 def _orders(text: str) -> list[int]:
@@ -90,19 +90,24 @@ def run(args) -> int:
             s0, v0, sim_to_stat = start
             _, meas = sim_to_stat(m, s0, v0, t_chunk=1000.0, t_max=args.t_max, tol=1e-7,
                                   window=100)
+    # a simulation that did not settle (or has no impacts) measures nothing to compare with
+    unsettled = meas is not None and not (meas.stationary and meas.n_impacts > 0)
     if args.json:
         data = {"model": m.name, "parameters": dict(m.values),
                 "orders": [r.to_dict() for r in results],
                 "unavailable": {str(k): v for k, v in skipped.items()}}
         if meas is not None:
             data["simulation"] = meas.to_dict()
+        if unsettled:
+            data["simulation_error"] = f"not stationary: {meas.message}"
+        elif meas is not None:
             for od in data["orders"]:
                 for sol in od["solutions"]:
                     if sol["kind"] == "nontrivial":
                         sol["impact_speed_error"] = sol["impact_speed"] - meas.impact_speed
                         sol["frequency_error"] = sol["frequency"] - meas.frequency
         print(json.dumps(data, indent=2, default=float))
-        return EXIT_OK
+        return EXIT_ERROR if unsettled else EXIT_OK
     params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
     print(f"model      {m.name}  ({params})")
     for r in results:
@@ -123,6 +128,10 @@ def run(args) -> int:
         print()
         if meas is None:
             print("simulation  skipped (no nontrivial stationary solution to start from)")
+        elif unsettled:
+            print(f"simulation  not stationary: {meas.message} (status {meas.status}, "
+                  f"{meas.n_impacts} impacts, t = {meas.t_end:g}); no errors to report")
+            return EXIT_ERROR
         else:
             print(f"simulation  {meas.status}: |v-| = {meas.impact_speed:.6g}, "
                   f"omega = {meas.frequency:.6g} (last {meas.n_impacts} impacts, "
