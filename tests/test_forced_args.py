@@ -160,7 +160,7 @@ def test_shared_helpers_replace_the_copies():
     from vibroimpact.forced.response import _split_curve
 
     src = inspect.getsource(response)
-    assert src.count("stab[i] != stab[start]") == 1 and src.count("_split_curve(") == 4
+    assert src.count("stab[i] != stab[start]") == 1 and src.count("_branches_of(") == 4
     assert "stationary_points(self" in inspect.getsource(clearance.ClearanceFlow.predict)
     assert "stationary_points(self" in inspect.getsource(response._Flow.predict)
     assert inspect.getsource(transform).count("sp.expand_trig(sp.expand(e))") == 1
@@ -185,3 +185,14 @@ def test_shared_helpers_replace_the_copies():
                  branches, folds)
     assert [b.stable for b in branches] == [False, True] and folds == [("fold", 1)]
     assert len(branches[0].omega) == 3 and len(branches[1].omega) == 2
+
+
+def test_exact_errors_validates_its_arguments():
+    from vibroimpact.forced import exact_errors
+
+    with pytest.raises(VibroImpactError, match="got NoneType"):
+        exact_errors(None, [1.9])
+    with pytest.raises(VibroImpactError, match="n must be an integer 1..12"):
+        exact_errors(STOP, [1.9], n=0)
+    with pytest.raises(VibroImpactError, match="order must be 1 or 2"):
+        exact_errors(STOP, [1.9], order=3)

@@ -463,7 +463,6 @@ def _correct(F, J, pred, t):
 
 def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
     """Pseudo-arclength continuation of H(A, chi; W) = 0 in y = (W, A, chi), both ways."""
-    (wlo, whi), (alo, ahi) = box
     sc = np.array([scale[0], scale[1], 1.0])
 
     def Hs(z):
@@ -475,9 +474,19 @@ def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
         J = flow.jac(y[1], y[2], y[0])          # columns A, chi, W
         return np.array([J[:, 2], J[:, 0], J[:, 1]]).T * sc
 
+    return _continue(Hs, Js, y0, sc, box, h0, max_steps)
+
+
+def _continue(F, J, y0, sc, box, h0, max_steps):
+    """Pseudo-arclength continuation of ``F(z) = 0`` (m equations, m + 1 unknowns) through
+    ``y0`` in both directions, in scaled coordinates ``z = y / sc`` (``J``: the m x (m + 1)
+    Jacobian in z).  Stops when (y[0], y[1]) = (Omega, A) leaves ``box`` or the curve closes.
+    Returns ``(points y, closed)``."""
+    (wlo, whi), (alo, ahi) = box
+
     def tangent(z, prev=None):
-        J = Js(z)
-        t = np.cross(J[0], J[1])
+        Jz = np.atleast_2d(np.asarray(J(z), float))
+        t = np.array([-Jz[0, 1], Jz[0, 0]]) if len(Jz) == 1 else np.cross(Jz[0], Jz[1])
         nt = np.linalg.norm(t)
         if nt == 0:
             return None
@@ -497,7 +506,7 @@ def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
         pts = [z * sc]
         h = h0
         for _ in range(max_steps):
-            x, ok = _correct(Hs, Js, z + h * t, t)
+            x, ok = _correct(F, J, z + h * t, t)
             if not ok or np.linalg.norm(x - z) > 2.5 * h:
                 h *= 0.5
                 if h < 1e-7:
@@ -513,7 +522,7 @@ def _trace_curve3(flow, y0, box, h0, scale, max_steps=4000):
             if not (wlo <= y[0] <= whi and alo <= y[1] <= ahi):
                 break
             if len(pts) > 10 and np.linalg.norm((z - z0)[:2]) < 0.5 * h:
-                return np.array(pts), True
+                return np.array(pts), True  # closed curve
         halves.append(np.array(pts))
     if len(halves) == 1:
         return halves[0], False
@@ -542,18 +551,12 @@ def _second_order(out, model, first, n, order, box, scale, d_eff, grazing_ratio,
             continue
         pts, _ = _trace_curve3(flow, (w, c[0], c[1]), box, h0, scale)
         curves.append(pts)
-    branches, folds = [], []
-    for ci, pts in enumerate(curves):
-        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
-                  & (pts[:, 1] <= ahi)]
-        if len(pts) < 2:
-            continue
-        info = [flow.point(a, w, chi) for w, a, chi in pts]
-        _split_curve(ci, pts, info, np.array([_wrap(x) for x in pts[:, 2]]),
-                     lambda i, det, pts=pts: _refine_fold3(flow, pts[i], pts[i + 1], det[i],
-                                                           det[i + 1]),
-                     lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin),
-                     branches, folds)
+    branches, folds = _branches_of(
+        curves, lambda p: (p[:, 0] >= wlo) & (p[:, 0] <= whi) & (p[:, 1] > alo) & (p[:, 1] <= ahi),
+        lambda p: flow.point(p[1], p[0], p[2]),
+        lambda pts, info: np.array([_wrap(x) for x in pts[:, 2]]),
+        lambda pts, i, det: _refine_fold3(flow, pts[i], pts[i + 1], det[i], det[i + 1]),
+        lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin))
     peak = None
     for pts in curves:
         i = int(np.argmax(pts[:, 1]))
@@ -640,61 +643,17 @@ def _newton2(F, Jf, y, tol=1e-13, maxit=40):
 
 def _trace_curve(flow, y0, box, h0, scale, max_steps=4000):
     """Pseudo-arclength continuation of N(A, W) = 0 from y0 = (W, A), both directions."""
-    (wlo, whi), (alo, ahi) = box
-    sx, sy = scale
+    sc = np.array(scale, float)
 
-    def F(y):
-        return flow.N(y[1], y[0])
+    def F(z):
+        return [flow.N(z[1] * sc[1], z[0] * sc[0])]
 
-    def grad(y):
+    def grad(z):
         # in scaled coordinates u = W/sx, w = A/sy
-        return np.array([flow.NW(y[1], y[0]) * sx, flow.NA(y[1], y[0]) * sy], float)
+        W, A = z * sc
+        return [[flow.NW(A, W) * sc[0], flow.NA(A, W) * sc[1]]]
 
-    def tangent(y, prev=None):
-        g = grad(y)
-        t = np.array([-g[1], g[0]])
-        nt = np.linalg.norm(t)
-        if nt == 0:
-            return None
-        t /= nt
-        if prev is not None and np.dot(t, prev) < 0:
-            t = -t
-        return t
-
-    halves = []
-    for direction in (1.0, -1.0):
-        y = np.array(y0, float)
-        t = tangent(y)
-        if t is None:
-            break
-        t = direction * t
-        pts = [y.copy()]
-        h = h0
-        for _ in range(max_steps):
-            ys = np.array([y[0] / sx, y[1] / sy])
-            z, ok = _correct(lambda z: [F(np.array([z[0] * sx, z[1] * sy]))],
-                             lambda z: [grad(np.array([z[0] * sx, z[1] * sy]))], ys + h * t, t)
-            if not ok or np.linalg.norm(z - ys) > 2.5 * h:
-                h *= 0.5
-                if h < 1e-7:
-                    break
-                continue
-            ynew = np.array([z[0] * sx, z[1] * sy])
-            tn = tangent(ynew, t)
-            if tn is None:
-                break
-            y, t = ynew, tn
-            pts.append(y.copy())
-            h = min(h * 1.3, h0)
-            if not (wlo <= y[0] <= whi and alo <= y[1] <= ahi):
-                break
-            if len(pts) > 10 and np.hypot((y[0] - y0[0]) / sx, (y[1] - y0[1]) / sy) < 0.5 * h:
-                halves.append(np.array(pts))
-                return np.array(pts), True  # closed curve
-        halves.append(np.array(pts))
-    if len(halves) == 1:
-        return halves[0], False
-    return np.vstack([halves[1][::-1], halves[0][1:]]), False
+    return _continue(F, grad, y0, sc, box, h0, max_steps)
 
 
 #: highest resonance index averaged by :func:`frequency_response` (symbolic cost grows with n)
@@ -965,17 +924,11 @@ def _one_stop_response(model, W, P, fac, *, n, A_range, exact, simulate, sim_tim
                     covered[j] = True
         covered[k] = True
     # ------------------------------------------------------------- stability, branches, folds
-    branches, folds = [], []
-    for ci, pts in enumerate(curves):
-        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > alo)
-                  & (pts[:, 1] <= ahi)]
-        if len(pts) < 2:
-            continue
-        info = [flow.point(a, w) for w, a in pts]
-        _split_curve(ci, pts, info, np.array([i[0] for i in info]),
-                     lambda i, det, pts=pts: _refine_fold(flow, pts[i], pts[i + 1]),
-                     lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin),
-                     branches, folds)
+    branches, folds = _branches_of(
+        curves, lambda p: (p[:, 0] >= wlo) & (p[:, 0] <= whi) & (p[:, 1] > alo) & (p[:, 1] <= ahi),
+        lambda p: flow.point(p[1], p[0]), _chi_of_info,
+        lambda pts, i, det: _refine_fold(flow, pts[i], pts[i + 1]),
+        lambda w, a: _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, fl_lin))
     folds = sorted(folds, key=lambda f: f.omega)
     peak = _peak(flow, curves, box)
     backbone = _backbone(flow, n, alo, max(ahi, amax), wlo, whi)
@@ -1000,6 +953,24 @@ def _one_stop_response(model, W, P, fac, *, n, A_range, exact, simulate, sim_tim
         out = _with_simulation(out, model, flow, n, np.linspace(wlo, whi, m_sim), sim_time,
                                fl_lin)
     return out
+
+
+def _chi_of_info(pts, info):
+    return np.array([i[0] for i in info])
+
+
+def _branches_of(curves, keep, point, chi_of, refine, flag_of):
+    """Branches and folds of traced curves: the points with ``keep(pts)`` (a mask), each point
+    ``point(row) -> (chi, eigenvalues, det, trace)``, cut by :func:`_split_curve`."""
+    branches, folds = [], []
+    for ci, pts in enumerate(curves):
+        pts = pts[keep(pts)]
+        if len(pts) < 2:
+            continue
+        info = [point(p) for p in pts]
+        _split_curve(ci, pts, info, chi_of(pts, info),
+                     lambda i, det, pts=pts: refine(pts, i, det), flag_of, branches, folds)
+    return branches, folds
 
 
 def _split_curve(ci, pts, info, chi, refine, flag_of, branches, folds):
@@ -1359,6 +1330,10 @@ def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1)
     One row per predicted or exact point: ``A_pred``, ``A_exact`` (psi-mean), ``chi_pred``,
     ``chi_exact``, ``error_A``, ``error_phase``, ``stable_pred``, ``stable_exact``, ``note``.
     """
+    check_model(model)
+    n = _index_arg("n", n, MAX_INDEX)
+    if isinstance(order, bool) or order not in (1, 2):
+        raise ResponseError(f"order must be 1 or 2, got {order!r}")
     first = _Flow(model, n)
     flow = first if order == 1 else _FlowN(model, n, order, first)
     W = first.Wsym.name
@@ -1436,15 +1411,10 @@ def _clearance_response(model, W, *, n, A_range, exact, simulate, sim_time, graz
             f.append("coexists-nonimpacting")
         return ",".join(f)
 
-    branches, folds = [], []
-    for ci, pts in enumerate(curves):
-        pts = pts[(pts[:, 0] >= wlo) & (pts[:, 0] <= whi) & (pts[:, 1] > lo) & (pts[:, 1] < hi)]
-        if len(pts) < 2:
-            continue
-        info = [flow.point(a, w) for w, a in pts]
-        _split_curve(ci, pts, info, np.array([i[0] for i in info]),
-                     lambda i, det, pts=pts: _refine_fold(flow, pts[i], pts[i + 1]), flag_of,
-                     branches, folds)
+    branches, folds = _branches_of(
+        curves, lambda p: (p[:, 0] >= wlo) & (p[:, 0] <= whi) & (p[:, 1] > lo) & (p[:, 1] < hi),
+        lambda p: flow.point(p[1], p[0]), _chi_of_info,
+        lambda pts, i, det: _refine_fold(flow, pts[i], pts[i + 1]), flag_of)
     warnings = []
     graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
     if graz:
