@@ -188,3 +188,17 @@ def test_reproduce_all(capsys, tmp_path):
     for p in written:
         assert (out_dir / p.rsplit("/", 1)[-1]).stat().st_size > 0
     assert "reproduce" in err  # the tqdm progress bar goes to stderr
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "oscillator-stop", "--s0", "0.5", "--v0", "0", "--t-end", "1", "--plot",
+     "PLOT.xyz"],
+    ["response", "forced-stop", "--omega", "1.9:2.1:10", "--exact", "0", "--plot", "PLOT.xyz"],
+])
+def test_unsupported_plot_format_is_one_line(argv, tmp_path, capsys):
+    # found by review: matplotlib's "Format 'xyz' is not supported" used to surface as a traceback
+    argv = [a.replace("PLOT", str(tmp_path / "p")) for a in argv]
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 1 and "unsupported format .xyz" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1

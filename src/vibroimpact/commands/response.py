@@ -94,9 +94,11 @@ def run(args) -> int:
     if args.plot:
         from matplotlib.figure import Figure
 
+        from ..plotting import save_figure
+
         fig = Figure(figsize=(8.0, 4.5), layout="constrained")
         r.plot(fig.add_subplot())
-        fig.savefig(args.plot, dpi=130)
+        save_figure(fig, args.plot, dpi=130)
         files.append(args.plot)
     if args.csv:
         r.to_csv(args.csv)
