@@ -10,6 +10,8 @@ from .. import __version__
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from . import _impact as K
+from ._stitching import KIND_CONSTANT, KIND_OSCILLATOR
+from ._stitching import stitch as stitch_kernel
 from .trajectory import Impacts, Trajectory, _Hermite, _LinearFlight, _RKDense
 
 METHODS = ("auto", "stitch", "dopri5", "dop853", "scipy")
@@ -17,8 +19,6 @@ METHODS = ("auto", "stitch", "dopri5", "dop853", "scipy")
 
 def _stitch_kind(model: ImpactOscillator):
     """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
-    from ._stitching import KIND_CONSTANT, KIND_OSCILLATOR
-
     lin = model.numeric.linear
     if lin is None:
         return None
@@ -154,7 +154,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         n_cap = int(min(1 << 22, (t_end - t0) / min(h_max, 1.0, 2.0 * rtol**q) + 64))
     rec = np.empty((5, n_cap))
     m_dense = 7 if method == "dop853" else 4
-    dco = np.zeros((2 * m_dense, n_cap if dense_output and method != "stitch" else 0))
+    # the kernel writes column n for every record n >= 1 it makes (columns 0, 1: set here)
+    dco = np.empty((2 * m_dense, n_cap if dense_output and method != "stitch" else 0))
+    dco[:, :2] = 0.0
     imp = np.empty((4, int(min(256, imp_cap))))
     cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
     rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if state[4] >= 0 else 0.0)
@@ -166,13 +168,12 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     h = min(h_max, 0.5 * rtol ** (0.125 if method == "dop853" else 0.2))  # first trial step
     if method == "stitch":
         kd, f0, k, c = kind
-        from ._stitching import stitch as kernel_stitch
     else:
         integrate = _kernels(model).integrate
     while True:
         state[3] = h
         if method == "stitch":
-            status = kernel_stitch(state[0], state[1], state[2], t_end, kd, f0, k, c, pos, sign,
+            status = stitch_kernel(state[0], state[1], state[2], t_end, kd, f0, k, c, pos, sign,
                                    R, chatter_v, vlim, rec, imp, cnt, state)
         else:
             status = integrate(state[0], state[1], state[2], state[3], t_end, p, pos, sign, R,
