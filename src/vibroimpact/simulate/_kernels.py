@@ -11,8 +11,8 @@ quartic continuous extension of DOPRI5), then re-stepped exactly to the root. Gr
 whose end points are both admissible is still searched for an interior minimum of ``g_i`` at the
 zero of the velocity interpolant, so a touch-and-leave inside one step is not missed. What can
 still be missed: two separate excursions beyond a stop within one step; steps are limited by
-the local rate sqrt|dF/ds| + |dF/dv| (at most about a radian of the motion per step) to exclude
-that.
+the local rate sqrt|dF/ds| + |dF/dv| (at most 2 rad of the motion per step, less than the pi
+between velocity zeros) to exclude that.
 """
 
 import math
@@ -265,8 +265,9 @@ def _first_contact(s0, v0, s1, v1, w, m, sign, pos):
     """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
 
     The velocity towards the stop changes sign at most once per step (steps are kept below
-    about a radian of the local motion), so g is monotone on each side of that zero; this
-    catches the grazing case (both end points admissible, interior minimum beyond the stop).
+    2 rad of the local motion, less than the pi between velocity zeros), so g is monotone on
+    each side of that zero; this catches the grazing case (both end points admissible,
+    interior minimum beyond the stop).
     """
     os_, ov = W_DENSE, W_DENSE + m
     g1 = sign * (s1 - pos)
@@ -401,9 +402,10 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         if nsteps >= max_steps:
             status = MAX_STEPS
             break
-        # at most ~1 rad of the local motion per step (see rate() in codegen)
+        # at most 2 rad (< pi) of the local motion per step (see rate() in codegen): one
+        # velocity zero per step at most, as the event location assumes
         r = rate(t, s, v, p)
-        h = min(h, h_max, t_end - t, 1.0 / r if r > 0.0 else h_max)
+        h = min(h, h_max, t_end - t, 2.0 / r if r > 0.0 else h_max)
         if h <= 1e-14 * max(1.0, abs(t)):
             if t_end - t <= 1e-14 * max(1.0, abs(t)):
                 status = DONE

@@ -60,8 +60,8 @@ def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
     printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
     body = lines[2:]
     lines.append(f"    return float({printer.doprint(F.xreplace(names))})")
-    # local rate sqrt|dF/ds| + |dF/dv|: the kernel keeps rate * h <= 1, so the motion turns
-    # through at most about a radian per step (one velocity zero at most: grazing detection)
+    # local rate sqrt|dF/ds| + |dF/dv|: the kernel keeps rate * h <= 2 < pi, so the motion
+    # turns through less than half a period per step (one velocity zero at most: grazing)
     dFs = sp.diff(F, s_sym).replace(sp.DiracDelta, lambda *a: sp.Integer(0))
     dFv = sp.diff(F, v_sym).replace(sp.DiracDelta, lambda *a: sp.Integer(0))
     rate = sp.sqrt(sp.Abs(dFs)) + sp.Abs(dFv)

@@ -59,8 +59,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         for rtol < 1e-8 and dopri5 otherwise.
     max_step : float, optional
         Largest integrator step (default: none). Independently, every step is kept below
-        1 / (sqrt|dF/ds| + |dF/dv|), about a radian of the local motion, because the grazing
-        detection assumes the velocity changes sign at most once per step.
+        2 / (sqrt|dF/ds| + |dF/dv|), 2 rad of the local motion (less than the pi between
+        velocity zeros), because the grazing detection assumes the velocity changes sign at
+        most once per step.
     chatter_velocity : float, optional
         Rebound speed below which a chatter sequence (flights shrinking geometrically towards
         the stop, force pushing into it) is summed in closed form and the mass put at rest on
