@@ -622,10 +622,19 @@ def _cpu_count() -> int:
         return os.cpu_count() or 1
 
 
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def process_context():
     """The multiprocessing context of the process executor: forkserver (with vibroimpact
     preloaded, so workers start as cheap forks of an import-only server) where available,
     else spawn. Never fork: numba's threading layers and LLVM state do not survive it."""
+    # One task at a time per worker: its BLAS/OpenMP libraries get one thread each, so that N
+    # workers use N cores (left as they are if the user set them). Oversubscribed, the Fig. 10
+    # benchmark ran at 1.5x on 2 cores instead of 2.0x. The variables must be in place before
+    # the forkserver (or a spawned worker) starts and imports numpy.
+    for var in _THREAD_VARS:
+        os.environ.setdefault(var, "1")
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
