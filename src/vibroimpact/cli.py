@@ -52,6 +52,17 @@ def _number(text: str) -> float:
         raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
+def add_model_arguments(p: argparse.ArgumentParser, *, example: str = "beta=0.01",
+                        verb: str = "set") -> None:
+    """MODEL (a catalogue name or a TOML model file) and the repeatable --set NAME=VALUE,
+    shared by every command that takes a model."""
+    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or path of a TOML "
+                   "model file (see examples/duffing_stop.toml)")
+    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
+                   metavar="NAME=VALUE",
+                   help=f"{verb} a parameter (repeatable), e.g. --set {example}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (built on demand, never at import)."""
     from . import __version__
@@ -71,10 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="simulate a catalogue model or a model file",
                        description="Event-driven simulation of a catalogue model or a TOML user "
                        "model file from (s0, v0) at t = 0 to t_end; prints a summary.")
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or path of a TOML "
-                   "model file (see examples/duffing_stop.toml)")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set beta=0.01")
+    add_model_arguments(p)
     p.add_argument("--s0", type=_number, required=True, help="initial displacement")
     p.add_argument("--v0", type=_number, required=True, help="initial velocity")
     p.add_argument("--t-end", dest="t_end", type=_number, required=True, help="final time (> 0)")

@@ -13,7 +13,7 @@ import json
 
 import sympy as sp
 
-from ..cli import EXIT_OK, _assignment
+from ..cli import EXIT_OK, add_model_arguments
 
 
 def _order(text: str) -> int:
@@ -41,9 +41,7 @@ def add_parser(subparsers) -> None:
         "small jumps (unfolding + van der Pol / velocity / energy variables, derived from the "
         "model) and average it to order N; prints the chain, the unfolded system, the standard "
         "form and the slow flow.")
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or a TOML model file")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set beta=0.01")
+    add_model_arguments(p)
     p.add_argument("--order", type=_order, default=1, help="averaging order N (default 1)")
     p.add_argument("--small", action="append", metavar="NAME",
                    help="declare a parameter small (repeatable; default: the parameters the "

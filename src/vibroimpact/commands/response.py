@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..cli import EXIT_ERROR, EXIT_OK, _assignment
+from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
 def _omega(text: str) -> np.ndarray:
@@ -51,9 +51,7 @@ def add_parser(subparsers) -> None:
         "Omega ~ n found by the engine (for forced-stop: n = 2, 4, ...): all branches with "
         "their stability, folds, peak, backbone; compared with exact periodic orbits (shooting "
         "on the impact map) and, with --simulate, simulated sweeps up and down in Omega.")
-    p.add_argument("model", help="catalogue name (e.g. forced-stop) or .toml model file")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE", help="set a parameter (repeatable), e.g. --set q=0.02")
+    add_model_arguments(p, example="q=0.02")
     p.add_argument("--omega", type=_omega, required=True, metavar="LO:HI:NUM",
                    help="forcing frequencies, finite 0 < LO < HI, NUM >= 2, e.g. 1.8:2.2:200; "
                    "a value starting with '-' (negative or lower bound) must be given as "

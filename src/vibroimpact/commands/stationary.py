@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..cli import EXIT_ERROR, EXIT_OK, _assignment
+from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
 def _orders(text: str) -> list[int]:
@@ -33,9 +33,7 @@ def add_parser(subparsers) -> None:
         "transformation + averaging): amplitude or energy, stability (eigenvalues of the slow "
         "flow Jacobian), frequency and the impact speed they predict, at each order. With "
         "--simulate, the simulated stationary motion and the errors.")
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or a TOML model file")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE", help="set a parameter (repeatable)")
+    add_model_arguments(p)
     p.add_argument("--order", type=_orders, default=[1, 2], metavar="1,2",
                    help="averaging orders (default 1,2)")
     p.add_argument("--second-order", choices=("perturbative", "root"), default="perturbative",

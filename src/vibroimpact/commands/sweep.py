@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from ..cli import EXIT_ERROR, EXIT_OK, _assignment, _number
+from ..cli import EXIT_ERROR, EXIT_OK, _number, add_model_arguments
 
 _WHAT = ("both", "simulate", "stationary")
 
@@ -79,12 +79,10 @@ def add_parser(subparsers) -> None:
         "stationary predictions of order 1, 2, or both. Points run on local processes "
         "(default), serially, or on a dask cluster; with --out the rows are written as they "
         "finish and a re-run resumes where an interrupted one stopped.")
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or model file")
+    add_model_arguments(p, example="R=0.99", verb="fix")
     p.add_argument("--vary", action="append", type=_vary, default=[], required=True,
                    metavar="NAME=SPEC", help="a grid axis (repeatable): START:STOP:NUM "
                    "(linspace), START:STOP:NUM:log, or V1,V2,...; e.g. Delta=0.0025:0.2:40")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE", help="fix a parameter (repeatable), e.g. --set R=0.99")
     p.add_argument("--what", choices=_WHAT, default="both",
                    help="simulate (to stationarity, measured), stationary (predictions) or "
                    "both (default)")
