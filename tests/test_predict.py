@@ -163,6 +163,15 @@ def test_compare_refuses_other_model_or_parameters(pair):
         compare(pred, fs)
 
 
+def test_compare_refuses_another_initial_state(pair):
+    m, pred, _ = pair
+    other = vi.simulate(m, 0.1, 1.0, 10.0)
+    with pytest.raises(VibroImpactError, match=r"starts from \(t0, s0, v0\) = \(0, 0, 1\) but "
+                       r"the trajectory from \(0, 0.1, 1\)"):
+        compare(pred, other)
+    assert pred.t0 == 0.0
+
+
 def test_compare_says_when_the_horizon_is_shortened(pair):
     m, pred, traj = pair
     assert not compare(pred, traj).horizon_shortened

@@ -88,6 +88,13 @@ def _check_pair(prediction, trajectory) -> None:
     if diff:
         raise VibroImpactError("the prediction and the trajectory have different parameter "
                                f"values: {'; '.join(diff)}; compare like with like")
+    start = (float(trajectory.t[0]), float(trajectory.s[0]), float(trajectory.v[0]))
+    if not all(math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12) for a, b in
+               zip(start, (prediction.t0, prediction.s0, prediction.v0), strict=True)):
+        raise VibroImpactError(
+            "the prediction starts from (t0, s0, v0) = "
+            f"({prediction.t0:g}, {prediction.s0:g}, {prediction.v0:g}) but the trajectory "
+            f"from ({start[0]:g}, {start[1]:g}, {start[2]:g}): compare like with like")
 
 
 def compare(prediction, trajectory, *, horizon: float | None = None,

@@ -145,6 +145,9 @@ class Prediction:
     status : str
         ``"ok"`` or ``"warning"``.
     message : str
+    s0, v0, t0 : float
+        The initial state the prediction starts from (``compare`` checks it against the
+        trajectory's).
     """
 
     t: np.ndarray
@@ -162,6 +165,7 @@ class Prediction:
     message: str
     s0: float = 0.0
     v0: float = 0.0
+    t0: float = 0.0
 
 
 def _t_star(model, x1_path, t_path, kind) -> float:
@@ -239,64 +243,68 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     pvec = sl._param_args(params)
     from scipy.integrate import solve_ivp
 
-    T = float(t[-1]) - t0
-    if kind_of(tr) == "vdp":
-        # psi runs at ~unit speed; integrate slow flow in psi over [phi0, phi0 + 1.3 T + 2 pi]
-        span = (phi0, phi0 + 1.3 * T + 2 * np.pi)
-        sol = solve_ivp(lambda p, y: fn(p, y, 1.0, *pvec), span, x10, method="DOP853",
-                        rtol=rtol, atol=1e-12, dense_output=True)
+    # beyond t* the slow flow may leave its domain (A1 -> 0, NaN): that is detected and
+    # reported below as a validity condition, not as numpy floating-point warnings
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        T = float(t[-1]) - t0
+        if kind_of(tr) == "vdp":
+            # psi runs at ~unit speed; integrate slow flow in psi over [phi0, phi0 + 1.3 T + 2 pi]
+            span = (phi0, phi0 + 1.3 * T + 2 * np.pi)
+            sol = solve_ivp(lambda p, y: fn(p, y, 1.0, *pvec), span, x10, method="DOP853",
+                            rtol=rtol, atol=1e-12, dense_output=True)
 
-        def x_of(psi):
-            x1 = sol.sol(psi)
-            return x1, (sl.to_x(x1, psi, params=params) if order > 1 else x1)
+            def x_of(psi):
+                x1 = sol.sol(psi)
+                return x1, (sl.to_x(x1, psi, params=params) if order > 1 else x1)
 
-        psi = t + x0[1]  # t = psi - theta (theta0 = phi0 - t0); fixed point psi = t + theta(psi)
-        for _ in range(30):
-            x1, x = x_of(psi)
-            new = t + x[1]
-            if np.max(np.abs(new - psi)) < 1e-13:
+            # t = psi - theta (theta0 = phi0 - t0); fixed point psi = t + theta(psi)
+            psi = t + x0[1]
+            for _ in range(30):
+                x1, x = x_of(psi)
+                new = t + x[1]
+                if np.max(np.abs(new - psi)) < 1e-13:
+                    psi = new
+                    break
                 psi = new
-                break
-            psi = new
-        x1, x = x_of(psi)
-        _, s, v = tr.to_original(x, psi)
-        t_path = sol.t - sol.y[1]
-        ts = _t_star(model, sol.y, t_path, "vdp")
-        valid = tr.validity(x1)
-    else:
-        # energy form: integrate (E1, t) in z, interval by interval (jumps at pi/2 + j pi)
-        def rhs(z, y):
-            dx = fn(z, y[:-1], 1.0, *pvec)
-            xx = sl.to_x(y[:-1], z, params=params) if order > 1 and sl.u else y[:-1]
-            return np.concatenate([dx, np.atleast_1d(tr.rate(xx, z))])
+            x1, x = x_of(psi)
+            _, s, v = tr.to_original(x, psi)
+            t_path = sol.t - sol.y[1]
+            ts = _t_star(model, sol.y, t_path, "vdp")
+            valid = tr.validity(x1)
+        else:
+            # energy form: integrate (E1, t) in z, interval by interval (jumps at pi/2 + j pi)
+            def rhs(z, y):
+                dx = fn(z, y[:-1], 1.0, *pvec)
+                xx = sl.to_x(y[:-1], z, params=params) if order > 1 and sl.u else y[:-1]
+                return np.concatenate([dx, np.atleast_1d(tr.rate(xx, z))])
 
-        zs, ys = [], []
-        y = np.concatenate([x10, [t0]])
-        z = phi0
-        edge = -np.pi / 2 + np.pi * (np.floor((z + np.pi / 2) / np.pi) + 1)
-        while y[-1] < t[-1]:
-            sol = solve_ivp(rhs, (z, edge), y, method="DOP853", rtol=rtol, atol=1e-12,
-                            dense_output=True)
-            if not sol.success:
-                raise VibroImpactError(f"slow-flow integration failed: {sol.message}")
-            zz = np.linspace(z, edge, 65)
-            zs.append(zz)
-            ys.append(sol.sol(zz))
-            y = sol.y[:, -1]
-            z = edge
-            edge = z + np.pi
-            if len(zs) > 200000:
-                raise VibroImpactError("prediction did not reach t_end")
-        zz = np.concatenate(zs)
-        yy = np.concatenate(ys, axis=1)
-        tt = yy[-1]
-        zq = np.interp(t, tt, zz)
-        x1 = np.vstack([np.interp(t, tt, yy[i]) for i in range(len(x10))])
-        x = sl.to_x(x1, zq, params=params) if order > 1 and sl.u else x1
-        _, s, v = tr.to_original(x, zq)
-        psi = zq
-        ts = _t_star(model, yy[:-1], tt, "energy")
-        valid = tr.validity(x1)
+            zs, ys = [], []
+            y = np.concatenate([x10, [t0]])
+            z = phi0
+            edge = -np.pi / 2 + np.pi * (np.floor((z + np.pi / 2) / np.pi) + 1)
+            while y[-1] < t[-1]:
+                sol = solve_ivp(rhs, (z, edge), y, method="DOP853", rtol=rtol, atol=1e-12,
+                                dense_output=True)
+                if not sol.success:
+                    raise VibroImpactError(f"slow-flow integration failed: {sol.message}")
+                zz = np.linspace(z, edge, 65)
+                zs.append(zz)
+                ys.append(sol.sol(zz))
+                y = sol.y[:, -1]
+                z = edge
+                edge = z + np.pi
+                if len(zs) > 200000:
+                    raise VibroImpactError("prediction did not reach t_end")
+            zz = np.concatenate(zs)
+            yy = np.concatenate(ys, axis=1)
+            tt = yy[-1]
+            zq = np.interp(t, tt, zz)
+            x1 = np.vstack([np.interp(t, tt, yy[i]) for i in range(len(x10))])
+            x = sl.to_x(x1, zq, params=params) if order > 1 and sl.u else x1
+            _, s, v = tr.to_original(x, zq)
+            psi = zq
+            ts = _t_star(model, yy[:-1], tt, "energy")
+            valid = tr.validity(x1)
     valid = [*valid, *_no_motion_conditions(model, tr, s0, v0),
              *small_parameter_conditions(model)]
     s = np.asarray(s, dtype=float)
@@ -314,7 +322,8 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     return Prediction(t=t, s=s, v=v,
                       x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi), order=order,
                       model=model.name, params=dict(model.values), t_star=ts,
-                      validity=tuple(valid), status=status, message=msg, s0=s0, v0=v0)
+                      validity=tuple(valid), status=status, message=msg, s0=s0, v0=v0,
+                      t0=t0)
 
 
 def _no_motion_conditions(model, tr, s0: float, v0: float) -> list[str]:
