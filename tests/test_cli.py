@@ -202,3 +202,30 @@ def test_unsupported_plot_format_is_one_line(argv, tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 1 and "unsupported format .xyz" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def _strict_json(text):
+    """json.loads that refuses the NaN/Infinity literals standard JSON does not have."""
+    def refuse(c):
+        raise ValueError(f"non-standard JSON constant {c}")
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("argv", [
+    ["models", "--json"],
+    ["simulate", "friction-stop", "--s0", "0", "--v0", "0.1", "--t-end", "20", "--json"],
+    ["average", "oscillator-stop", "--order", "2", "--json"],
+    # the trivial stationary solution has no frequency (NaN): it must print as null
+    ["stationary", "friction-stop", "--order", "1,2", "--json"],
+    ["sweep", "friction-stop", "--vary", "Delta=0.02:0.05:2", "--what", "stationary",
+     "--workers", "1", "--json"],
+])
+def test_every_json_output_is_standard_json(capsys, tmp_path, argv):
+    if argv[0] == "sweep":
+        argv = [*argv, "--out", str(tmp_path / "sweep.csv")]
+    code, out, err = run(capsys, argv)
+    assert code == 0, err
+    data = _strict_json(out)
+    assert isinstance(data, dict) and data
+    if argv[0] == "stationary":
+        assert "null" in out and "NaN" not in out

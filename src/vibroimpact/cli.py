@@ -9,10 +9,11 @@ Nothing happens at import; :func:`main` is the entry point (``python -m vibroimp
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from collections.abc import Sequence
+
+from ._json import dumps
 
 PROG = "vibroimpact"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
@@ -149,7 +150,7 @@ def _models_data(name: str | None) -> dict:
 def _cmd_models(args) -> int:
     data = _models_data(args.name)
     if args.json:
-        print(json.dumps(data, indent=2))
+        print(dumps(data, indent=2))
         return EXIT_OK
     if args.name is not None:
         from .catalog import model
@@ -244,7 +245,7 @@ def _cmd_simulate(args) -> int:
         summ = traj.summary()
         if files:
             summ["files"] = files
-        print(json.dumps(summ, indent=2))
+        print(dumps(summ, indent=2))
     else:
         print(_format_summary(traj, files))
     if traj.status in _FAILED_STATUSES:

@@ -9,10 +9,10 @@ a TOML user model file.  A thin layer over :func:`vibroimpact.transform` and
 from __future__ import annotations
 
 import argparse
-import json
 
 import sympy as sp
 
+from .._json import dumps
 from ..cli import EXIT_OK, add_model_arguments
 
 
@@ -156,7 +156,7 @@ def run(args) -> int:
     tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
     sl = _average(average, tr.standard_form, args.order, args.method)
     if args.json:
-        print(json.dumps(_data(tr, sl), indent=2))
+        print(dumps(_data(tr, sl), indent=2))
     elif args.latex:
         print(_latex(tr, sl))
     else:

@@ -10,11 +10,11 @@ simulated sweeps up and down in Omega (``--simulate``).  ``--json`` prints the w
 from __future__ import annotations
 
 import argparse
-import json
 import math
 
 import numpy as np
 
+from .._json import dumps
 from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
@@ -104,7 +104,7 @@ def run(args) -> int:
     if args.json:
         d = r.to_dict()
         d["files"] = files
-        print(json.dumps(d, indent=1))
+        print(dumps(d, indent=1))
         return EXIT_OK if r.status == "ok" else EXIT_ERROR
     ordname = {1: "first", 2: "second"}[r.order]
     near = (f"{r.n} omega(a)" if r.provenance.get("kind") == "clearance" else f"{r.n}")

@@ -10,8 +10,8 @@ and the errors, side by side. A thin layer over :func:`vibroimpact.stationary` a
 from __future__ import annotations
 
 import argparse
-import json
 
+from .._json import dumps
 from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
@@ -104,7 +104,7 @@ def run(args) -> int:
                     if sol["kind"] == "nontrivial":
                         sol["impact_speed_error"] = sol["impact_speed"] - meas.impact_speed
                         sol["frequency_error"] = sol["frequency"] - meas.frequency
-        print(json.dumps(data, indent=2, default=float))
+        print(dumps(data, indent=2))
         return EXIT_ERROR if unsettled else EXIT_OK
     params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
     print(f"model      {m.name}  ({params})")

@@ -8,12 +8,11 @@ rows with status ``error``, listed in the summary), 1 when every point failed.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 
 import numpy as np
 
+from .._json import dumps
 from ..cli import EXIT_ERROR, EXIT_OK, _number, add_model_arguments
 
 _WHAT = ("both", "simulate", "stationary")
@@ -146,11 +145,11 @@ def run(args) -> int:
         plot_sweep(res, args.plot)
         files.append(args.plot)
     if args.json:
-        print(json.dumps({"task": res.task, "model": res.model, "varied": list(res.varied),
+        print(dumps({"task": res.task, "model": res.model, "varied": list(res.varied),
                           "fixed": res.fixed, "status_counts": res.status_counts,
                           "n_computed": res.n_computed, "n_resumed": res.n_resumed,
                           "elapsed": res.elapsed, "executor": res.executor, "files": files,
-                          "rows": [_jsonable(r) for r in res.rows]}, indent=2))
+                          "rows": res.rows}, indent=2))
     else:
         print(res.summary())
         if args.plot:
@@ -160,17 +159,6 @@ def run(args) -> int:
               f"{res.rows[0].get('message')}", file=sys.stderr)
         return EXIT_ERROR
     return EXIT_OK
-
-
-def _jsonable(row):
-    out = {}
-    for k, v in row.items():
-        if isinstance(v, float) and not math.isfinite(v):
-            v = None if math.isnan(v) else str(v)
-        elif isinstance(v, np.generic):
-            v = v.item()
-        out[k] = v
-    return out
 
 
 def plot_sweep(res, path: str) -> None:

@@ -19,7 +19,6 @@ its folds; every point gets the eigenvalues of the slow-flow Jacobian d(E_A, E_c
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -28,6 +27,7 @@ import numpy as np
 import sympy as sp
 
 from .. import __version__
+from .._json import dumps, jsonable
 from ..errors import TransformError, VibroImpactError, check_range
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from ._common import ResponseError, check_int, check_model, stationary_points
@@ -164,25 +164,7 @@ class FrequencyResponse:
         self.to_frame().to_csv(path, index=False)
 
     def to_dict(self) -> dict[str, Any]:
-        def conv(x):
-            if isinstance(x, np.ndarray):
-                if np.iscomplexobj(x):
-                    return [[float(v.real), float(v.imag)] for v in x.ravel()]
-                return [conv(v) for v in x.tolist()]
-            if isinstance(x, (np.floating, float)):
-                return None if not math.isfinite(float(x)) else float(x)
-            if isinstance(x, (np.integer,)):
-                return int(x)
-            if isinstance(x, (np.bool_,)):
-                return bool(x)
-            if isinstance(x, dict):
-                return {k: conv(v) for k, v in x.items()}
-            if isinstance(x, (list, tuple)):
-                return [conv(v) for v in x]
-            if isinstance(x, complex):
-                return [x.real, x.imag]
-            return x
-
+        conv = jsonable
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["branches"] = [{**asdict(b), "eigenvalues": conv(b.eigenvalues)} for b in self.branches]
         d["reference_branches"] = [{**asdict(b), "eigenvalues": conv(b.eigenvalues)}
@@ -191,7 +173,7 @@ class FrequencyResponse:
         return conv(d)
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=1)
+        return dumps(self.to_dict(), indent=1)
 
     def error_table(self) -> list[dict]:
         """Rows of the exact comparison with the largest errors per branch type."""

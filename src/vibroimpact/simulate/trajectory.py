@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from .._json import dumps
+
 
 @dataclass(frozen=True)
 class Impacts:
@@ -187,7 +189,7 @@ class Trajectory:
         }
 
     def to_json(self) -> str:
-        return json.dumps(self.summary(), indent=2)
+        return dumps(self.summary(), indent=2)
 
     def to_frame(self):
         """The records as a pandas DataFrame (columns t, s, v, a, impact, stop)."""

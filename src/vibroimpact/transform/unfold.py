@@ -135,7 +135,9 @@ def _check_autonomous(m: ImpactOscillator) -> None:
     if m.F.has(t_sym):
         raise TransformError(
             f"model {m.name!r}: s'' = {m.F} depends explicitly on t (forcing); the standard forms "
-            "built here (Eq. 19, 29, 54) are autonomous, so a forced model cannot be transformed")
+            "built here (Eq. 19, 29, 54) are autonomous, so a forced model cannot be transformed "
+            "here; for its resonances and frequency response use vibroimpact.frequency_response "
+            "(CLI: vibroimpact response)")
 
 
 def _jump_ratio(m: ImpactOscillator, s_of, v_of, at: dict) -> sp.Expr:
