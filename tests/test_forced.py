@@ -200,6 +200,14 @@ def test_preloaded_stop_sticking_reported():
     assert any(w.startswith("pre-loaded stop") for w in r.warnings)
 
 
+def test_sticking_reported_when_no_branch_exists():
+    # q = 0.01 below the pre-load k |Delta| = 0.05: the mass rests on the stop, no branch at
+    # all; the reason must be the sticking, not only "forcing too weak"
+    r = frequency_response(vi.model("forced-stop", Delta=-0.05, q=0.01), (1.9, 2.1))
+    assert r.status == "no-branch"
+    assert r.warnings[0].startswith("sticking") and r.message.startswith("sticking")
+
+
 def test_no_branch_when_forcing_too_weak():
     m = vi.model("forced-stop", q=1e-4)
     r = frequency_response(m, (1.9, 2.1))

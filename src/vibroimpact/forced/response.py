@@ -995,9 +995,12 @@ def _empty(model, params, n, found, rng, status, message, prov):
 def _finish_empty(out, flow, model, W, fl_lin, n):
     from dataclasses import replace
 
+    pre = _preload_warnings(fl_lin)
+    message = "; ".join([*pre, out.message]) if pre else out.message
     return replace(out, equations=(f"dA/dpsi = {flow.E[0]}", f"dchi/dpsi = {flow.E[1]}"),
                    closed_form=f"{flow.closed_form} = 0",
-                   nonimpacting=_nonimpacting(model, W, fl_lin))
+                   nonimpacting=_nonimpacting(model, W, fl_lin),
+                   warnings=(*pre, *out.warnings), message=message)
 
 
 def _refine_fold(flow, p, q):
@@ -1120,6 +1123,19 @@ def _flags(w, a, n, d_eff, grazing_ratio, detuning_tol, lin):
     return ",".join(f)
 
 
+def _preload_warnings(lin) -> list[str]:
+    """Sticking on a pre-loaded stop (it lies beyond the static equilibrium)."""
+    if lin["gap"] >= 0:
+        return []
+    F_push = lin["g"] * (lin["k"] * (lin["equilibrium"] - lin["d"])) + lin["forcing"]
+    if F_push <= 0:
+        return ["sticking: the stop is pre-loaded (it lies beyond the static equilibrium) and "
+                "the forcing amplitude does not exceed the pre-load, so a state at rest on the "
+                "stop coexists; low-velocity impacting motions chatter and stick"]
+    return ["pre-loaded stop: the mass presses on the stop between lift-offs; low-velocity "
+            "impacts may chatter and stick for part of a period"]
+
+
 def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, n):
     out = []
     graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
@@ -1138,16 +1154,7 @@ def _warnings(branches, nonimp, lin, model, d_eff, grazing_ratio, detuning_tol, 
                    f"the stop) for Omega in [{om.min():.4g}, {om.max():.4g}]: it is stable and "
                    "attracts part of the initial conditions; the unstable impacting branch "
                    "separates the basins")
-    if lin["gap"] < 0:
-        F_push = lin["g"] * (lin["k"] * (lin["equilibrium"] - lin["d"])) + lin["forcing"]
-        if F_push <= 0:
-            out.append("sticking: the stop is pre-loaded (it lies beyond the static "
-                       "equilibrium) and the forcing amplitude does not exceed the pre-load, so "
-                       "a state at rest on the stop coexists; low-velocity impacting motions "
-                       "chatter and stick")
-        else:
-            out.append("pre-loaded stop: the mass presses on the stop between lift-offs; "
-                       "low-velocity impacts may chatter and stick for part of a period")
+    out += _preload_warnings(lin)
     F = lin["forcing"]
     weak = [b for b in branches if F / max(float(np.min(b.A)), 1e-300) > SMALL]
     if weak:
