@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sympy as sp
 
 import vibroimpact as vi
 from vibroimpact.errors import ModelError
@@ -129,3 +130,56 @@ def test_short_parameter_form_and_unknown_table(tmp_path):
     assert not any(p.small for p in m.parameters)
     msg = _bad(GOOD.replace("[[stops]]", "[[stop]]"), tmp_path)
     assert "key 'stop'" in msg and "line 4" in msg
+
+
+FORCED = """\
+name = "my-forced"
+equation = "-2*beta*v - s + q*cos(W*t)"
+forcing_frequency = "W"
+
+[[stops]]
+position = "-Delta"
+side = "lower"
+R = "R"
+
+[parameters]
+beta = {value = 0.01, small = true}
+q = {value = 0.01, small = true}
+W = {value = 2.0, range = [0, "inf"], open = ["low"]}
+R = {value = 0.99, range = [0, 1], open = ["low"]}
+Delta = {value = 0.01, small = true}
+"""
+
+
+def test_forced_model_file_declares_its_frequency():
+    from vibroimpact.forced.transform import forced_standard_form, forcing_frequency
+
+    m = parse_model_text(FORCED, "forced.toml")
+    assert str(m.forcing_frequency) == "W"
+    P, c = forcing_frequency(m)
+    assert (str(P), c) == ("W", 1)
+    # the same transformed equations as the catalogue's forced-stop, with Omega renamed W
+    cat = vi.model("forced-stop")
+    fm, fc = forced_standard_form(m, 2), forced_standard_form(cat, 2)
+    mine, ref = (fm.A_dot, fm.theta_dot), (fc.A_dot, fc.theta_dot)
+    ren = {cat.symbols["Omega"]: m.symbols["W"]}
+    for k in ("beta", "q", "R", "Delta"):
+        ren[cat.symbols[k]] = m.symbols[k]
+    for a, b in zip(mine, ref, strict=True):
+        assert sp.simplify(a - b.xreplace(ren)) == 0
+    # a frequency 2 pi f (a number times one parameter) is accepted by the transform
+    m2 = parse_model_text(FORCED.replace("cos(W*t)", "cos(2*pi*f*t)")
+                          .replace('"W"', '"2*pi*f"').replace("W = {", "f = {"), "f.toml")
+    assert forcing_frequency(m2) == (m2.symbols["f"], 2 * sp.pi)
+
+
+@pytest.mark.parametrize("change, fragment", [
+    (("cos(W*t)", "cos(1.5*W*t)"), r"1\.5\*W .* is not an integer multiple of the declared"),
+    (("q*cos(W*t)", "q"), "declared, but the equation .* does not depend on t"),
+    (('"W"', '"W*q"'), "must be one parameter times a positive number"),
+    (('"W"', '"Omega"'), "unknown symbol|undeclared|not defined|Omega"),
+])
+def test_forcing_frequency_mistakes_name_the_key_and_line(change, fragment):
+    with pytest.raises(ModelError, match=fr"forced.toml: line 3: key 'forcing_frequency': "
+                                         fr".*{fragment}"):
+        parse_model_text(FORCED.replace(*change), "forced.toml")

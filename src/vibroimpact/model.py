@@ -139,6 +139,11 @@ class ImpactOscillator:
         the simulator ends with status ``"slip_limit"`` when ``v`` reaches it.
     reference : str
         Where the model comes from (paper section and equation).
+    description : str
+    forcing_frequency : sympy.Expr or None
+        The declared (angular) forcing frequency of a forced model, e.g. ``Omega``: F must then
+        depend on t through harmonics ``cos(k Omega t)``, ``sin(k Omega t)`` only. Optional;
+        without it the frequency is inferred from F (see ``forced.forcing_frequency``).
     """
 
     name: str
@@ -149,6 +154,7 @@ class ImpactOscillator:
     v_limit: sp.Expr | None = None
     reference: str = ""
     description: str = ""
+    forcing_frequency: sp.Expr | None = None
 
     def __post_init__(self) -> None:
         F = sp.sympify(self.F)
@@ -171,6 +177,13 @@ class ImpactOscillator:
         if self.v_limit is not None:
             object.__setattr__(self, "v_limit", sp.sympify(self.v_limit))
             exprs.append(("v_limit", self.v_limit))
+        if self.forcing_frequency is not None:
+            object.__setattr__(self, "forcing_frequency", sp.sympify(self.forcing_frequency))
+            exprs.append(("forcing_frequency", self.forcing_frequency))
+            if not F.has(t_sym):
+                raise ModelError(f"model {self.name!r}: a forcing frequency "
+                                 f"{self.forcing_frequency} is declared but s'' = {F} does not "
+                                 "depend on t")
         for label, e in exprs:
             extra = {str(x) for x in e.free_symbols} - {str(x) for x in allowed}
             if extra:
@@ -201,7 +214,8 @@ class ImpactOscillator:
     def from_strings(cls, name: str, equation: str, stops: Sequence[tuple[str, Side, str]],
                      parameters: Sequence[Parameter], *, v_limit: str | None = None,
                      values: Mapping[str, float] | None = None, reference: str = "",
-                     description: str = "") -> ImpactOscillator:
+                     description: str = "",
+                     forcing_frequency: str | None = None) -> ImpactOscillator:
         """Build a model from safe-parsed strings (no ``eval``), e.g.
         ``from_strings("mine", "-2*beta*v - s", [("-Delta", "lower", "R")], params)``.
         """
@@ -214,7 +228,10 @@ class ImpactOscillator:
                         parse_expression(str(R), psyms, what=f"stop {i} R"))
                    for i, (pos, side, R) in enumerate(stops))
         vl = None if v_limit is None else parse_expression(str(v_limit), psyms, what="v_limit")
-        return cls(name, F, st, tuple(parameters), dict(values or {}), vl, reference, description)
+        ff = (None if forcing_frequency is None else
+              parse_expression(str(forcing_frequency), psyms, what="forcing_frequency"))
+        return cls(name, F, st, tuple(parameters), dict(values or {}), vl, reference, description,
+                   ff)
 
     def with_params(self, **values: float) -> ImpactOscillator:
         """A copy with some parameter values replaced (validated against their ranges)."""
@@ -308,6 +325,8 @@ class ImpactOscillator:
                          f"R = {st.R} (= {self.numeric_R(i):g})")
         if self.v_limit is not None:
             lines.append(f"  holds while v < {self.v_limit} (= {self.numeric_v_limit():g})")
+        if self.forcing_frequency is not None:
+            lines.append(f"  forcing frequency {self.forcing_frequency}")
         for p in self.parameters:
             lines.append(f"  {p.name} = {self.values[p.name]:g}  in {p.range_text}"
                          + (f"  {p.description}" if p.description else ""))

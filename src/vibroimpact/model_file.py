@@ -7,6 +7,8 @@ A model file (see ``examples/duffing_stop.toml``)::
     reference = "..."                           # optional
     equation = "-2*beta*v - s - k3*s**3"        # s'' = F(s, v, t) between impacts (safe-parsed)
     v_limit = "v_b"                             # optional: F holds only while v < v_limit
+    forcing_frequency = "Omega"                 # forced models: the angular frequency of the
+                                                # t-terms, which must be cos/sin(k Omega t)
 
     [[stops]]                                   # one or two
     position = "-Delta"                         # expression of the parameters, or a number
@@ -37,7 +39,8 @@ from .errors import ModelError, VibroImpactError
 
 __all__ = ["load_model", "resolve_model", "parse_model_text"]
 
-_TOP = ("name", "description", "reference", "equation", "v_limit", "stops", "parameters")
+_TOP = ("name", "description", "reference", "equation", "v_limit", "forcing_frequency", "stops",
+        "parameters")
 _STOP = ("position", "side", "R")
 _PARAM = ("value", "range", "open", "small", "description")
 
@@ -273,13 +276,28 @@ def parse_model_text(text: str, where: str = "<model>"):
     vl = None
     if "v_limit" in data:
         vl = parse(("v_limit",), data["v_limit"], psyms, "v_limit")
+    ff = None
+    if "forcing_frequency" in data:
+        ff = parse(("forcing_frequency",), data["forcing_frequency"], psyms, "forcing_frequency")
+        if not F.has(t_sym):
+            raise src.error(("forcing_frequency",), f"declared, but the equation s'' = {F} does "
+                                                    "not depend on t")
     name = data.get("name") or Path(where).stem
     try:
-        return ImpactOscillator(name, F, tuple(stops), params, v_limit=vl,
-                                reference=data.get("reference", f"user model file {where}"),
-                                description=data.get("description", f"user model from {where}"))
+        m = ImpactOscillator(name, F, tuple(stops), params, v_limit=vl,
+                             reference=data.get("reference", f"user model file {where}"),
+                             description=data.get("description", f"user model from {where}"),
+                             forcing_frequency=ff)
     except VibroImpactError as exc:
         raise ModelError(f"{where}: {exc}") from None
+    if ff is not None:
+        from .forced.transform import forcing_frequency
+
+        try:
+            forcing_frequency(m)
+        except VibroImpactError as exc:
+            raise src.error(("forcing_frequency",), str(exc)) from None
+    return m
 
 
 def load_model(path) -> Any:

@@ -42,7 +42,8 @@ def build_stop() -> ImpactOscillator:
     return ImpactOscillator(
         "forced-stop", _F(params), (Stop(-Delta, "lower", R),), params,
         reference="Thomsen & Fidlin 2008, refs. [2, 3]; forced version of Eq. (11)",
-        description="harmonically forced damped oscillator with one stop at s = -Delta")
+        description="harmonically forced damped oscillator with one stop at s = -Delta",
+        forcing_frequency=params[2].symbol)
 
 
 def build_clearance() -> ImpactOscillator:
@@ -52,4 +53,5 @@ def build_clearance() -> ImpactOscillator:
     return ImpactOscillator(
         "forced-clearance", _F(params), (Stop(-Delta, "lower", R), Stop(Delta, "upper", R)),
         params, reference="Thomsen & Fidlin 2008, refs. [2, 3]; forced version of Eq. (43)",
-        description="harmonically forced damped oscillator in a clearance |s| <= Delta")
+        description="harmonically forced damped oscillator in a clearance |s| <= Delta",
+        forcing_frequency=params[2].symbol)

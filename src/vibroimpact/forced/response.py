@@ -820,7 +820,9 @@ def _one_stop_response(model, W, P, fac, *, n, A_range, exact, simulate, sim_tim
     wlo, whi = float(W[0]), float(W[-1])
     if fac != 1:
         raise ResponseError(f"the forcing frequency of {model.name!r} is {fac}*{P}; "
-                            "frequency_response expects cos(P t) with P the varied parameter")
+                            "frequency_response varies the angular forcing frequency itself: "
+                            f"declare it as a parameter (e.g. Omega = {fac}*{P}) and write the "
+                            "forcing as cos(Omega*t)")
     centre = 0.5 * (wlo + whi)
     warnings: list[str] = []
     params = {p.name: float(model.values[p.name]) for p in model.parameters}

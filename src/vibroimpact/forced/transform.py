@@ -75,6 +75,9 @@ def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
     if rest.has(t_sym) or not rates:
         raise TransformError(f"model {model.name!r}: the t-dependence of s'' = {F} is not a sum "
                              "of harmonics cos(k Omega t), sin(k Omega t)")
+    declared = getattr(model, "forcing_frequency", None)
+    if declared is not None:
+        return _declared_frequency(model, declared, rates)
     base = min(rates, key=lambda r: len(str(r)))
     syms = [s for s in base.free_symbols]
     if len(syms) != 1:
@@ -91,6 +94,23 @@ def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
             raise TransformError(f"model {model.name!r}: forcing rates {rates} are not integer "
                                  f"multiples of one frequency {base}")
     return P, c
+
+
+def _declared_frequency(model, declared, rates) -> tuple[sp.Symbol, sp.Expr]:
+    """``(P, c)`` of a declared frequency ``c P``; every rate must be an integer multiple of it."""
+    syms = sorted(declared.free_symbols, key=str)
+    c = sp.nsimplify(declared / syms[0]) if len(syms) == 1 else None
+    if c is None or c.free_symbols or not c.is_positive:
+        raise TransformError(f"model {model.name!r}: the declared forcing frequency {declared} "
+                             "must be one parameter times a positive number (e.g. Omega or "
+                             "2*pi*f)")
+    for r in rates:
+        k = sp.nsimplify(sp.simplify(r / declared))
+        if not (k.is_Integer and k != 0):
+            raise TransformError(f"model {model.name!r}: the forcing rate {r} in s'' = "
+                                 f"{model.F} is not an integer multiple of the declared forcing "
+                                 f"frequency {declared}")
+    return syms[0], c
 
 
 @dataclass(frozen=True)
