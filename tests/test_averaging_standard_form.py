@@ -60,6 +60,32 @@ def test_unbounded_term_is_reported_with_a_fix():
     StandardForm(x=(A,), phi=psi, f=[-Delta / A * sp.Abs(s)], domain={A: (0.01, 1.0)})
 
 
+@pytest.mark.parametrize("f, domain, fragment", [
+    # poles hidden in tan / inside a Piecewise, log of 0, sqrt of a negative number: each was
+    # accepted before and then averaged to a finite number (a divergent integral)
+    (lambda x: x * sp.tan(psi) ** 2, None, r"denominator cos\(psi\)\*\*2 vanishes|"
+                                           r"denominator cos\(psi\) vanishes"),
+    (lambda x: sp.Piecewise((x / s, psi < sp.pi), (0, True)), None,
+     r"on \(0, pi\): term x/sin\(psi\) is unbounded"),
+    (lambda x: sp.log(x) * c, {"x": (0.0, 1.0)}, "logarithm argument x vanishes"),
+    (lambda x: sp.sqrt(1 - x) * c, {"x": (0.1, 10.0)}, "is not real"),
+    (lambda x: x * sp.sin(psi / 2) + sp.Piecewise((x, psi < sp.pi), (0, True)), None,
+     r"sin\(psi/2\).*not 2\*pi-periodic"),
+])
+def test_hidden_poles_and_non_real_terms_are_refused(f, domain, fragment):
+    x = sp.Symbol("x")
+    kw = {"domain": {x: domain["x"]}} if domain else {}
+    with pytest.raises(AveragingError, match=fragment):
+        StandardForm(x=(x,), phi=psi, f=[f(x)], **kw)
+
+
+def test_bounded_terms_on_their_domain_are_accepted():
+    x = sp.Symbol("x")
+    StandardForm(x=(x,), phi=psi, f=[sp.log(x) * c], domain={x: (0.1, 1.0)})
+    StandardForm(x=(x,), phi=psi, f=[sp.sqrt(1 - x) * c], domain={x: (0.1, 0.9)})
+    StandardForm(x=(x,), phi=psi, f=[sp.Piecewise((x * s, psi < sp.pi), (0, True))])
+
+
 def test_other_input_errors():
     x, y = sp.symbols("x y")
     eps = sp.Symbol("epsilon")
@@ -110,3 +136,11 @@ def test_non_trig_terms_fall_back_to_quadrature():
     assert sl.method == "numeric"
     # <1/(2 + cos)> = 1/sqrt(3)  (standard integral)
     assert sl.lambdify()(0.0, [1.5], 1.0)[0] == pytest.approx(1.5 / 3**0.5, rel=1e-10)
+
+
+def test_domain_none_and_malformed_domains():
+    x = sp.Symbol("x")
+    StandardForm(x=(x,), phi=psi, f=[x * c], domain=None)
+    for bad in (5, {x: 3}, {x: ("a", 1)}):
+        with pytest.raises(AveragingError, match=r"domain must be a mapping \{symbol: \(low, "):
+            StandardForm(x=(x,), phi=psi, f=[x * c], domain=bad)

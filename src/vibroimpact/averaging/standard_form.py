@@ -170,15 +170,25 @@ class StandardForm:
 
         f = norm(self.f, "f", True)
         g = norm(self.g, "g", False)
-        if isinstance(self.domain, Mapping):
+        if self.domain is None:
+            dom = ()
+        elif isinstance(self.domain, Mapping):
             dom = self.domain.items()
         else:
-            dom = tuple(self.domain)
+            try:
+                dom = tuple(self.domain)
+            except TypeError:
+                raise AveragingError("domain must be a mapping {symbol: (low, high)}, got "
+                                     f"{self.domain!r}") from None
         domain = []
-        for sym, rng in dom:
-            lo, hi = rng
-            lo = None if lo is None else float(lo)
-            hi = None if hi is None else float(hi)
+        for item in dom:
+            try:
+                sym, (lo, hi) = item
+                lo = None if lo is None else float(lo)
+                hi = None if hi is None else float(hi)
+            except (TypeError, ValueError):
+                raise AveragingError("domain must be a mapping {symbol: (low, high)} with "
+                                     f"numbers or None as bounds, got the entry {item!r}") from None
             if lo is not None and hi is not None and not lo < hi:
                 raise AveragingError(f"domain of {sym}: low {lo} must be below high {hi}")
             domain.append((sp.sympify(sym), (lo, hi)))
@@ -360,44 +370,61 @@ class StandardForm:
         return rows
 
     def _check(self):
-        phi, phi0 = self.phi, self.jump_phase
+        phi = self.phi
         _ = self.breakpoints  # locates discontinuities or raises
         samples = self._samples()
         rnd = random.Random(99)
         for k, row in enumerate(self.f, start=1):
             for i, e in enumerate(row):
                 label = f"f{k}[{self.x[i]}]"
-                if not e.has(sp.Piecewise):
-                    for term in sp.Add.make_args(sp.expand(e, trig=False)):
-                        if not term.has(phi):
-                            continue
-                        for vals in samples[:2]:
-                            p = rnd.uniform(0.1, 6.0)
-                            a = complex(term.subs(vals).subs(phi, p).evalf())
-                            b = complex(term.subs(vals).subs(phi, p + 2 * sp.pi).evalf())
-                            if not abs(a - b) <= 1e-9 * (1 + abs(a)):
-                                raise AveragingError(
-                                    f"{label}: term {term} is not 2*pi-periodic in {phi} "
-                                    f"(value {a.real:.6g} at {phi}={p:.3f}, {b.real:.6g} one "
-                                    "period later); the standard form (9) needs 2*pi-periodic f")
-                self._check_bounded(e, label)
+                # a Piecewise term is given on one period (its periodic extension is meant);
+                # every other term must be 2 pi-periodic itself
+                for term in sp.Add.make_args(sp.expand(e, trig=False)):
+                    if not term.has(phi) or term.has(sp.Piecewise):
+                        continue
+                    for vals in samples[:2]:
+                        p = rnd.uniform(0.1, 6.0)
+                        a = complex(term.subs(vals).subs(phi, p).evalf())
+                        b = complex(term.subs(vals).subs(phi, p + 2 * sp.pi).evalf())
+                        if not abs(a - b) <= 1e-9 * (1 + abs(a)):
+                            raise AveragingError(
+                                f"{label}: term {term} is not 2*pi-periodic in {phi} "
+                                f"(value {a.real:.6g} at {phi}={p:.3f}, {b.real:.6g} one "
+                                "period later); the standard form (9) needs 2*pi-periodic f")
+                self._check_bounded(e, label, skip_piecewise=True)
+            # then on every smooth piece (switches, Piecewise included, resolved per interval)
+            if any(e.has(sp.Piecewise) for e in row):
+                for (lo, hi), piece in zip(self.intervals, self.pieces(k), strict=True):
+                    for i, e in enumerate(piece):
+                        self._check_bounded(e, f"f{k}[{self.x[i]}] on ({lo}, {hi})",
+                                            (float(lo), float(hi)))
         for k, row in enumerate(self.g, start=1):
             for i, e in enumerate(row):
                 self._check_bounded(e, f"g{k}[{self.x[i]}]")
-        del phi0
 
-    def _check_bounded(self, e, label):
+    def _check_bounded(self, e, label, phi_range=None, skip_piecewise=False):
+        """Refuse a term with a pole (a vanishing denominator, tan/cot/sec/csc, log of 0) or
+        with values that are not real (sqrt of a negative number) on the declared domain."""
         dom = self.domain_map
         xs = set(self.x)
+        live = xs | {self.phi}
+        e = e.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a)).replace(
+            sp.cot, lambda a: sp.cos(a) / sp.sin(a)).replace(
+            sp.sec, lambda a: 1 / sp.cos(a)).replace(sp.csc, lambda a: 1 / sp.sin(a))
         for term in sp.Add.make_args(sp.expand(e, trig=False)):
-            den = sp.fraction(sp.together(term))[1]
-            if not (den.free_symbols & (xs | {self.phi})):
+            if not (term.free_symbols & live) or (skip_piecewise and term.has(sp.Piecewise)):
                 continue
-            for fac in sp.Mul.make_args(sp.factor(den)):
-                base = fac.base if fac.is_Pow else fac
-                if not (base.free_symbols & (xs | {self.phi})):
-                    continue
-                bad = self._vanishes(base, dom)
+            bases = []
+            den = sp.fraction(sp.together(term))[1]
+            if den.free_symbols & live:
+                for fac in sp.Mul.make_args(sp.factor(den)):
+                    base = fac.base if fac.is_Pow else fac
+                    if base.free_symbols & live:
+                        bases.append(("denominator", base))
+            bases += [("logarithm argument", lg.args[0]) for lg in term.atoms(sp.log)
+                      if lg.args[0].free_symbols & live]
+            for what, base in bases:
+                bad = self._vanishes(base, dom, phi_range)
                 if bad is not None:
                     where = ", ".join(f"{s} = {v:.4g}" for s, v in bad.items())
                     hint = ""
@@ -407,26 +434,55 @@ class StandardForm:
                                 f"so that {base} stays away from 0")
                     raise AveragingError(
                         f"{label}: term {term} is unbounded on the declared domain, its "
-                        f"denominator {base} vanishes near {where}{hint}")
+                        f"{what} {base} vanishes near {where}{hint}")
+            bad = self._not_real(term, dom, phi_range)
+            if bad is not None:
+                where = ", ".join(f"{s} = {v:.4g}" for s, v in bad.items())
+                raise AveragingError(
+                    f"{label}: term {term} is not real (or undefined) on the declared domain, "
+                    f"e.g. at {where}; restrict the domain (domain={{x: (low, high)}})")
 
-    def _vanishes(self, base, dom):
-        """A point of the domain where ``base`` is (nearly) zero or changes sign, else None."""
-        syms = sorted(base.free_symbols, key=lambda s: s.name)
+    def _grids(self, syms, dom, phi_range, n=9):
         grids = []
         for s in syms:
             if s == self.phi:
-                grids.append(np.linspace(float(self.jump_phase), float(self.jump_phase) + 2 * np.pi,
-                                         25))
+                lo, hi = (phi_range if phi_range is not None else
+                          (float(self.jump_phase), float(self.jump_phase) + 2 * np.pi))
+                grids.append(np.linspace(lo, hi, 25))
                 continue
             lo, hi = dom.get(s, (None, None))
             if s not in self.x and lo is None and hi is None:
                 lo, hi = 0.1, 0.9
             lo = -1e3 if lo is None else lo
             hi = 1e3 if hi is None else hi
-            grid = np.linspace(lo, hi, 9)
+            grid = np.linspace(lo, hi, n)
             if lo < 0 < hi:
                 grid = np.union1d(grid, [0.0])
             grids.append(grid)
+        return grids
+
+    def _not_real(self, term, dom, phi_range):
+        """A point strictly inside the domain where ``term`` is NaN or complex, else None."""
+        if not term.has(sp.Pow, sp.log, sp.asin, sp.acos, sp.atanh, sp.acosh):
+            return None
+        syms = sorted(term.free_symbols, key=lambda s: s.name)
+        grids = [g[1:-1] if len(g) > 2 else g for g in self._grids(syms, dom, phi_range)]
+        fn = sp.lambdify(syms, term, "numpy")
+        mesh = np.meshgrid(*grids, indexing="ij")
+        with np.errstate(all="ignore"):
+            vals = np.broadcast_to(np.asarray(fn(*mesh), dtype=complex), mesh[0].shape)
+        flat = vals.ravel()
+        scale = np.nanmax(np.abs(flat)) if flat.size and np.any(np.isfinite(flat)) else 1.0
+        bad = np.isnan(flat) | (np.abs(flat.imag) > 1e-12 * max(scale, 1.0))
+        if not np.any(bad):
+            return None
+        idx = int(np.argmax(bad))
+        return {s: float(m.ravel()[idx]) for s, m in zip(syms, mesh, strict=True)}
+
+    def _vanishes(self, base, dom, phi_range=None):
+        """A point of the domain where ``base`` is (nearly) zero or changes sign, else None."""
+        syms = sorted(base.free_symbols, key=lambda s: s.name)
+        grids = self._grids(syms, dom, phi_range)
         fn = sp.lambdify(syms, base, "numpy")
         mesh = np.meshgrid(*grids, indexing="ij")
         with np.errstate(all="ignore"):
