@@ -183,3 +183,47 @@ def test_forcing_frequency_mistakes_name_the_key_and_line(change, fragment):
     with pytest.raises(ModelError, match=fr"forced.toml: line 3: key 'forcing_frequency': "
                                          fr".*{fragment}"):
         parse_model_text(FORCED.replace(*change), "forced.toml")
+
+
+TWO_STOPS = """\
+equation = "-2*beta*v - s"
+
+[[stops]]
+position = "-Delta"
+side = "lower"
+R = "R"
+
+[[stops]]
+position = "POS"
+side = "SIDE"
+R = "R"
+
+[parameters]
+beta = {value = 0.01, small = true}
+R = {value = 0.99, range = [0, 1], open = ["low"]}
+Delta = {value = 0.01, small = true}
+"""
+
+
+@pytest.mark.parametrize("pos, side, fragment", [
+    ("-2*Delta", "upper", "the lower stop at -0.01 is not below the upper stop at -0.02"),
+    ("-2*Delta", "lower", "2 lower and 0 upper stops; .* at most one lower and one upper"),
+])
+def test_stop_layout_mistakes_name_the_stops_key_and_line(pos, side, fragment):
+    text = TWO_STOPS.replace("POS", pos).replace("SIDE", side)
+    with pytest.raises(ModelError, match=fr"s.toml: line 3: key 'stops': .*{fragment}"):
+        parse_model_text(text, "s.toml")
+    # a proper clearance loads
+    m = parse_model_text(TWO_STOPS.replace("POS", "Delta").replace("SIDE", "upper"), "s.toml")
+    assert [m.stop_position(i) for i in range(2)] == [-0.01, 0.01]
+
+
+def test_stop_at_a_fixed_distance_gets_a_sensible_fix():
+    text = TWO_STOPS.split("[[stops]]\nposition = \"POS\"")[0].replace('"-Delta"', "-1")
+    text += TWO_STOPS.split('R = "R"\n\n', 2)[2]
+    m = parse_model_text(text, "far.toml")
+    with pytest.raises(vi.TransformError, match=r"stop at s = -1 is far from the equilibrium"
+                                                r".*write its position with a parameter "
+                                                r"declared small") as info:
+        vi.transform(m)
+    assert "declare -1 small" not in str(info.value)

@@ -271,6 +271,11 @@ class ImpactOscillator:
     def _check_stop_layout(self) -> None:
         lows = [self.stop_position(i) for i, st in enumerate(self.stops) if st.side == "lower"]
         highs = [self.stop_position(i) for i, st in enumerate(self.stops) if st.side == "upper"]
+        if len(lows) > 1 or len(highs) > 1:
+            raise ModelError(f"model {self.name!r}: {len(lows)} lower and {len(highs)} upper "
+                             "stops; a one-degree-of-freedom oscillator has at most one lower "
+                             "and one upper stop (the inner one of two on the same side is the "
+                             "only one ever reached)")
         if lows and highs and max(lows) >= min(highs):
             raise ModelError(f"model {self.name!r}: the lower stop at {max(lows):g} is not below "
                              f"the upper stop at {min(highs):g}; no admissible position is left "

@@ -289,6 +289,8 @@ def parse_model_text(text: str, where: str = "<model>"):
                              description=data.get("description", f"user model from {where}"),
                              forcing_frequency=ff)
     except VibroImpactError as exc:
+        if "stop" in str(exc):  # the stop layout: name the [[stops]] tables
+            raise src.error(("stops",), str(exc)) from None
         raise ModelError(f"{where}: {exc}") from None
     if ff is not None:
         from .forced.transform import forcing_frequency

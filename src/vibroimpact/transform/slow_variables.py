@@ -154,12 +154,15 @@ def van_der_pol(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     if residual != 0:
         disp = u.display(residual)
         if residual.has(sigma_sym) and not (residual.has(z_sym) or residual.has(zdot_sym)):
-            names = sorted(str(s) for s in u.offset.free_symbols) or [str(u.offset)]
+            names = sorted(str(s) for s in u.offset.free_symbols)
+            fix = (f"declare {', '.join(names)} small" if names else
+                   "write its position with a parameter declared small (e.g. position = "
+                   "\"-Delta\" with Delta small)")
             raise TransformError(
                 f"model {model.name!r}: the stop at s = {u.offset} is far from the equilibrium "
                 f"relative to the declared small parameters {small}: the unfolding leaves the "
-                f"O(1) term {disp} in z'' (Eq. 14 needs it small); declare {', '.join(names)} "
-                "small, or use a clearance/another model")
+                f"O(1) term {disp} in z'' (Eq. 14 needs it small); {fix}, or use a "
+                "clearance/another model")
         raise TransformError(
             f"model {model.name!r}: the flight between impacts is not quasi-linear with "
             f"{small} small: z'' = {u.display(Z0)} + (small terms) is not z'' = -omega**2 z "
