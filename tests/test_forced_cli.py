@@ -47,3 +47,34 @@ def test_response_second_order(capsys):
     out = capsys.readouterr().out
     assert rc == 0 and "second-order frequency response" in out
     assert "implicit closed form (first order)" in out
+
+
+def test_average_prints_the_forced_slow_flow(capsys):
+    import sympy as sp
+
+    assert main(["average", "forced-stop", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["resonance_index"] == 2  # nearest to the default Omega = 2
+    A, chi, beta, q, R, Delta, Omega = sp.symbols("A chi beta q R Delta Omega")
+    loc = {str(x): x for x in (A, chi, beta, q, R, Delta, Omega)}
+    EA, Echi = (sp.sympify(e, locals=loc) for e in d["slow_flow"]["E"][0])
+    # hand derivation (van der Pol on z = A sin psi, Omega t = 2 psi - chi):
+    # <-2 beta A cos^2> = -beta A; jump -(1-R) A / pi; <q cos(2 psi - chi) sgn(sin psi) cos psi>
+    # = 4 q sin(chi) / (3 pi); phase: detuning 2 - Omega and the stop distance -4 Delta/(pi A)
+    ref_A = -beta * A - (1 - R) * A / sp.pi + 4 * q * sp.sin(chi) / (3 * sp.pi)
+    ref_chi = 2 - Omega - 4 * Delta / (sp.pi * A) + 4 * q * sp.cos(chi) / (3 * sp.pi * A)
+    assert sp.simplify(EA - ref_A) == 0 and sp.simplify(Echi - ref_chi) == 0
+    assert main(["average", "forced-stop", "--n", "4", "--order", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "Omega ~ 4" in out and "E2:" in out
+
+
+def test_average_forced_errors_are_one_line(capsys):
+    for argv, frag in ((["average", "forced-stop", "--n", "3"], "not a first-order resonance"),
+                       (["average", "forced-clearance"], "use 'vibroimpact response'"),
+                       (["average", "oscillator-stop", "--n", "2"], "forced models only"),
+                       (["average", "forced-stop", "--chain", "clearance,energy"],
+                        "does not apply")):
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert frag in err and err.count("\n") == 1

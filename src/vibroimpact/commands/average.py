@@ -14,6 +14,8 @@ import sympy as sp
 
 from .._json import dumps
 from ..cli import EXIT_OK, add_model_arguments
+from ..errors import TransformError
+from ..model import t_sym
 
 
 def _order(text: str) -> int:
@@ -53,6 +55,9 @@ def add_parser(subparsers) -> None:
                    default="auto", help="averaging method (default auto: exact structured "
                    "averaging, else quadrature at order 1; above order 1 the slow generic "
                    "sympy path is tried only when asked for with --method generic)")
+    p.add_argument("--n", type=_order, default=None, metavar="N",
+                   help="forced models: the resonance index (Omega ~ N; default: the "
+                   "first-order resonance nearest the model's Omega)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--latex", action="store_true", help="print LaTeX")
     g.add_argument("--json", action="store_true", help="machine-readable output")
@@ -153,6 +158,13 @@ def run(args) -> int:
     from ..transform import transform
 
     m = resolve_model(args.model, dict(args.params))
+    if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
+        from ._average_forced import run_forced
+
+        return run_forced(m, args)
+    elif args.n is not None:
+        raise TransformError(f"--n (resonance index) applies to forced models only; "
+                             f"{m.name!r} is autonomous")
     tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
     sl = _average(average, tr.standard_form, args.order, args.method)
     if args.json:
