@@ -94,7 +94,7 @@ def run(args) -> int:
 
         from ..plotting import save_figure
 
-        fig = Figure(figsize=(8.0, 4.5), layout="constrained")
+        fig = Figure(figsize=(9.5, 4.5), layout="constrained")
         r.plot(fig.add_subplot())
         save_figure(fig, args.plot, dpi=130)
         files.append(args.plot)

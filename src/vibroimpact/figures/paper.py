@@ -64,7 +64,8 @@ def fig1(progress=None) -> FigureResult:
     ax.set_xlabel("time t")
     ax.set_ylabel("s, z")
     ax.set_title("Fig. 1(b): elastic impacts at the stop s = 0, (A, θ) = (1, 0)", fontsize=10)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.set_ylim(-1.15, 1.75)  # room above the curves for the legend
+    ax.legend(fontsize=8, loc="upper center", ncol=3, frameon=False)
     data = {"fig1": pd.DataFrame({"t": t, "s_pred": pr.s, "z_unfolded": z, "s_sim": s_sim})}
     return FigureResult("fig1", fig, data,
                         [{"quantity": "max |s_pred - s_sim|, t in [0, 4π]", "value": err}],
@@ -181,7 +182,8 @@ def fig5(progress=None) -> FigureResult:
     ax.set_xlabel("z")
     ax.set_ylabel("Π, M")
     ax.set_title("(a)", fontsize=10)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.set_ylim(-1.75, 2.4)  # room above the curves for the legend
+    ax.legend(fontsize=8, loc="upper center", ncol=2, frameon=False)
     m = catalog_model("mass-clearance", R=0.9, Delta=1.0)
     D = 1.0
     sim = simulate(m, 0.0, 1.0, 20.0)

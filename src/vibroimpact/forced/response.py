@@ -255,8 +255,9 @@ class FrequencyResponse:
                 r"\omega(a)" if clearance else f"{self.n}")
         ax.set_title(f"{self.model}: response near $\\Omega\\approx{near}$  ({pars})",
                      fontsize=9)
-        if legend:
-            ax.legend(fontsize=7, loc="best")
+        if legend:  # beside the axes: inside, it hides branch or simulated points
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      borderaxespad=0.0)
         return ax
 
 
