@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import sympy as sp
+
 from vibroimpact.errors import AveragingError
 
 from .generic import GenericBackend, IntegrationFailed
 from .nth_order import GAUGES, average_recursion
-from .numeric import numeric_first_order
+from .numeric import numeric_average, numeric_first_order
 from .piecewise import NotTrigPolynomial, TrigBackend
 from .slow_flow import SlowFlow
 from .standard_form import StandardForm
@@ -35,9 +37,13 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
     method : {"auto", "structured", "generic", "numeric"}, optional
         ``"structured"``: exact averaging of piecewise trigonometric polynomials with rational
         coefficients (fast); ``"generic"``: ``sympy.integrate`` on every smooth piece (slow, wider
-        class); ``"numeric"``: quadrature (order 1 only; e.g. Eq. 54).  ``"auto"`` (default)
-        tries ``"structured"``, then ``"numeric"`` at order 1 or ``"generic"`` above.  The
-        result says which one was used (:attr:`SlowFlow.method`).
+        class); ``"numeric"``: quadrature at the requested point, any order (e.g. Eq. 54; E_k and,
+        from order 2, the near-identity terms u_k as implemented functions, see
+        :mod:`vibroimpact.averaging.numeric`).  ``"auto"`` (default) tries ``"structured"``;
+        then, above first order and only if every phi-dependence of the terms is polynomial in
+        phi, sin and cos of affine arguments (where ``sympy.integrate`` is likely to succeed),
+        ``"generic"``; otherwise (and if that fails) ``"numeric"``.  The result says which one was
+        used (:attr:`SlowFlow.method`).
     gauge : str, optional
         Convention for the free functions c_k(x1) of Eq. (68); default ``"zero-mean"``: every
         u_k has zero mean over a full period, jumps included.  See
@@ -89,6 +95,38 @@ def _run(sf, order, backend, gauge, name):
     return SlowFlow(standard_form=sf, order=order, E=E_expr, u=u_expr, method=name, gauge=gauge)
 
 
+def _not_trig_polynomial_in_phi(sf, order):
+    """Why sympy.integrate is unlikely to give the averages in closed form, or None.
+
+    The generic backend is worth trying (above first order) only when every piece of f_1..f_N
+    is a polynomial in phi, sin(a phi + b) and cos(a phi + b) (any coefficients in x and the
+    parameters: e.g. sqrt(A) cos(phi) or cos(phi + pi/3), outside the structured class).  A
+    square root, power or quotient of a phi-dependent expression (Eq. 54's sqrt(2E - z**2),
+    1/(2 + cos phi)) sends ``"auto"`` straight to quadrature instead of a minutes-long
+    ``sympy.integrate`` that would most likely fail.
+    """
+    phi = sf.phi
+    for m in range(1, order + 1):
+        for p, row in enumerate(sf.pieces(m)):
+            for i, e in enumerate(row):
+                e = sp.sympify(e)
+                if not e.has(phi):
+                    continue
+                reps = {}
+                for t in e.atoms(sp.sin, sp.cos):
+                    if not t.has(phi):
+                        continue
+                    arg = t.args[0]
+                    slope = sp.diff(arg, phi)
+                    if slope.free_symbols or sp.diff(slope, phi) != 0:
+                        return f"f{m}[{sf.names[i]}] has {t}, not of an affine argument in {phi}"
+                    reps[t] = sp.Dummy()
+                if not e.xreplace(reps).is_polynomial(phi, *reps.values()):
+                    return (f"f{m}[{sf.names[i]}] on {sf.intervals[p]} is not a polynomial in "
+                            f"{phi}, sin and cos: {e}")
+    return None
+
+
 @lru_cache(maxsize=256)
 def _average_cached(sf, order, method, gauge):
     reasons = []
@@ -100,8 +138,14 @@ def _average_cached(sf, order, method, gauge):
                 raise AveragingError(f"structured averaging impossible: {exc}") from exc
             reasons.append(f"structured: {exc}")
     # "auto" goes to quadrature at first order (sympy.integrate rarely succeeds where the
-    # structured class fails, e.g. Eq. 54, and may take long); above first order it tries sympy.
-    if method == "generic" or (method == "auto" and order > 1):
+    # structured class fails, e.g. Eq. 54, and may take long); above first order it tries sympy
+    # only on polynomial-trigonometric terms (fast, and likely to integrate in closed form).
+    skip = None
+    if method == "auto" and order > 1:
+        skip = _not_trig_polynomial_in_phi(sf, order)
+        if skip is not None:
+            reasons.append(f"generic: not tried, {skip}")
+    if method == "generic" or (method == "auto" and order > 1 and skip is None):
         try:
             return _run(sf, order, GenericBackend(sf.phi, _symbols(sf)), gauge, "generic")
         except IntegrationFailed as exc:
@@ -109,8 +153,12 @@ def _average_cached(sf, order, method, gauge):
                 raise AveragingError(f"generic symbolic averaging failed: {exc}") from exc
             reasons.append(f"generic: {exc}")
     try:
-        E = numeric_first_order(sf, order)
+        if order == 1:
+            E, u = numeric_first_order(sf, 1), ()
+        else:
+            E, u = numeric_average(sf, order, gauge)
     except AveragingError as exc:
         raise AveragingError(f"{exc}; tried: {'; '.join(reasons)}") from exc
-    return SlowFlow(standard_form=sf, order=order, E=tuple(tuple(r) for r in E), u=(),
+    u = tuple(tuple(tuple(comp) for comp in uk) for uk in u)
+    return SlowFlow(standard_form=sf, order=order, E=tuple(tuple(r) for r in E), u=u,
                     method="numeric", gauge=gauge)

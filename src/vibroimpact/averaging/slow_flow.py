@@ -57,10 +57,12 @@ class SlowFlow:
     u : tuple
         ``u[k-1][i][p]``: the near-identity term u_k = x_{k+1} of Eq. (59) (``x2`` is u_1) on
         interval ``p`` of ``standard_form.intervals``, a function of x1 and phi.  Computed for
-        k = 1..N (empty for the numeric method).
+        k = 1..N (empty for the numeric method at first order; at order N >= 2 the numeric
+        method gives implemented functions ``uk_<name>(phi, x..., parameters...)``).
     method : str
         ``"structured"`` (exact, piecewise trigonometric polynomials), ``"generic"`` (exact,
-        ``sympy.integrate``) or ``"numeric"`` (quadrature).
+        ``sympy.integrate``) or ``"numeric"`` (quadrature: E_k, u_k are implemented functions
+        evaluated at the requested point, :mod:`vibroimpact.averaging.numeric`).
     gauge : str
         Convention for the free functions c_k(x1) of Eq. (68), see
         :data:`vibroimpact.averaging.nth_order.GAUGES`.
@@ -140,6 +142,8 @@ class SlowFlow:
                 pre = sp.latex(self.eps) + (f"^{{{k + 1}}}" if k else "")
                 terms.append(f"{pre}\\left({sp.latex(ek)}\\right)")
             rows.append(f"\\frac{{d{sp.latex(sym)}}}{{d{phi_tex}}} &= " + " + ".join(terms))
+        if self.numeric:
+            rows[0] += r" \quad \text{(numeric: the } E_k \text{ are evaluated by quadrature)}"
         return " \\\\\n".join(rows)
 
     def _repr_latex_(self) -> str:
