@@ -75,7 +75,9 @@ def test_simulate_accepts_a_model_file(capsys):
     assert data["model"] == "duffing-stop" and data["parameters"]["k3"] == 0.1
 
 
-def test_average_refuses_slow_symbolic_path_with_advice(capsys):
-    assert main(["average", "friction-clearance", "--order", "2"]) == 1
-    err = capsys.readouterr().err
-    assert "--order 1" in err and "--method generic" in err
+def test_average_second_order_without_closed_form_is_numeric(capsys):
+    # Eq. (54) has no closed-form second-order average: quadrature (flagged numeric) at once,
+    # never the slow sympy path unless asked for with --method generic
+    assert main(["average", "friction-clearance", "--order", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "slow flow, order 2 (numeric" in out and "E2[E] = E2_E(" in out

@@ -53,7 +53,7 @@ def add_parser(subparsers) -> None:
                    "(default: chosen from the model)")
     p.add_argument("--method", choices=("auto", "structured", "generic", "numeric"),
                    default="auto", help="averaging method (default auto: exact structured "
-                   "averaging, else quadrature at order 1; above order 1 the slow generic "
+                   "averaging, else quadrature (numeric, any order); the slow generic "
                    "sympy path is tried only when asked for with --method generic)")
     p.add_argument("--n", type=_order, default=None, metavar="N",
                    help="forced models: the resonance index (Omega ~ N; default: the "
@@ -143,13 +143,10 @@ def _average(average, sf, order, method):
         return average(sf, order, method=method)
     try:
         return average(sf, order, method="structured")
-    except AveragingError as exc:
-        if order == 1:
-            return average(sf, 1, method="numeric")
-        raise AveragingError(
-            f"{exc}; exact averaging to order {order} is not available for this standard form "
-            "(sympy.integrate of its terms may take very long): use --order 1 (quadrature), or "
-            "--method generic to try the symbolic path anyway") from None
+    except AveragingError:
+        # no exact trigonometric-polynomial average: quadrature at any order (flagged numeric);
+        # the slow sympy path is taken only when asked for with --method generic
+        return average(sf, order, method="numeric")
 
 
 def run(args) -> int:
