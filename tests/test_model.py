@@ -93,3 +93,29 @@ def test_catalogue_lists_all_models_with_references():
         m = vi.model(name)
         assert "Thomsen & Fidlin 2008" in m.reference and "Eq." in m.reference
         assert name in m.describe()
+
+
+def test_text_given_to_the_constructors_is_parsed_safely_never_executed(tmp_path):
+    import sympy as sp
+
+    from vibroimpact.errors import ExpressionError
+    from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym
+
+    marker = tmp_path / "executed"
+    attack = f"__import__('pathlib').Path({str(marker)!r}).touch() or -1"
+    with pytest.raises(ExpressionError, match="stop position: .* not allowed"):
+        Stop(attack, "lower", 0.9)
+    with pytest.raises(ExpressionError, match="F: .* not allowed"):
+        ImpactOscillator("x", attack, (Stop(-1, "lower", 1),))
+    with pytest.raises(ExpressionError, match="stop R must be a sympy expression, a real "
+                                              "number or a text expression, got list"):
+        Stop(-1, "lower", [0.9])
+    assert not marker.exists()
+    # text and plain (assumption-free) symbols bind to the model's own symbols
+    params = (Parameter("Delta", 0.1), Parameter("beta", 0.01), Parameter("R", 0.9, 0, 1))
+    m1 = ImpactOscillator("x", "-s - 2*beta*v", (Stop("-Delta", "lower", "R"),), params)
+    m2 = ImpactOscillator("x", -s_sym - 2 * sp.Symbol("beta") * sp.Symbol("v"),
+                          (Stop(-sp.Symbol("Delta"), "lower", sp.Symbol("R")),), params)
+    for m in (m1, m2):
+        assert m.stop_position(0) == -0.1 and m.numeric_R(0) == 0.9
+        assert m.F == vi.model("oscillator-stop").F

@@ -37,6 +37,7 @@ from __future__ import annotations
 import ast
 import keyword
 import math
+import numbers
 import warnings
 from collections.abc import Callable, Mapping
 
@@ -53,6 +54,7 @@ __all__ = [
     "MAX_POWER_DIGITS",
     "expression_to_text",
     "parse_expression",
+    "to_expr",
 ]
 
 #: Longest accepted text, in characters.
@@ -194,6 +196,38 @@ def parse_expression(text: str, symbols: Mapping[str, sympy.Symbol], *,
     -2*beta*v + s**3/2 - s
     """
     return _Parser(text, symbols, what).run()
+
+
+def to_expr(value, *, what: str = "expression") -> sympy.Expr:
+    """A sympy expression from a sympy object, a real number or (untrusted) text.
+
+    Text is parsed by :func:`parse_expression` (never ``eval``/``sympify``), every free name
+    becoming a real symbol of that name (the model then binds names to its own symbols).
+    Anything else is refused with an :class:`ExpressionError` naming ``what``.
+    """
+    if isinstance(value, str):
+        try:
+            tree = ast.parse(value.strip(), mode="eval")
+        except SyntaxError:
+            tree = None  # parse_expression reports it with the column
+        names = set()
+        if tree is not None:
+            called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
+            names = {n.id for n in ast.walk(tree)
+                     if isinstance(n, ast.Name) and id(n) not in called}
+        names -= {"pi", "E"}
+        return parse_expression(value, {n: sympy.Symbol(n, real=True) for n in names},
+                                what=what)
+    if isinstance(value, bool):
+        raise ExpressionError(f"{what} must be an expression or a number, got {value!r}")
+    if isinstance(value, sympy.Basic):
+        return value
+    if isinstance(value, numbers.Integral):
+        return sympy.Integer(int(value))
+    if isinstance(value, numbers.Real):
+        return sympy.Float(float(value))
+    raise ExpressionError(f"{what} must be a sympy expression, a real number or a text "
+                          f"expression, got {type(value).__name__}")
 
 
 class _FloatExactPrinter(StrPrinter):

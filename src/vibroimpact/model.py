@@ -19,6 +19,7 @@ from typing import Literal, NamedTuple
 import sympy as sp
 
 from .errors import ModelError, check_range, format_interval
+from .expressions import to_expr
 
 #: The state symbols of every model: displacement s, velocity v = s', time t.
 s_sym, v_sym, t_sym = sp.symbols("s v t", real=True)
@@ -107,8 +108,9 @@ class Stop:
     def __post_init__(self) -> None:
         if self.side not in ("lower", "upper"):
             raise ModelError(f"Stop side must be 'lower' or 'upper', got {self.side!r}")
-        object.__setattr__(self, "position", sp.sympify(self.position))
-        object.__setattr__(self, "R", sp.sympify(self.R))
+        # text is parsed safely (never sympify'd: that would run it as Python code)
+        object.__setattr__(self, "position", to_expr(self.position, what="stop position"))
+        object.__setattr__(self, "R", to_expr(self.R, what="stop R"))
 
     @property
     def sign(self) -> int:
@@ -157,10 +159,28 @@ class ImpactOscillator:
     forcing_frequency: sp.Expr | None = None
 
     def __post_init__(self) -> None:
-        F = sp.sympify(self.F)
-        object.__setattr__(self, "F", F)
-        object.__setattr__(self, "stops", tuple(self.stops))
         object.__setattr__(self, "parameters", tuple(self.parameters))
+        # bind every name to the model's own symbol (s, v, t and the real parameter
+        # symbols), whatever the assumptions of the symbols given; text is parsed safely
+        canon = {"s": s_sym, "v": v_sym, "t": t_sym,
+                 **{p.name: p.symbol for p in self.parameters
+                    if isinstance(p, Parameter)}}
+
+        def bind(e, what):
+            e = to_expr(e, what=f"model {self.name!r}: {what}")
+            return e.xreplace({x: canon[x.name] for x in e.free_symbols
+                               if isinstance(x, sp.Symbol) and x.name in canon})
+
+        F = bind(self.F, "F")
+        object.__setattr__(self, "F", F)
+        stops = []
+        for st in self.stops:
+            if not isinstance(st, Stop):
+                raise ModelError(f"model {self.name!r}: stops must be Stop objects, got "
+                                 f"{type(st).__name__}")
+            stops.append(Stop(bind(st.position, "stop position"), st.side,
+                              bind(st.R, "stop R")))
+        object.__setattr__(self, "stops", tuple(stops))
         if not self.stops:
             raise ModelError(f"model {self.name!r}: an impact oscillator needs at least one Stop")
         names = [p.name for p in self.parameters]
@@ -175,10 +195,11 @@ class ImpactOscillator:
         for i, st in enumerate(self.stops):
             exprs += [(f"stop {i} position", st.position), (f"stop {i} R", st.R)]
         if self.v_limit is not None:
-            object.__setattr__(self, "v_limit", sp.sympify(self.v_limit))
+            object.__setattr__(self, "v_limit", bind(self.v_limit, "v_limit"))
             exprs.append(("v_limit", self.v_limit))
         if self.forcing_frequency is not None:
-            object.__setattr__(self, "forcing_frequency", sp.sympify(self.forcing_frequency))
+            object.__setattr__(self, "forcing_frequency",
+                               bind(self.forcing_frequency, "forcing_frequency"))
             exprs.append(("forcing_frequency", self.forcing_frequency))
             if not F.has(t_sym):
                 raise ModelError(f"model {self.name!r}: a forcing frequency "
