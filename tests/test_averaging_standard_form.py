@@ -144,3 +144,14 @@ def test_domain_none_and_malformed_domains():
     for bad in (5, {x: 3}, {x: ("a", 1)}):
         with pytest.raises(AveragingError, match=r"domain must be a mapping \{symbol: \(low, "):
             StandardForm(x=(x,), phi=psi, f=[x * c], domain=bad)
+
+
+def test_text_is_refused_never_executed(tmp_path):
+    x = sp.Symbol("x")
+    marker = tmp_path / "executed"
+    attack = f"__import__('pathlib').Path({str(marker)!r}).touch()"
+    for kw in ({"f": [attack]}, {"f": [x * c], "g": [attack]}, {"f": [x * c], "phi": attack}):
+        kw = {"x": (x,), "phi": psi, **kw}
+        with pytest.raises(AveragingError, match="text .* is not accepted in a StandardForm"):
+            StandardForm(**kw)
+    assert not marker.exists()

@@ -26,6 +26,21 @@ from vibroimpact.errors import AveragingError
 
 __all__ = ["StandardForm"]
 
+
+def _sympify(e):
+    """sympy object or number; text is refused (sympify would execute it as Python code)."""
+    if isinstance(e, str):
+        raise AveragingError(
+            f"text {e!r} is not accepted in a StandardForm (sympify would execute it): pass "
+            "sympy expressions, e.g. from vibroimpact.expressions.parse_expression(text, "
+            "symbols)")
+    try:
+        return sp.sympify(e, strict=True)
+    except sp.SympifyError:
+        raise AveragingError("a StandardForm needs sympy expressions or numbers, got "
+                             f"{type(e).__name__}: {e!r}") from None
+
+
 _DISCONTINUOUS = (sp.Abs, sp.sign, sp.Heaviside)
 
 
@@ -42,10 +57,10 @@ def _component(expr, phi, phi0):
             raise AveragingError(
                 "a piecewise term must be given as a pair (on (phi0, phi0+pi), on (phi0+pi, "
                 f"phi0+2pi)), got {len(expr)} entries")
-        a, b = (sp.sympify(e) for e in expr)
+        a, b = (_sympify(e) for e in expr)
         return sp.Piecewise((a, phi < phi0 + sp.pi), (b, True))
     try:
-        return sp.sympify(expr)
+        return _sympify(expr)
     except (sp.SympifyError, TypeError) as exc:
         raise AveragingError(f"cannot interpret {expr!r} as a sympy expression") from exc
 
@@ -121,18 +136,18 @@ class StandardForm:
     validate: bool = field(default=True, compare=False)
 
     def __post_init__(self):
-        x = tuple(sp.sympify(v) for v in _as_tuple(self.x))
+        x = tuple(_sympify(v) for v in _as_tuple(self.x))
         if not x or not all(isinstance(v, sp.Symbol) for v in x):
             raise AveragingError(f"x must be sympy Symbols, got {self.x!r}")
         if len(set(x)) != len(x):
             raise AveragingError(f"x has repeated symbols: {x}")
-        phi = sp.sympify(self.phi)
+        phi = _sympify(self.phi)
         if not isinstance(phi, sp.Symbol) or phi in x:
             raise AveragingError(f"phi must be a sympy Symbol distinct from x, got {self.phi!r}")
-        eps = sp.sympify(self.eps)
+        eps = _sympify(self.eps)
         if not isinstance(eps, sp.Symbol) or eps in x or eps == phi:
             raise AveragingError(f"eps must be a sympy Symbol distinct from x and phi, got {eps!r}")
-        phi0 = sp.sympify(self.jump_phase)
+        phi0 = _sympify(self.jump_phase)
         if phi0.free_symbols:
             raise AveragingError(f"jump_phase must be a number, got {phi0}")
         n = len(x)
@@ -153,7 +168,7 @@ class StandardForm:
                         f"{what}{k} has {len(comp)} components but x has {n} ({x})")
                 row = []
                 for i, c in enumerate(comp):
-                    e = _component(c, phi, phi0) if allow_phi else sp.sympify(c)
+                    e = _component(c, phi, phi0) if allow_phi else _sympify(c)
                     if e.has(eps):
                         raise AveragingError(
                             f"{what}{k}[{x[i]}] = {e} contains the bookkeeping parameter {eps}; "
@@ -191,7 +206,7 @@ class StandardForm:
                                      f"numbers or None as bounds, got the entry {item!r}") from None
             if lo is not None and hi is not None and not lo < hi:
                 raise AveragingError(f"domain of {sym}: low {lo} must be below high {hi}")
-            domain.append((sp.sympify(sym), (lo, hi)))
+            domain.append((_sympify(sym), (lo, hi)))
         domain = tuple(sorted(domain, key=lambda t: t[0].name))
         names = tuple(self.names) if self.names else tuple(v.name for v in x)
         if len(names) != n:
@@ -202,7 +217,7 @@ class StandardForm:
         object.__setattr__(self, "f", f)
         object.__setattr__(self, "g", g)
         object.__setattr__(self, "domain", domain)
-        object.__setattr__(self, "small", tuple(sp.sympify(s) for s in _as_tuple(self.small))
+        object.__setattr__(self, "small", tuple(_sympify(s) for s in _as_tuple(self.small))
                            if self.small else ())
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "jump_phase", phi0)
@@ -239,12 +254,12 @@ class StandardForm:
         Terms of order ``eps**0`` must vanish (the form is a perturbation of dx/dphi = 0).
         """
         xs = _as_tuple(x)
-        rhs = [sp.sympify(r) for r in _as_tuple(rhs)]
-        jump = [sp.sympify(j) for j in _as_tuple(jump)] if jump is not None else [0] * len(xs)
+        rhs = [_sympify(r) for r in _as_tuple(rhs)]
+        jump = [_sympify(j) for j in _as_tuple(jump)] if jump is not None else [0] * len(xs)
         subs = {s: eps**k * s for s, k in (scaling or {}).items()}
 
         def coeffs(expr, what):
-            e = sp.sympify(expr).subs(subs, simultaneous=True)
+            e = _sympify(expr).subs(subs, simultaneous=True)
             ser = sp.series(e, eps, 0, order + 1).removeO() if e.has(eps) else e
             ser = sp.expand(ser)
             c0 = ser.coeff(eps, 0)
