@@ -13,6 +13,11 @@ Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impac
 tolerance TOL, searched over rtol x 10^(k/2)) whose error is no larger than scipy's: the
 speed-up at equal error. JIT time (first call in a fresh cache) is reported apart.
 
+Exact-stitching throughput (last lines): impacts/s of the API call vi.simulate(method="stitch")
+and of the numba kernel alone, on the same long no-decay case (beta = 0, R = 1, t in
+[0, 2e5 pi], ~2e5 impacts) and on P1 itself; best of the rounds, with median and worst, since
+the machine may be shared.
+
 Run:  python benchmarks/bench_simulate.py [--repeat N]
 """
 
@@ -43,6 +48,27 @@ def best_time(fn, repeat, min_time=0.05):
             fn()
         best = min(best, (time.perf_counter() - t0) / loops)
     return best, out
+
+
+def all_times(fn, repeat, min_time=0.05):
+    """Mean time per call of each of ``repeat`` rounds (each round >= min_time long), sorted."""
+    t0 = time.perf_counter()
+    out = fn()
+    once = time.perf_counter() - t0
+    loops = max(1, int(min_time / max(once, 1e-9)))
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(loops):
+            fn()
+        times.append((time.perf_counter() - t0) / loops)
+    return sorted(times), out
+
+
+def fmt_rate(n, times):
+    """n events per call as events/s: best round, and the spread (median, worst)."""
+    return (f"{n / times[0]:,.0f} impacts/s (best of {len(times)}; median "
+            f"{n / times[len(times) // 2]:,.0f}, worst {n / times[-1]:,.0f})")
 
 
 def err(tr, ref):
@@ -118,29 +144,40 @@ def main(argv=None):
             rate = len(tr.impacts) / tv
             print(f"{name:7} {'exact':>6} {'vi stitch':>20} {tv:10.4f} {rate:11.0f} "
                   f"{e:9.1e} {dn:3d} {ts / tv:9.0f}x  (vs RK45 at 1e-10)")
-    # stitching throughput of the kernel itself on P1 (no Python layer): many impacts
+    # exact-stitching throughput on many impacts: the API call (what users get) and the kernel
+    # alone on the same case (the difference is the Python layer + record buffers)
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
-    tv, tr = best_time(lambda: vi.simulate(m, 0.5, 0.5, 2e5 * np.pi, method="stitch"), 2)
-    print(f"\nexact stitching, P1 with beta = 0, R = 1 (no decay), {len(tr.impacts)} impacts: "
-          f"{len(tr.impacts) / tv:,.0f} impacts/s (API call incl. record buffers)")
+    t_nd = 2e5 * np.pi
+    rounds = max(args.repeat, 5)
+    ts, tr = all_times(lambda: vi.simulate(m, 0.5, 0.5, t_nd, method="stitch"), rounds)
+    n_nd = len(tr.impacts)
+    print(f"\nexact stitching, P1 with beta = 0, R = 1 (no decay), t in [0, 2e5 pi], {n_nd} "
+          f"impacts:")
+    print(f"  API  vi.simulate(..., method='stitch') incl. record buffers, Trajectory: "
+          f"{fmt_rate(n_nd, ts)}")
     pos = np.array([-0.01])
     sign = np.array([1.0])
-    R = np.array([0.99])
 
-    def kernel_only():
-        rec = np.empty((5, 400))
-        imp = np.empty((4, 200))
+    def kernel(c, R, t_end, n_runs, rec, imp):
         n = 0
-        for _ in range(2000):
+        for _ in range(n_runs):
             cnt = np.zeros(6, dtype=np.int64)
             state = np.array([0.0, 0.5, 0.5, 0.0, -1.0])
-            _stitching.stitch(0.0, 0.5, 0.5, 200.0, 0, 0.0, 1.0, 0.02, pos, sign, R, 1e-6,
-                              np.inf, rec, imp, cnt, state)
+            _stitching.stitch(0.0, 0.5, 0.5, t_end, 0, 0.0, 1.0, c, pos, sign, np.array([R]),
+                              1e-6, np.inf, rec, imp, cnt, state)
             n += cnt[1]
         return n
-    tk, n = best_time(kernel_only, 2)
-    print(f"exact stitching kernel on P1 (2000 runs of [0, 200]): {n / tk:,.0f} impacts/s")
-
+    big = (np.empty((5, 2 * n_nd + 16)), np.empty((4, n_nd + 16)))  # preallocated, reused
+    ts, n = all_times(lambda: kernel(0.0, 1.0, t_nd, 1, *big), rounds)
+    print(f"  kernel alone (_stitching.stitch, preallocated buffers, no Python layer): "
+          f"{fmt_rate(n, ts)}")
+    small = (np.empty((5, 400)), np.empty((4, 200)))
+    ts, n = all_times(lambda: kernel(0.02, 0.99, 200.0, 2000, *small), rounds)
+    print(f"exact stitching kernel alone on P1 itself (beta = 0.01, R = 0.99; 2000 runs of "
+          f"[0, 200], {n // 2000} impacts each): {fmt_rate(n, ts)}")
+    ts, tr = all_times(lambda: vi.simulate(*P1, method="stitch"), rounds, min_time=0.2)
+    print(f"  API on P1 itself (one vi.simulate call of {len(tr.impacts)} impacts, fixed Python "
+          f"cost included): {fmt_rate(len(tr.impacts), ts)}")
 
 if __name__ == "__main__":
     main()

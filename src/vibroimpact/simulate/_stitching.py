@@ -102,7 +102,18 @@ def _impact_time_oscillator(x0, v0, beta, wd, g_off, sign, tmax):
                 else:
                     b = t
                 dg = sign * v
-                tn = t - g / dg if dg != 0.0 else 0.5 * (a + b)
+                if dg != 0.0:
+                    step = g / dg
+                    if abs(step) <= 2e-16 * max(1.0, t):
+                        # converged: the Newton correction is below round-off. Test it before
+                        # the bracket safeguard: at a root hit to the last bit, t is itself a
+                        # bracket end and t - step rounds to it, which the safeguard would
+                        # replace by the midpoint, ~50 bisections (this was 2x the time/impact)
+                        t = min(max(t - step, a), b)
+                        break
+                    tn = t - step
+                else:
+                    tn = 0.5 * (a + b)
                 if not (a < tn < b):
                     tn = 0.5 * (a + b)
                 if abs(tn - t) <= 2e-16 * max(1.0, t) or b - a <= 4e-16 * max(1.0, b):

@@ -182,15 +182,18 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                                max_steps, 8 if method == "dop853" else 5, rec, imp, cnt, state,
                                dco)
         h = state[3] if state[3] > 0 else h
+        done = (state[0] - t0) / (t_end - t0)  # fraction of the run behind: size the buffers
         if status == K.RECORDS_FULL:
+            cap = _capacity(rec.shape[1], cnt[K.C_RECORDS], done)
             if dco.shape[1]:
-                dco = _grow(dco, cnt[K.C_RECORDS], 4 * rec.shape[1])
-            rec = _grow(rec, cnt[K.C_RECORDS], 4 * rec.shape[1])
+                dco = _grow(dco, cnt[K.C_RECORDS], cap)
+            rec = _grow(rec, cnt[K.C_RECORDS], cap)
         elif status == K.IMPACTS_FULL:
             if cnt[K.C_IMPACTS] >= imp_cap:
                 status = -1
                 break
-            imp = _grow(imp, cnt[K.C_IMPACTS], int(min(4 * imp.shape[1], imp_cap)))
+            imp = _grow(imp, cnt[K.C_IMPACTS],
+                        int(min(_capacity(imp.shape[1], cnt[K.C_IMPACTS], done), imp_cap)))
         else:
             break
     n, m = int(cnt[K.C_RECORDS]), int(cnt[K.C_IMPACTS])
@@ -213,6 +216,14 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
         interp = _RKDense(t, s, v, rest, dco) if dco.shape[1] else _Hermite(t, s, v, a, rest)
     return Trajectory(t, s, v, a, impacts, status_name, message, method, cdict, provenance,
                       sticking, interp)
+
+
+def _capacity(cap, n, done):
+    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
+    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
+    at least doubled (geometric growth when the rate rises), at most x16."""
+    want = 1.125 * n / done + 64 if done > 0.0 else math.inf
+    return int(min(max(want, 2 * cap), 16 * cap))
 
 
 def _grow(buf, n, cap):
