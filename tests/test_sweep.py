@@ -3,9 +3,15 @@ after an interruption, dask LocalCluster on loopback, and a worker killed mid-sw
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import importlib
 import math
 import os
+import signal
+import subprocess
+import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +19,7 @@ import pytest
 
 import vibroimpact as vi
 from vibroimpact.cli import main
-from vibroimpact.sweep import SweepError, SweepResult, sweep
+from vibroimpact.sweep import SweepError, SweepInterrupted, SweepResult, sweep
 
 sweep_mod = importlib.import_module("vibroimpact.sweep")  # vibroimpact.sweep is the function
 pd = pytest.importorskip("pandas")
@@ -57,6 +63,13 @@ def kernel_cache_use(model, x, **_):
     k = kernel_module(m).integrate
     sig = next(iter(k.signatures))
     return {"hits": k.stats.cache_hits.get(sig, 0), "misses": k.stats.cache_misses.get(sig, 0)}
+
+
+def nap(model, x, **_):
+    """Quick for x < 2; a minute (far longer than any test may wait) from x = 2 on."""
+    if x >= 2:
+        time.sleep(60.0)
+    return {"f": float(x)}
 
 
 def frame(res: SweepResult):
@@ -329,16 +342,27 @@ def test_bad_arguments_are_refused_up_front():
         sweep("simulate", {"Delta": [0.1]}, model="no-such-model", executor="serial")
 
 
-def test_result_frame_dataset_and_initial_states():
+def test_result_frame_dataset_and_initial_states(monkeypatch):
+    import xarray as xr  # in the [test] and [dask] extras: this branch runs in CI
+
     res = sweep(poly, {"x": [0, 1], "y": [0.0, 1.0, 2.0]}, executor="serial", progress=False)
     assert res.frame.shape[0] == 6
-    try:
-        import xarray  # noqa: F401
-    except ImportError:
-        assert res.dataset is None
-    else:
-        ds = res.dataset
-        assert ds["f"].shape == (2, 3)
+    ds = res.dataset
+    assert isinstance(ds, xr.Dataset)
+    assert dict(ds.sizes) == {"x": 2, "y": 3}
+    assert list(ds["x"].values) == [0, 1] and list(ds["y"].values) == [0.0, 1.0, 2.0]
+    assert ds["f"].dims == ("x", "y")
+    np.testing.assert_array_equal(ds["f"].values, [[0.0, 10.0, 20.0], [1.0, 11.0, 21.0]])
+    assert ds["g"].sel(x=1, y=2.0).item() == pytest.approx(2 * math.sin(1))
+    assert (ds["status"].values == "ok").all() and "index" not in ds
+    assert ds.attrs["task"] == res.task and res.task.endswith("test_sweep.poly")
+    assert ds.attrs["fixed"] == "{}" and ds.attrs["model"] == ""
+    # without xarray: .dataset is None, to_xarray() says what to install
+    monkeypatch.setitem(sys.modules, "xarray", None)
+    assert res.dataset is None
+    with pytest.raises(vi.VibroImpactError, match="pip install xarray"):
+        res.to_xarray()
+    monkeypatch.undo()
     assert sweep_mod.default_initial_state(vi.model("friction-stop")) == (0.0, 0.1)
     assert sweep_mod.default_initial_state(vi.model("oscillator-stop", Delta=0.02)) == (
         -0.02, 1.0)
@@ -369,3 +393,165 @@ def test_cli_sweep(tmp_path, capsys):
     assert main(["sweep", "mass-clearance", "--vary", "Delta=0.5:1"]) == 2  # usage error
     assert main(["sweep", "mass-clearance", "--vary", "Delta=1", "--set", "R=1",
                  "--vary", "Delta=2", "--no-progress"]) == 1
+
+
+def test_orders_are_1_and_or_2_in_the_cli(capsys):
+    from vibroimpact.commands.sweep import _orders
+
+    for what, order in (("stationary", "3"), ("both", "7"), ("both", "1,3"), ("both", "0")):
+        code = main(["sweep", "friction-stop", "--vary", "Delta=0.01:0.02:2", "--what", what,
+                     "--order", order, "--no-progress"])
+        err = capsys.readouterr().err
+        assert code == 2, (what, order, err)  # refused up front, as `vibroimpact stationary`
+        assert err.count("\n") == 1 and "orders must be 1 and/or 2" in err, err
+    assert _orders("2") == (2,) and _orders("2,1,2") == (2, 1)
+
+
+def test_orders_are_validated_by_the_api():
+    kw = dict(model="friction-stop", executor="serial", progress=False)
+    for task, where, extra in (
+            ("stationary", "options\\['orders'\\]", dict(options={"orders": (3,)})),
+            ("both", "options\\['orders'\\]", dict(options={"orders": 7})),
+            ("both", "options\\['orders'\\]", dict(options={"orders": ()})),
+            ("stationary", "options\\['orders'\\]", dict(options={"orders": (1, 2.5)})),
+            ("stationary", "options\\['orders'\\]", dict(options={"orders": True})),
+            ("stationary", "options\\['orders'\\]", dict(options={"orders": "12"})),
+            ("stationary", "fixed\\['orders'\\]", dict(fixed={"orders": 3}))):
+        with pytest.raises(SweepError, match=where + r" = .*orders must be 1 and/or 2"):
+            sweep(task, {"Delta": [0.01]}, **kw, **extra)
+    with pytest.raises(SweepError, match=r"varied\['orders'\].*1 and/or 2"):
+        sweep("stationary", {"Delta": [0.01], "orders": [1, 3]}, **kw)
+    with pytest.raises(SweepError, match="the option is 'orders', 1 and/or 2"):
+        sweep("stationary", {"Delta": [0.01]}, **kw, options={"order": 1})
+    assert isinstance(SweepError("x"), vi.VibroImpactError)
+
+
+def test_workers_are_refused_where_they_would_be_ignored(capsys):
+    code = main(["sweep", "mass-clearance", "--vary", "Delta=1", "--workers", "2",
+                 "--scheduler", "tcp://127.0.0.1:1", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert "--scheduler" in err and "--workers" in err and "not allowed" in err
+    with pytest.raises(SweepError, match="workers = 2 and scheduler = .* exclude each other"):
+        sweep(poly, {"x": [1]}, workers=2, scheduler="tcp://127.0.0.1:1", progress=False)
+    with pytest.raises(SweepError, match="does not apply to an executor instance"), \
+            cf.ThreadPoolExecutor(1) as pool:
+        sweep(poly, {"x": [1]}, executor=pool, workers=2, progress=False)
+    fake_client = type("Client", (), {"submit": lambda *a, **k: None})()
+    with pytest.raises(SweepError, match="does not apply to a distributed.Client"):
+        sweep(poly, {"x": [1]}, executor=fake_client, workers=2, progress=False)
+    with pytest.raises(SweepError, match="does not apply to executor='serial'"):
+        sweep(poly, {"x": [1]}, executor="serial", workers=2, progress=False)
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(SweepError, match="must be a positive integer"):
+            sweep(poly, {"x": [1]}, workers=bad, progress=False)
+
+
+# ------------------------------------------------------------------------------ interruption
+def _csv_rows(path: Path) -> list[str]:
+    """The finished rows of a sweep file (after its comment and header lines)."""
+    try:
+        lines = path.read_text().splitlines()
+    except FileNotFoundError:
+        return []
+    return lines[2:]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
+    return state not in ("Z", "X")  # a zombie (no reaper in a container) is gone too
+
+
+def test_interrupt_terminates_running_workers_and_keeps_finished_rows(tmp_path):
+    # points 2.. sleep for a minute in their workers: the sweep must not wait for them
+    out = tmp_path / "s.csv"
+    stop = threading.Event()
+
+    def interrupt_after_two_rows():
+        deadline = time.monotonic() + 30.0
+        while not stop.is_set() and time.monotonic() < deadline:
+            if len(_csv_rows(out)) >= 2:
+                time.sleep(0.2)  # the sleepers are running now
+                if not stop.is_set():
+                    os.kill(os.getpid(), signal.SIGINT)
+                return
+            time.sleep(0.02)
+
+    handler = signal.getsignal(signal.SIGINT)
+    thread = threading.Thread(target=interrupt_after_two_rows, daemon=True)
+    thread.start()
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(SweepInterrupted) as info:
+            sweep(nap, {"x": [0, 1, 2, 3, 4, 5]}, executor="processes", workers=2, out=out,
+                  progress=False)
+    finally:
+        stop.set()
+        thread.join()
+    elapsed = time.monotonic() - t0
+    assert elapsed < 20.0  # not the minute of the sleeping points
+    assert isinstance(info.value, KeyboardInterrupt)
+    assert (info.value.done, info.value.total, info.value.out) == (2, 6, str(out))
+    assert "2 of 6 points done" in str(info.value) and str(out) in str(info.value)
+    assert signal.getsignal(signal.SIGINT) is handler  # restored
+    df = pd.read_csv(out, skiprows=1)
+    assert sorted(df["x"]) == [0, 1] and list(df["status"]) == ["ok", "ok"]
+    # the workers (of the rows, and so the ones sleeping on points 2, 3) are gone
+    pids = {int(w.rsplit(":", 1)[1]) for w in df["worker"]}
+    assert not [pid for pid in pids if _alive(pid)]
+    # resume: only the missing points (the sleepers replaced by quick ones here)
+    res = sweep(nap, {"x": [0, 1, -2, -3]}, executor="serial", out=out, progress=False)
+    assert res.n_resumed == 2 and res.n_computed == 2 and res.status_counts == {"ok": 4}
+
+
+def test_cli_sigint_stops_promptly_without_traceback_and_resumes(tmp_path, capsys):
+    out = tmp_path / "t.csv"
+    cmd = [sys.executable, "-m", "vibroimpact", "sweep", "friction-stop", "--vary",
+           "Delta=0.0025:0.2:400", "--what", "simulate", "--workers", "2", "--out", str(out),
+           "--no-progress"]
+    # a session of its own: SIGINT goes to the whole process group (parent, forkserver and
+    # workers), as a terminal's Ctrl-C and timeout(1) send it
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(_csv_rows(out)) < 3 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, proc.communicate()
+        assert len(_csv_rows(out)) >= 3, "no rows after 60 s"
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(0.2)
+        try:  # a second Ctrl-C while it stops
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+        _, err = proc.communicate(timeout=15.0)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert elapsed < 10.0, elapsed
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("vibroimpact: error: interrupted: the sweep stopped with ")
+    assert f"of 400 points done; the finished rows are in {out}" in lines[0]
+    # the file holds the rows finished before the interruption, whole
+    df = pd.read_csv(out, skiprows=1)
+    n = len(df)
+    assert 3 <= n < 400 and f"with {n} of 400" in lines[0]
+    assert (df["status"] == "ok").all() and df["sim_impact_speed"].notna().all()
+    pids = {int(w.rsplit(":", 1)[1]) for w in df["worker"]}
+    assert not [pid for pid in pids if _alive(pid)]
+    # the same sweep resumes from them (here over the finished points only: nothing to run)
+    values = ",".join(repr(float(v)) for v in df["Delta"])
+    code = main(["sweep", "friction-stop", "--vary", f"Delta={values}", "--what", "simulate",
+                 "--out", str(out), "--no-progress"])
+    text = capsys.readouterr().out
+    assert code == 0 and f"0 computed, {n} resumed" in text, text

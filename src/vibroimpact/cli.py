@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -303,5 +304,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # unwritable --out / --plot path, full disk, ...
         what = exc.strerror or str(exc)
         return _error(f"{exc.filename}: {what}" if exc.filename else what, EXIT_ERROR)
-    except KeyboardInterrupt:
-        return _error("interrupted", 130)
+    except KeyboardInterrupt as exc:  # e.g. vibroimpact.sweep.SweepInterrupted: what was kept
+        if argv is None:
+            # the program itself (not an in-process call): it ends now, and a second ^C (a
+            # terminal or timeout(1) send more than one) must not turn its exit into a traceback
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return _error(f"interrupted: {exc}" if str(exc) else "interrupted", 130)

@@ -24,7 +24,7 @@ a callable ``f(model, **point) -> dict``
     if present, become the row's).
 
 Task options (``options=`` or as fixed/varied names): ``s0, v0, t_chunk, t_max, tol, window,
-rtol, method`` (simulate) and ``orders`` (stationary).
+rtol, method`` (simulate) and ``orders`` (stationary: 1 and/or 2, :data:`STATIONARY_ORDERS`).
 
 Every point gets a ``status``: ``"ok"``, ``"partial"`` (part of a ``"both"`` task or one order
 failed) or ``"error"``; ``message`` says what failed. A failing point never stops the sweep.
@@ -46,9 +46,22 @@ and collected as they finish (``submit`` / ``wait-first-completed``):
 * dask.distributed (extra ``[dask]``): a ``distributed.Client``, ``scheduler="tcp://HOST:PORT"``,
   or ``"dask"`` with ``workers=N`` for a ``LocalCluster`` of N single-threaded processes.
 
+``workers=`` sizes the pool or LocalCluster the sweep starts itself; with a scheduler, a client,
+an executor instance (they bring their own workers) or ``"serial"`` it is refused.
+
 A worker that dies (killed, out of memory) takes its in-flight points with it: they are
 resubmitted (dask reschedules them itself; a broken process pool is replaced), up to
 ``max_attempts`` times, after which the point is recorded as an error.
+
+Interruption
+------------
+Ctrl-C (SIGINT) stops a sweep promptly: the points in flight are cancelled, the worker processes
+of a pool the sweep started are terminated (they ignore SIGINT themselves, so that only this
+process handles it), and :class:`SweepInterrupted` (a ``KeyboardInterrupt``) is raised, saying
+how many points are done. The rows finished before are in ``out``: re-running resumes from them.
+A second Ctrl-C while the sweep is stopping is ignored. A pool passed as ``executor=`` is left
+running (only the sweep's futures are cancelled); create it with
+``initializer=vibroimpact.sweep.ignore_sigint`` so that its workers leave Ctrl-C to the parent.
 
 Output and resume
 -----------------
@@ -72,8 +85,10 @@ import math
 import multiprocessing
 import os
 import pickle
+import signal
 import socket
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -91,6 +106,8 @@ EXECUTORS = ("processes", "serial", "dask")
 SIMULATE_DEFAULTS: dict[str, Any] = {"t_chunk": 500.0, "t_max": 20_000.0, "tol": 1e-4,
                                      "window": 50, "rtol": 1e-10, "method": "auto"}
 STATIONARY_DEFAULTS: dict[str, Any] = {"orders": (1, 2)}
+#: the orders ``vibroimpact.stationary`` computes (values of the ``orders`` option)
+STATIONARY_ORDERS = (1, 2)
 _SIM_OPTIONS = ("s0", "v0", *SIMULATE_DEFAULTS)
 _STAT_OPTIONS = tuple(STATIONARY_DEFAULTS)
 
@@ -108,6 +125,52 @@ _STRING_COLUMNS = ("status", "message", "worker")
 
 class SweepError(VibroImpactError, ValueError):
     """A sweep cannot start: bad grid, unknown option, unusable executor or output file."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by Ctrl-C (SIGINT): a ``KeyboardInterrupt`` saying what was kept.
+
+    Attributes: ``done`` (points with a row, resumed ones included), ``total`` (grid points),
+    ``out`` (the CSV holding the finished rows, or None).
+    """
+
+    def __init__(self, done: int, total: int, out: str | None):
+        self.done, self.total, self.out = done, total, out
+        if out is not None:
+            kept = (f"the finished rows are in {out}; run the same sweep again (same output "
+                    "file) to resume")
+        else:
+            kept = ("nothing was saved (give an output file, --out or out=, to make a sweep "
+                    "resumable)")
+        super().__init__(f"the sweep stopped with {done} of {total} points done; {kept}")
+
+    def __reduce__(self):
+        return type(self), (self.done, self.total, self.out)
+
+
+def ignore_sigint() -> None:
+    """Initializer of the sweep's worker processes: SIGINT ignored, so that Ctrl-C (sent by a
+    terminal to the whole process group) reaches only the parent, which stops the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class _SigintIgnored:
+    """SIGINT ignored inside the block (main thread only: elsewhere a no-op), the previous
+    handler restored after: a clean-up that a second Ctrl-C must not cut short."""
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread():
+            try:
+                self.old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            except (ValueError, OSError):  # pragma: no cover - no signals here
+                self.old = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            signal.signal(signal.SIGINT, self.old)
+        return False
 
 
 # ---------------------------------------------------------------------------------- result
@@ -501,6 +564,9 @@ class _Serial:
     def failure(self, exc) -> str:
         return "task"
 
+    def cancel(self, futures) -> None:
+        pass
+
     def close(self, cancel: bool = False) -> None:
         pass
 
@@ -519,7 +585,17 @@ class _Processes:
         self.name = f"processes ({self.workers} worker{'s' if self.workers != 1 else ''})"
 
     def _new_pool(self):
-        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=process_context())
+        ctx = process_context()
+        if ctx.get_start_method() == "forkserver":
+            # started (if it is not yet) with SIGINT ignored, as CPython starts its resource
+            # tracker: a Ctrl-C during its preload import would print a traceback, and the
+            # workers it forks then ignore SIGINT from birth, before their initializer runs
+            from multiprocessing import forkserver
+
+            with _SigintIgnored():
+                forkserver.ensure_running()
+        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                      initializer=ignore_sigint)
 
     def submit(self, fn, *args):
         return self.pool.submit(fn, *args)
@@ -542,9 +618,35 @@ class _Processes:
             return "pool"
         return "task"
 
+    def cancel(self, futures) -> None:
+        for fut in futures:
+            fut.cancel()  # the queued ones; a running one runs on (terminated in close)
+
     def close(self, cancel: bool = False) -> None:
-        if self.own:
-            self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+        """Shut the pool down (if the sweep started it); with ``cancel`` (interrupted or
+        failed) without waiting for the running points: their workers are terminated, so
+        that neither this call nor the interpreter's exit waits for them."""
+        if not self.own:
+            return
+        if not cancel:
+            self.pool.shutdown(wait=True)
+            return
+        procs = list((getattr(self.pool, "_processes", None) or {}).values())
+        manager = getattr(self.pool, "_executor_manager_thread", None)
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()  # SIGTERM (the workers ignore only SIGINT)
+        deadline = time.monotonic() + 5.0
+        for proc in procs:
+            proc.join(max(0.0, deadline - time.monotonic()))
+            if proc.is_alive():  # pragma: no cover - SIGTERM blocked in native code
+                proc.kill()
+                proc.join(1.0)
+        if manager is not None:
+            # it sees its workers gone, fails their futures and exits: joined here, not by
+            # the interpreter at exit
+            manager.join(max(1.0, deadline - time.monotonic()))
 
 
 class _Dask:
@@ -608,6 +710,13 @@ class _Dask:
             return "worker"
         return "task"
 
+    def cancel(self, futures) -> None:
+        if futures:
+            try:
+                self.client.cancel(list(futures))
+            except Exception:  # noqa: BLE001 - the connection may be gone: nothing to cancel
+                pass
+
     def close(self, cancel: bool = False) -> None:
         if self.own:
             self.client.close()
@@ -628,7 +737,10 @@ _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 def process_context():
     """The multiprocessing context of the process executor: forkserver (with vibroimpact
     preloaded, so workers start as cheap forks of an import-only server) where available,
-    else spawn. Never fork: numba's threading layers and LLVM state do not survive it."""
+    else spawn. Never fork: numba's threading layers and LLVM state do not survive it.
+
+    The sweep starts the forkserver (if it is not running yet) with SIGINT ignored, so the
+    processes it forks start ignoring SIGINT: pool workers leave Ctrl-C to their parent."""
     # One task at a time per worker: its BLAS/OpenMP libraries get one thread each, so that N
     # workers use N cores (left as they are if the user set them). Oversubscribed, the Fig. 10
     # benchmark ran at 1.5x on 2 cores instead of 2.0x. The variables must be in place before
@@ -643,9 +755,43 @@ def process_context():
     return multiprocessing.get_context("spawn")
 
 
+def _check_executor(executor, workers, scheduler) -> None:
+    """Refuse ``workers=`` where it would be ignored: it sizes only a pool or LocalCluster
+    that the sweep starts itself."""
+    if workers is None:
+        return
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise SweepError(f"workers = {workers!r} must be a positive integer")
+    if scheduler is not None:
+        raise SweepError(f"workers = {workers} and scheduler = {scheduler!r} exclude each "
+                         "other: the workers of a dask scheduler are its own (started with "
+                         "dask-worker); workers= sizes a local pool or LocalCluster")
+    if _is_dask_client(executor):
+        raise SweepError(f"workers = {workers} does not apply to a distributed.Client passed "
+                         "as executor: its cluster has its own workers")
+    if isinstance(executor, cf.Executor):
+        raise SweepError(f"workers = {workers} does not apply to an executor instance: it "
+                         "has its own workers (set max_workers when creating it)")
+    if isinstance(executor, str) and executor == "serial":
+        raise SweepError(f"workers = {workers} does not apply to executor='serial' (one "
+                         "point at a time in this process); use executor='processes'")
+
+
+def _check_orders(value, where: str) -> None:
+    """``orders`` of the stationary task: 1 and/or 2 (an int or a sequence of them)."""
+    items = list(value) if isinstance(value, Iterable) and not isinstance(value, str) \
+        else [value]
+    ok = bool(items) and all(
+        not isinstance(k, bool | np.bool_) and isinstance(k, int | float | np.integer
+                                                          | np.floating)
+        and float(k) in STATIONARY_ORDERS for k in items)
+    if not ok:
+        raise SweepError(f"{where} = {value!r}: orders must be 1 and/or 2 (the orders of "
+                         "vibroimpact.stationary), e.g. orders=(1, 2)")
+
+
 def _make_executor(executor, workers, scheduler, n_tasks):
-    if workers is not None and int(workers) < 1:
-        raise SweepError(f"workers = {workers} must be a positive integer")
+    _check_executor(executor, workers, scheduler)
     local = min(int(workers) if workers else _cpu_count(), max(n_tasks, 1))
     if scheduler is not None:
         if executor not in ("processes", "dask"):
@@ -865,7 +1011,8 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
         built-in tasks.
     executor : {"processes", "serial", "dask"}, concurrent.futures.Executor or distributed.Client
     workers : int, optional
-        Processes (or LocalCluster workers); default: the CPUs available.
+        Processes (or LocalCluster workers); default: the CPUs available. Refused with
+        ``scheduler``, a client or executor instance, or ``"serial"`` (it would be ignored).
     scheduler : str, optional
         Address of a dask scheduler, ``"tcp://HOST:PORT"`` (selects the dask executor).
     out : path, optional
@@ -882,6 +1029,15 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    SweepError
+        Before any point runs: bad grid, option (e.g. ``orders`` other than 1 and/or 2),
+        executor arguments or output file.
+    SweepInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``), after stopping the workers; the finished rows are
+        in ``out``.
     """
     t_start = time.perf_counter()
     name = _task_name(task)
@@ -900,6 +1056,10 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
         known = set(param_names) | set(_SIM_OPTIONS if task != "stationary" else ()) \
             | set(_STAT_OPTIONS if task != "simulate" else ())
         for key in [*axes, *fixed, *options]:
+            if key == "order" and task != "simulate" and key not in known:
+                raise SweepError(
+                    f"'order' is not an option of task {task!r}: the option is 'orders', "
+                    "1 and/or 2, e.g. options={'orders': (1, 2)}")
             if key not in known:
                 raise SweepError(
                     f"{key!r} is neither a parameter of model {model_name!r} "
@@ -907,6 +1067,12 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                     f"({', '.join(sorted(known - set(param_names)))})")
         # parameter values are checked here, once, not as 1000 failing points
         base.with_params(**{k: v for k, v in fixed.items() if k in param_names})
+        if "orders" in known:
+            for where, values in (("options['orders']", options), ("fixed['orders']", fixed)):
+                if "orders" in values:
+                    _check_orders(values["orders"], where)
+            for v in axes.get("orders", ()):
+                _check_orders(v, "a value of varied['orders']")
     elif executor not in ("serial", "dask") and scheduler is None \
             and not _is_dask_client(executor):
         try:
@@ -916,6 +1082,7 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                              " define it at module level, or use executor='serial'") from None
     if int(max_attempts) < 1:
         raise SweepError(f"max_attempts = {max_attempts} must be >= 1")
+    _check_executor(executor, workers, scheduler)
 
     meta = {"task": name, "model": model_name, "model_signature": _signature(base),
             "varied": list(axes),
@@ -971,7 +1138,8 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
         else:
             suspects.append(i)
 
-    cancelled = True
+    finished = False
+    interrupted = False
     try:
         while queue or in_flight or suspects:
             if suspects:
@@ -1011,10 +1179,21 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
                             "module, not in __main__ or a notebook, or use executor='serial')")})
                     continue
                 record(i, row)
-        cancelled = False
+        finished = True
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
-        bar.close()
-        runner.close(cancel=cancelled)
+        # interrupted (or failed): cancel what is in flight, terminate the workers; a second
+        # Ctrl-C (terminals and timeout(1) send more than one) must not cut this short
+        with _SigintIgnored():
+            if not finished:
+                bar.leave = False  # cleared: the interruption's message says what was done
+                runner.cancel(list(in_flight))
+            bar.close()
+            runner.close(cancel=not finished)
+    if interrupted:
+        raise SweepInterrupted(len(results), len(points),
+                               str(out) if out is not None else None) from None
 
     columns = _columns([results[i] for i in range(len(points))], list(axes), list(fixed))
     # every row with every column (None where a point has no value), resumed or computed
@@ -1050,6 +1229,8 @@ def _columns(rows, varied: list[str], fixed: list[str]) -> list[str]:
 
 
 class _NoBar:
+    leave = True
+
     def update(self, n=1):
         pass
 
@@ -1066,5 +1247,6 @@ def _progress(total: int, initial: int, enabled: bool):
                 dynamic_ncols=True, leave=True)
 
 
-__all__ = ["sweep", "SweepResult", "SweepError", "run_point", "default_initial_state",
-           "process_context", "TASKS", "EXECUTORS", "SIMULATE_DEFAULTS", "STATIONARY_DEFAULTS"]
+__all__ = ["sweep", "SweepResult", "SweepError", "SweepInterrupted", "run_point",
+           "default_initial_state", "process_context", "ignore_sigint", "TASKS", "EXECUTORS",
+           "SIMULATE_DEFAULTS", "STATIONARY_DEFAULTS", "STATIONARY_ORDERS"]

@@ -2,7 +2,9 @@
 
 A thin layer over :func:`vibroimpact.sweep`: parse the grid, run, print the summary table
 (stdout), the progress bar on stderr. Exit code 0 when the sweep completed (failing points are
-rows with status ``error``, listed in the summary), 1 when every point failed.
+rows with status ``error``, listed in the summary), 1 when every point failed, 130 when
+interrupted (Ctrl-C: the workers are stopped, the rows finished are in --out, and the same
+command resumes from them).
 """
 
 from __future__ import annotations
@@ -51,13 +53,14 @@ def _vary(text: str) -> tuple[str, list[float]]:
 
 
 def _orders(text: str) -> tuple[int, ...]:
+    """``1``, ``2`` or ``1,2`` (as ``vibroimpact stationary --order``)."""
     try:
-        orders = tuple(int(x) for x in text.split(","))
+        orders = tuple(int(x) for x in text.split(",") if x.strip())
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--order expects e.g. 1,2, got {text!r}") from None
-    if not orders or any(k < 1 for k in orders):
-        raise argparse.ArgumentTypeError(f"--order expects positive integers, got {text!r}")
-    return orders
+        raise argparse.ArgumentTypeError(f"expected orders like 1,2, got {text!r}") from None
+    if not orders or any(k not in (1, 2) for k in orders):
+        raise argparse.ArgumentTypeError(f"orders must be 1 and/or 2, got {text!r}")
+    return tuple(dict.fromkeys(orders))  # each once, as given
 
 
 def _positive_int(text: str) -> int:
@@ -89,10 +92,13 @@ def add_parser(subparsers) -> None:
                    help="orders of the stationary predictions (default 1,2)")
     p.add_argument("--executor", choices=("processes", "serial", "dask"), default=None,
                    help="where points run (default processes; dask with --scheduler)")
-    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
-                   help="worker processes (or dask LocalCluster workers); default: all CPUs")
-    p.add_argument("--scheduler", metavar="ADDR", default=None,
-                   help="dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    where = p.add_mutually_exclusive_group()  # a scheduler's workers are its own
+    where.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                       help="worker processes (or dask LocalCluster workers); default: all "
+                       "CPUs; not with --scheduler")
+    where.add_argument("--scheduler", metavar="ADDR", default=None,
+                       help="dask scheduler address, e.g. tcp://10.0.0.5:8786 (its workers "
+                       "are its own: not with --workers)")
     g = p.add_argument_group("simulation (--what simulate|both)")
     g.add_argument("--s0", type=_number, default=None,
                    help="initial displacement (default per model: the paper's figures)")
