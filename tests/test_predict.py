@@ -197,3 +197,28 @@ def test_fit_order_validates(small, errors, expect):
 
 def test_fit_order_slope():
     assert fit_order([0.1, 0.01], [0.2, 0.002]) == pytest.approx(2.0)
+
+
+def test_energy_form_leaving_its_domain_is_reported_not_raised():
+    # damping wins (h1 > 0): the energy decays to the grazing energy, impacts stop; the slow
+    # flow's quadratures leave their domain there (was: a ValueError from deep inside)
+    m = vi.model("friction-clearance", h1=0.02, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
+    t = np.linspace(0.0, 100.0, 2001)
+    p = predict(m, 0.0, 1.6, t, order=1)
+    assert p.status == "warning"
+    assert any("energy fell to the grazing energy" in c for c in p.validity)
+    t_nan = t[np.argmax(np.isnan(p.s))]
+    sim = vi.simulate(m, 0.0, 1.6, 100.0)
+    # the prediction ends where the simulated impacts end (within a half period)
+    assert abs(t_nan - sim.impacts.t[-1]) < np.pi / 2
+    assert np.all(np.isfinite(p.s[t < sim.impacts.t[-1] - np.pi]))
+
+
+def test_energy_form_second_order_prediction_error_is_smaller():
+    m = vi.model("friction-clearance", h1=-0.01, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
+    t = np.linspace(0.0, 40.0, 801)
+    sim = vi.simulate(m, 0.0, 2.0, 40.0)
+    e1 = compare(predict(m, 0.0, 2.0, t, order=1), sim).s_err_max
+    e2 = compare(predict(m, 0.0, 2.0, t, order=2), sim).s_err_max
+    # eps = 1 - R^2 + |h1| ~ 0.03: first order O(eps) per unit energy, second order O(eps^2)
+    assert e2 < e1 / 10

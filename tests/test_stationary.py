@@ -101,6 +101,12 @@ def test_sec44_frequency_against_simulation(h1):
     rel = abs(nt.frequency - meas.frequency) / meas.frequency
     eps = (1 - 0.95**2) + abs(h1)  # small parameters of Eq. (46): 1 - R^2, |h1_bar|
     assert rel < eps
+    # second order (numeric: the energy form, Eq. 54, has no closed-form average): O(eps^2)
+    (nt2,) = stationary(m, 2).nontrivial
+    assert nt2.stable
+    rel2 = abs(nt2.frequency - meas.frequency) / meas.frequency
+    assert rel2 < eps**2 and rel2 < rel / 5
+    assert abs(nt2.impact_speed - meas.impact_speed) < abs(nt.impact_speed - meas.impact_speed)
 
 
 def test_sec44_frequency_is_eq57_of_the_energy():
@@ -159,15 +165,19 @@ def test_cli_stationary_json_and_simulate(capsys):
     assert "orders must be 1 and/or 2" in capsys.readouterr().err
 
 
-def test_second_order_unavailable_fails_fast(capsys):
+def test_second_order_of_the_energy_form_is_numeric_and_fast(capsys):
+    import time
+
     from vibroimpact.cli import main
 
     m = vi.model("friction-clearance")
-    with pytest.raises(vi.VibroImpactError, match="no closed form"):
-        stationary(m, 2)
-    assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2: 2 skipped
+    t0 = time.perf_counter()
+    st2 = stationary(m, 2)
+    assert time.perf_counter() - t0 < 30  # was: minutes in sympy.integrate, then a refusal
+    assert st2.slow_flow.numeric and st2.nontrivial
+    assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2
     out = capsys.readouterr().out
-    assert "order 2: not available" in out and "nontrivial E =" in out
+    assert "order 2 (perturbative): ok" in out and "nontrivial E =" in out
 
 
 def test_conservative_slow_flow_is_refused_with_a_reason():

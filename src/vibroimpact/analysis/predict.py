@@ -17,10 +17,12 @@ in Eq. 73). Nothing of the paper's results is typed in: everything is derived fr
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
+from scipy.integrate import IntegrationWarning
 
 from ..errors import SimulationError, VibroImpactError, check_range
 
@@ -46,16 +48,8 @@ def check_model(model, what: str = "model"):
     return model
 
 
-def check_order_available(model, order: int) -> None:
-    """Fail fast when ``order > 1`` is asked of a model whose first-order average is numeric
-    (quadrature): no closed form exists for the second order (the engine would try
-    sympy.integrate for a long time). Shared by :func:`predict` and :func:`stationary`."""
-    from ..averaging import average
-
-    if order > 1 and average(transformed(model, 1).standard_form, 1).numeric:
-        raise VibroImpactError(
-            f"order {order} is not available for model {model.name!r}: its average has "
-            "no closed form (first order uses quadrature); use order=1")
+#: Chebyshev-Lobatto nodes per half period for the time integral of the energy form
+N_CHEB = 33
 
 
 def small_parameter_conditions(model, threshold: float = SMALL_THRESHOLD) -> list[str]:
@@ -232,7 +226,6 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             f"{MAX_HORIZON_T_STAR:g} t* = {MAX_HORIZON_T_STAR * ts0:.4g} accepted): the slow "
             "flow has long left its domain and s, v are not defined there; use "
             "vibroimpact.simulate for long horizons")
-    check_order_available(model, order)
     tr = transformed(model, order)
     sf = tr.standard_form
     sl = average(sf, order)
@@ -245,7 +238,11 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
 
     # beyond t* the slow flow may leave its domain (A1 -> 0, NaN): that is detected and
     # reported below as a validity condition, not as numpy floating-point warnings
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"), \
+            warnings.catch_warnings():
+        # near the edge of the domain the quadratures of a numeric slow flow lose accuracy;
+        # leaving the domain is reported as a validity condition
+        warnings.simplefilter("ignore", IntegrationWarning)
         T = float(t[-1]) - t0
         if kind_of(tr) == "vdp":
             # psi runs at ~unit speed; integrate slow flow in psi over [phi0, phi0 + 1.3 T + 2 pi]
@@ -272,36 +269,71 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             ts = _t_star(model, sol.y, t_path, "vdp")
             valid = tr.validity(x1)
         else:
-            # energy form: integrate (E1, t) in z, interval by interval (jumps at pi/2 + j pi)
-            def rhs(z, y):
-                dx = fn(z, y[:-1], 1.0, *pvec)
-                xx = sl.to_x(y[:-1], z, params=params) if order > 1 and sl.u else y[:-1]
-                return np.concatenate([dx, np.atleast_1d(tr.rate(xx, z))])
-
+            # energy form, interval by interval (jumps at pi/2 + j pi): the slow flow x1(z)
+            # (autonomous, smooth: few steps), then the time t(z) = int rate(x(z), z) dz
+            # from a Chebyshev interpolant of the rate at Lobatto nodes (exact to round-off
+            # for the smooth rate between impacts; one to_x evaluation per node)
+            nodes = (1.0 - np.cos(np.pi * np.arange(N_CHEB) / (N_CHEB - 1))) / 2.0
+            pieces = []  # (z_lo, z_hi, t_lo, t_hi, slow-flow dense output, T(z), rate(z))
             zs, ys = [], []
-            y = np.concatenate([x10, [t0]])
-            z = phi0
+            y, tc, z = np.asarray(x10, dtype=float), t0, phi0
             edge = -np.pi / 2 + np.pi * (np.floor((z + np.pi / 2) / np.pi) + 1)
-            while y[-1] < t[-1]:
-                sol = solve_ivp(rhs, (z, edge), y, method="DOP853", rtol=rtol, atol=1e-12,
+            def slow(zz, yy):
+                try:
+                    return fn(zz, yy, 1.0, *pvec)
+                except (ValueError, ZeroDivisionError):  # below the impacting energy
+                    return np.full(len(yy), np.nan)
+
+            left_domain = False
+            while tc < t[-1]:
+                sol = solve_ivp(slow, (z, edge), y, method="DOP853", rtol=rtol, atol=1e-12,
                                 dense_output=True)
-                if not sol.success:
-                    raise VibroImpactError(f"slow-flow integration failed: {sol.message}")
+                if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+                    left_domain = True  # the slow flow left its domain: NaN from here on
+                    break
+                zn = z + (edge - z) * nodes
+                x1n = sol.sol(zn)
+                xn = sl.to_x(x1n, zn, params=params) if order > 1 and sl.u else x1n
+                rn = np.asarray(tr.rate(xn, zn), dtype=float).reshape(-1)
+                rate_c = np.polynomial.Chebyshev.fit(zn, rn, N_CHEB - 1, domain=[z, edge])
+                T_c = rate_c.integ(lbnd=z)
+                t_hi = tc + float(T_c(edge))
+                pieces.append((z, edge, tc, t_hi, sol.sol, T_c, rate_c))
                 zz = np.linspace(z, edge, 65)
                 zs.append(zz)
-                ys.append(sol.sol(zz))
-                y = sol.y[:, -1]
-                z = edge
+                ys.append(np.vstack([sol.sol(zz), tc + T_c(zz)]))
+                y, tc, z = sol.y[:, -1], t_hi, edge
                 edge = z + np.pi
-                if len(zs) > 200000:
+                if not np.isfinite(tc):
+                    break  # the slow flow left its domain: NaN reported below
+                if len(pieces) > 200000:
                     raise VibroImpactError("prediction did not reach t_end")
+            if not pieces:
+                raise VibroImpactError(
+                    "the energy slow flow leaves its domain (no impacts: E below the grazing "
+                    "energy) within the first half period; nothing to predict")
             zz = np.concatenate(zs)
             yy = np.concatenate(ys, axis=1)
             tt = yy[-1]
+            # invert t(z) on each piece by Newton (dt/dz = rate), from linear interpolation
+            t_his = np.array([pc[3] for pc in pieces])
+            which = np.minimum(np.searchsorted(t_his, t), len(pieces) - 1)
             zq = np.interp(t, tt, zz)
-            x1 = np.vstack([np.interp(t, tt, yy[i]) for i in range(len(x10))])
+            x1 = np.empty((len(x10), len(t)))
+            for k in np.unique(which):
+                z_lo, z_hi, t_lo, _, dense, T_c, rate_c = pieces[k]
+                sel = which == k
+                zk = np.clip(zq[sel], z_lo, z_hi)
+                for _ in range(8):
+                    zk = np.clip(zk - (t_lo + T_c(zk) - t[sel]) / rate_c(zk), z_lo, z_hi)
+                zq[sel] = zk
+                x1[:, sel] = dense(zk)
             x = sl.to_x(x1, zq, params=params) if order > 1 and sl.u else x1
             _, s, v = tr.to_original(x, zq)
+            if left_domain:
+                beyond = t > tc
+                s, v = np.where(beyond, np.nan, s), np.where(beyond, np.nan, v)
+                x1[:, beyond] = np.nan
             psi = zq
             ts = _t_star(model, yy[:-1], tt, "energy")
             valid = tr.validity(x1)
@@ -312,8 +344,12 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     bad = ~(np.isfinite(s) & np.isfinite(v))
     if np.any(bad):
         t_bad = float(t[np.argmax(bad)])
+        why = ("the energy fell to the grazing energy: no more impacts"
+               if kind_of(tr) != "vdp" else "the amplitude reached 0")
+        when = (f"beyond t* = {ts:.4g} = O(1/eps)" if t_bad > ts else
+                f"before t* = {ts:.4g}")
         valid.append(f"s, v are not defined (NaN) from t = {t_bad:.4g} on: the slow flow left "
-                     f"its domain (amplitude reached 0) far beyond t* = {ts:.4g} = O(1/eps)")
+                     f"its domain ({why}) {when}")
     if t[-1] > ts:
         valid = [*valid, f"horizon t = {t[-1]:.4g} exceeds t* = {ts:.4g} = O(1/eps): errors may "
                  "exceed O(eps)"]

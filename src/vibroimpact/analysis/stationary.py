@@ -211,7 +211,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     """
     from ..averaging import SlowFlow, average
     from ..model import ImpactOscillator
-    from .predict import check_order_available, kind_of, small_parameter_conditions, transformed
+    from .predict import kind_of, small_parameter_conditions, transformed
 
     if isinstance(model, str):
         # a catalogue name or a TOML model file; params (if any) are its parameter values
@@ -259,7 +259,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     if domain is not None:
         domain = _check_domain(domain)
     if not isinstance(model, SlowFlow):
-        check_order_available(model, order)
         tr = transformed(model, order)
         sl = average(tr.standard_form, order)
     not_small = small_parameter_conditions(oscillator) if oscillator is not None else []
@@ -274,47 +273,39 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         raise VibroImpactError("stationary() handles one amplitude-like slow variable "
                                f"(found {len(amp)}: {[str(xs[i]) for i in amp]})")
     ia = amp[0]
-    fn = sl.lambdify()
     x_dummy = np.zeros(n)
 
-    def E_k(val, upto):
-        x = x_dummy.copy()
-        x[ia] = val
-        if sl.numeric:
-            return float(fn(0.0, x, 1.0, *pv)[ia])
-        tot = 0.0
-        for k in range(upto):
-            e = sl.E[k][ia]
-            tot += float(sp.lambdify((xs, *sl.parameters), e, "math")(x, *pv))
-        return tot
-
-    # compiled component functions (cached on the slow flow)
+    # compiled component functions (cached on the slow flow); the phase variables do not
+    # enter (autonomous slow flow) and are set to 0 in the quadrature (numeric) functions
     syms = (xs[ia], *sl.parameters)
-    if not sl.numeric:
-        ckey = ("stationary", ia, tuple(phase))
-        if ckey not in sl._cache:
-            sl._cache[ckey] = (
-                [sp.lambdify(syms, sl.E[k][ia], "math") for k in range(order)],
-                [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)],
-                [[sp.lambdify(syms, sl.E[k][i], "math") for k in range(order)] for i in phase])
-        Ek, dEk, Eph = sl._cache[ckey]
+    ckey = ("stationary", ia, tuple(phase), order)
+    if ckey not in sl._cache:
+        no_phase = {xs[i]: 0 for i in phase}
 
-        def E1(a):
-            return Ek[0](a, *pv)
+        def comp(k, i):
+            return sp.lambdify(syms, sl.E[k][i].xreplace(no_phase), "math")
 
-        def Etot(a):
-            return sum(f(a, *pv) for f in Ek)
+        sl._cache[ckey] = (
+            [comp(k, ia) for k in range(order)],
+            None if sl.numeric else
+            [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)],
+            [[comp(k, i) for k in range(order)] for i in phase])
+    Ek, dEk, Eph = sl._cache[ckey]
 
+    def E1(a):
+        return Ek[0](a, *pv)
+
+    def Etot(a):
+        return sum(f(a, *pv) for f in Ek)
+
+    if dEk is not None:
         def dE(a, upto):
             return sum(dEk[k](a, *pv) for k in range(upto))
-    else:
-        def E1(a):
-            return E_k(a, 1)
-
-        Etot = E1
-
-        def dE(a, upto, h=1e-6):
-            return (E1(a * (1 + h)) - E1(a * (1 - h))) / (2 * a * h)
+    else:  # quadrature: central difference (E_k are smooth in x, accurate to ~1e-13)
+        def dE(a, upto, h=1e-5):
+            def tot(y):
+                return sum(Ek[k](y, *pv) for k in range(upto))
+            return (tot(a * (1 + h)) - tot(a * (1 - h))) / (2 * a * h)
 
     kind = kind_of(tr) if tr is not None else ("vdp" if phase else "none")
     if kind in ("vdp", "speed", "none"):
