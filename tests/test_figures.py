@@ -107,8 +107,10 @@ def test_fig10_second_order_follows_the_peak(results):
 
 def test_fig11_frequency_error_of_order_eps(results):
     n = results("fig11").numbers
-    for h1, rel in zip(n["h1"], n["rel"], strict=True):
-        assert rel < (1 - 0.95**2) + abs(h1)
+    for h1, rel, rel2 in zip(n["h1"], n["rel"], n["rel2"], strict=True):
+        eps = (1 - 0.95**2) + abs(h1)
+        assert rel < eps
+        assert rel2 < eps**2 and rel2 < rel  # second order (numeric averaging): O(eps^2)
 
 
 def test_fig12_fitted_orders(results):

@@ -562,23 +562,33 @@ def fig11(progress=None) -> FigureResult:
         curve.append((h, st.nontrivial[0].frequency if st.nontrivial else math.nan,
                       st.nontrivial[0].x["E"] if st.nontrivial else math.nan))
     cv = pd.DataFrame(curve, columns=["h1", "omega_pred", "E_pred"])
+    # second order (beyond the paper): numeric averaging of the energy form (no closed form)
+    hh2 = np.linspace(-0.005, -0.2, 14)
+    cv2 = pd.DataFrame([(h, stationary(catalog_model("friction-clearance", **dict(FIG11, h1=h)),
+                                       2).nontrivial[0].frequency) for h in hh2],
+                       columns=["h1", "omega_pred2"])
+    _tick(progress, "fig11 second order")
     rows, sims = [], []
     for h in FIG11_H1:
         m = catalog_model("friction-clearance", **dict(FIG11, h1=h))
         st = stationary(m, 1)
+        w2 = stationary(m, 2).nontrivial[0].frequency
         _, meas = simulate_to_stationarity(m, 0.0, 1.2, t_chunk=1000.0, t_max=10000.0,
                                            tol=1e-7, window=100)
         w = st.nontrivial[0].frequency
-        sims.append({"h1": h, "omega_pred": w, "omega_sim": meas.frequency,
+        sims.append({"h1": h, "omega_pred": w, "omega_pred2": w2, "omega_sim": meas.frequency,
                      "E_pred": st.nontrivial[0].x["E"], "status": meas.status})
-        rows.append({"-h1": -h, "ω pred (57)": w, "ω sim": meas.frequency,
+        rows.append({"-h1": -h, "ω pred (57)": w, "ω 2nd order": w2, "ω sim": meas.frequency,
                      "rel err": (w - meas.frequency) / meas.frequency,
+                     "rel err 2nd": (w2 - meas.frequency) / meas.frequency,
                      "ε = 1−R² + |h1|": 1 - FIG11["R"] ** 2 + abs(h)})
         _tick(progress, f"fig11 h1 = {h:g}")
     sd = pd.DataFrame(sims)
     fig, axes = _fig(7.5, 4.2)
     ax = axes[0, 0]
     ax.plot(-cv.h1, cv.omega_pred, label="first-order prediction (57)", **_P1)
+    ax.plot(-cv2.h1, cv2.omega_pred2, color="C1", ls=":", lw=1.6,
+            label="second order (numeric averaging)")
     ax.plot(-sd.h1, sd.omega_sim, "o", mfc="none", color="C3", ms=6,
             label="simulation of (43): π / mean impact interval")
     ax.set_xlabel("energy input −h1")
@@ -586,12 +596,17 @@ def fig11(progress=None) -> FigureResult:
     ax.set_title("Fig. 11: Δ = 1, R = 0.95, h2 = h3 = 0", fontsize=10)
     ax.legend(fontsize=8)
     rel = ((sd.omega_pred - sd.omega_sim) / sd.omega_sim).abs()
-    return FigureResult("fig11", fig, {"fig11_pred": cv, "fig11_sim": sd}, rows, dict(FIG11),
+    rel2 = ((sd.omega_pred2 - sd.omega_sim) / sd.omega_sim).abs()
+    return FigureResult("fig11", fig, {"fig11_pred": cv, "fig11_pred2": cv2, "fig11_sim": sd},
+                        rows, dict(FIG11),
                         ["frequency of the simulation: π / mean time between successive "
                          "impacts (two impacts per period 2π/ω̃) over the last 100 impacts",
                          "ω̃ from the stationary energy Ẽ (root of the quadrature-averaged E1, "
                          "Eq. 55 corrected) through T̃ = ∮ dz / sqrt(2(Ẽ − V(z))) (Eq. 56), "
                          "by quadrature; the jump is taken exactly, −(1 − R²)(E − π²/8)"],
                         ["relative error below 1 − R² + |h1| everywhere; it does not vanish as "
-                         "h1 → 0 because 1 − R = 0.05 stays fixed"],
-                        {"rel": rel.tolist(), "h1": list(FIG11_H1)})
+                         "h1 → 0 because 1 − R = 0.05 stays fixed",
+                         "second order (not in the paper): E2 of the energy form by numeric "
+                         "averaging (quadrature of the order-2 recursion); its relative error "
+                         "is O(ε²)"],
+                        {"rel": rel.tolist(), "rel2": rel2.tolist(), "h1": list(FIG11_H1)})
