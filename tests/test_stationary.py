@@ -251,23 +251,16 @@ def test_large_small_parameter_flag_on_nontrivial_solutions():
                    for c in s.conditions)
 
 
-def test_order_check_is_shared_by_stationary_and_predict():
-    import importlib
-
-    pr = importlib.import_module("vibroimpact.analysis.predict")
-    st = importlib.import_module("vibroimpact.analysis.stationary")
-
-    import inspect
+def test_second_order_numeric_prediction_outside_its_domain_fails_fast():
+    import time
 
     m = vi.model("friction-clearance")
-    with pytest.raises(vi.VibroImpactError, match="no closed form") as e1:
+    t0 = time.perf_counter()
+    # v0 = 1: E = pi^2/8, the grazing energy (was: a hang in the quadrature panels)
+    with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.2337, outside the domain "
+                                                  r"\[1.34539, 22.337\] of the order-2"):
         vi.predict(m, 0.0, 1.0, [1.0], order=2)
-    with pytest.raises(vi.VibroImpactError, match="no closed form") as e2:
-        stationary(m, 2)
-    assert str(e1.value) == str(e2.value)
-    # one helper (predict.check_order_available), not two copies of the check
-    assert "no closed form" not in inspect.getsource(st)
-    assert "no closed form" in inspect.getsource(pr.check_order_available)
+    assert time.perf_counter() - t0 < 10
 
 
 def test_cli_unsettled_simulation_is_an_error(capsys):

@@ -231,6 +231,19 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     sl = average(sf, order)
     params = {s.name: float(model.values[s.name]) for s in sl.parameters}
     x0, phi0 = tr.from_original(t0, s0, v0)
+    if order > 1 and sl.numeric:
+        # the quadratures of a numeric slow flow are defined on the declared domain only
+        bounds = {str(k): r for k, r in sf.domain}
+        for name, xv in zip(sf.names, np.ravel(x0), strict=True):
+            lo, hi = bounds.get(name, (None, None))
+            if (lo is not None and xv < lo) or (hi is not None and xv > hi):
+                rng = (f"[{-math.inf if lo is None else lo:.6g}, "
+                       f"{math.inf if hi is None else hi:.6g}]")
+                raise SimulationError(
+                    f"the initial state (s0, v0) = ({s0:g}, {v0:g}) gives {name} = {xv:.6g}, "
+                    f"outside the domain {rng} of the order-{order} slow flow "
+                    "(near grazing or no impacts: the averaged theory does not hold there); "
+                    "use order=1 or vibroimpact.simulate")
     x10 = sl.initial_condition(x0, phi0, params=params) if order > 1 and sl.u else x0
     fn = sl.lambdify()
     pvec = sl._param_args(params)

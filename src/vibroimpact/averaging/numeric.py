@@ -30,6 +30,7 @@ order 2) and is memoised, so ``E1_E`` and ``E2_E`` at the same point share it.
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from math import factorial
 
@@ -483,12 +484,30 @@ class _NumericAverager:
         return pa[order], pb[order]
 
     # ------------------------------------------------------------------ evaluation
+    def _inside(self, key) -> bool:
+        """Whether every piece of f is finite on its whole interval at ``key`` (a coarse probe,
+        end points included): below the grazing energy of Eq. 54, say, it is not."""
+        if not all(math.isfinite(v) for v in key):
+            return False
+        for p, (lo, hi) in enumerate(self.ivs):
+            nodes = np.linspace(lo, hi, 9)
+            for e in self.interval_exprs[p]:
+                with np.errstate(all="ignore"):
+                    if not np.all(np.isfinite(self.piece_jet(e, nodes, key))):
+                        return False
+        return True
+
     def at(self, args) -> _PointResult:
         key = tuple(float(v) for v in args)
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)
             return hit
+        if not self._inside(key):
+            # the terms are undefined or singular somewhere in the period (e.g. at or below
+            # the grazing energy of Eq. 54): the panels would refine without end
+            nan = np.full((self.order, len(self.xs)), np.nan)
+            return _PointResult(nan, None, None)
         grid = _Grid([self._partition(p, key) for p in range(len(self.ivs))])
         with np.errstate(all="ignore"):
             vals = self._replay(grid, key)
@@ -565,6 +584,8 @@ class _NumericAverager:
         """u_k of component i at the points phi (array), right limits at the jumps."""
         res = self.at(args)
         phi = np.asarray(phi, dtype=float)
+        if res.grid is None:  # outside the domain
+            return np.full(phi.shape, np.nan)
         red = self.phi0 + np.mod(phi - self.phi0, 2 * np.pi)
         pidx = np.minimum(np.searchsorted(self.edges, red, side="right"), len(self.edges) - 1)
         out = np.empty(red.shape)
