@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import vibroimpact as vi
@@ -287,15 +287,18 @@ def test_no_sample_beyond_the_stop(beta, R, Delta, A, th):
     assert s.min() >= -Delta - 1e-7
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(A=st.floats(0.05, 1.0), factor=st.floats(0.0, 1.0), rtol=st.sampled_from([1e-6, 1e-8]),
        method=st.sampled_from(["dopri5", "dop853"]))
+@example(A=0.05, factor=0.0, rtol=1e-6, method="dopri5")
+@example(A=1.0, factor=0.0, rtol=1e-6, method="dop853")
 def test_grazing_impacts_are_found(A, factor, rtol, method):
     # s'' + s = 0 from (0, A): s = A sin t reaches -A at t = 3 pi / 2; a stop at -Delta with
     # Delta = A - d is hit (barely) at t = pi + asin(Delta / A). The penetration d ranges
-    # from 30 times the integrator's local tolerance (rtol A + atol, atol = rtol; below that
-    # the grazing is not determined by the numerical solution) up to 1e-2 A, log-uniformly.
-    d_min, d_max = 30 * (rtol * A + rtol), 1e-2 * A
+    # from 3 times the integrator's local tolerance (rtol A + atol, atol = rtol; near 1 times
+    # the grazing is not determined by the numerical solution itself) up to 1e-2 A,
+    # log-uniformly; factor = 0 (the shallowest) is always among the examples.
+    d_min, d_max = 3 * (rtol * A + rtol), 1e-2 * A
     d = d_min * (d_max / d_min) ** factor
     Delta = A - d
     m = vi.model("oscillator-stop", beta=0.0, R=0.9, Delta=Delta)
