@@ -170,8 +170,7 @@ def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
 
 
 def test_stationary_task_first_order_closed_form():
-    if sweep_mod._stationary_function()[0] is None:
-        pytest.skip("vibroimpact.stationary is not available")
+    assert sweep_mod._stationary_function()[0] is not None  # the stationary task is wired
     res = sweep("stationary", {"Delta": [0.02, 0.05]}, model="friction-stop",
                 executor="serial", progress=False, options={"orders": (1,)})
     # Eq. (38)/(40) at the Fig. 9 parameters: A1inf = sqrt(-8 beta_hat / (3 h3)), independent
