@@ -222,3 +222,16 @@ def test_energy_form_second_order_prediction_error_is_smaller():
     e2 = compare(predict(m, 0.0, 2.0, t, order=2), sim).s_err_max
     # eps = 1 - R^2 + |h1| ~ 0.03: first order O(eps) per unit energy, second order O(eps^2)
     assert e2 < e1 / 10
+
+
+def test_energy_form_from_below_the_grazing_energy_is_refused_at_once():
+    import time
+
+    # s0 = v0 = 0.5 inside the clearance |s| < 1: E = 0.617 < V(stop) = pi^2/8, no impacts
+    # (was: minutes of quadrature of a slow flow that does not apply there)
+    m = vi.model("friction-clearance", h1=-0.05)
+    t0 = time.perf_counter()
+    with pytest.raises(vi.SimulationError, match=r"gives E = 0.61685, not above the grazing "
+                                                 r"energy V\(stop\) = 1.2337"):
+        predict(m, 0.5, 0.5, np.linspace(0.0, 10.0, 11))
+    assert time.perf_counter() - t0 < 10

@@ -257,9 +257,12 @@ def test_second_order_numeric_prediction_outside_its_domain_fails_fast():
     m = vi.model("friction-clearance")
     t0 = time.perf_counter()
     # v0 = 1: E = pi^2/8, the grazing energy (was: a hang in the quadrature panels)
-    with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.2337, outside the domain "
-                                                  r"\[1.34539, 22.337\] of the order-2"):
+    with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.2337, not above the grazing"):
         vi.predict(m, 0.0, 1.0, [1.0], order=2)
+    # just above grazing, below the domain of the order-2 flow (A >> Delta fails)
+    with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.28\d*, outside the domain "
+                                                  r"\[1.34539, 22.337\] of the order-2"):
+        vi.predict(m, 0.0, 1.02, [1.0], order=2)
     assert time.perf_counter() - t0 < 10
 
 

@@ -231,6 +231,15 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     sl = average(sf, order)
     params = {s.name: float(model.values[s.name]) for s in sl.parameters}
     x0, phi0 = tr.from_original(t0, s0, v0)
+    if kind_of(tr) == "energy":
+        v_stop = float(sp.sympify(tr.details["V_stop"]).xreplace(
+            {p.symbol: float(model.values[p.name]) for p in model.parameters}))
+        if float(np.ravel(x0)[0]) <= v_stop:
+            raise SimulationError(
+                f"the initial state (s0, v0) = ({s0:g}, {v0:g}) gives E = "
+                f"{float(np.ravel(x0)[0]):.6g}, not above the grazing energy V(stop) = "
+                f"{v_stop:.6g}: the motion does not reach the stops (no impacts), where the "
+                "energy slow flow (Eq. 54) does not apply; use vibroimpact.simulate")
     if order > 1 and sl.numeric:
         # the quadratures of a numeric slow flow are defined on the declared domain only
         bounds = {str(k): r for k, r in sf.domain}
