@@ -8,6 +8,9 @@ The public API follows the pipeline of the paper::
 
 from __future__ import annotations
 
+from ._version import __version__  # noqa: E402
+from .averaging import SlowFlow, SlowFlowSolution, average  # noqa: E402
+from .catalog import model, models  # noqa: E402
 from .errors import (
     AveragingError,
     ExpressionError,
@@ -16,11 +19,7 @@ from .errors import (
     TransformError,
     VibroImpactError,
 )
-
-__version__ = "0.1.0"
-
-from .averaging import SlowFlow, SlowFlowSolution, StandardForm, average  # noqa: E402
-from .catalog import model, models  # noqa: E402
+from .forms import StandardForm  # noqa: E402
 from .model import ImpactOscillator, Parameter, Stop  # noqa: E402
 from .simulate import Impacts, Trajectory, simulate  # noqa: E402
 

@@ -67,7 +67,7 @@ def add_model_arguments(p: argparse.ArgumentParser, *, example: str = "beta=0.01
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (built on demand, never at import)."""
-    from . import __version__
+    from ._version import __version__
     from .simulate import METHODS
 
     parser = _Parser(prog=PROG, description="Near-elastic vibro-impact analysis after "

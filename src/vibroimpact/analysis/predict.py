@@ -28,7 +28,6 @@ from ..errors import SimulationError, VibroImpactError, check_range
 
 __all__ = ["Prediction", "predict", "predict_stationary", "transformed"]
 
-_EPS = sp.Symbol("epsilon")
 
 #: a declared small parameter (Parameter.small, and 1 - R) above this is reported as not small
 SMALL_THRESHOLD = 0.2

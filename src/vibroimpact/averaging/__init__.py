@@ -5,9 +5,9 @@
 
 from __future__ import annotations
 
+from ..forms import StandardForm
 from .core import average, clear_cache
 from .nth_order import GAUGES
 from .slow_flow import SlowFlow, SlowFlowSolution
-from .standard_form import StandardForm
 
 __all__ = ["GAUGES", "SlowFlow", "SlowFlowSolution", "StandardForm", "average", "clear_cache"]

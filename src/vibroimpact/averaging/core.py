@@ -8,12 +8,12 @@ import sympy as sp
 
 from vibroimpact.errors import AveragingError
 
+from ..forms import StandardForm
 from .generic import GenericBackend, IntegrationFailed
 from .nth_order import GAUGES, average_recursion
 from .numeric import numeric_average, numeric_first_order
 from .piecewise import NotTrigPolynomial, TrigBackend
 from .slow_flow import SlowFlow
-from .standard_form import StandardForm
 
 __all__ = ["average", "clear_cache"]
 

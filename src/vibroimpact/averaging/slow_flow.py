@@ -10,7 +10,7 @@ import sympy as sp
 
 from vibroimpact.errors import AveragingError
 
-from .standard_form import StandardForm
+from ..forms import StandardForm
 
 __all__ = ["SlowFlow", "SlowFlowSolution"]
 

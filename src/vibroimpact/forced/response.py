@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from .. import __version__
 from .._json import dumps, jsonable
+from .._version import __version__
 from ..errors import TransformError, VibroImpactError, check_range
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from ._common import ResponseError, check_int, check_model, stationary_points

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from ..averaging import SlowFlow, StandardForm, average
+from ..averaging import SlowFlow, average
 from ..errors import TransformError
+from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
 from ..transform.unfold import branch_reduce, sigma_sym, z_sym, zdot_sym
 
@@ -41,13 +42,9 @@ __all__ = ["ForcedForm", "Resonance", "forced_standard_form", "forcing_frequency
            "resonances_at",
            "A_sym", "chi_sym", "psi_sym", "nu_sym", "r_sym", "eps_sym"]
 
-A_sym = sp.Symbol("A", positive=True)
-chi_sym = sp.Symbol("chi", real=True)
-psi_sym = sp.Symbol("psi", real=True)
 #: detuning nu = n - Omega and inelasticity r = 1 - R (the symbols used inside E_k)
 nu_sym = sp.Symbol("nu", real=True)
 r_sym = sp.Symbol("r", real=True)
-eps_sym = sp.Symbol("epsilon", positive=True)
 
 
 def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:

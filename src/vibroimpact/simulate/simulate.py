@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from . import _impact as K

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..averaging import StandardForm
 from ..errors import TransformError
+from ..forms import StandardForm, eps_sym
 from ..model import ImpactOscillator, s_sym, v_sym
 from .slow_variables import BUILDERS, SLOW_FORMS, Ordering, SlowForm, make_standard_form
 from .unfold import UNFOLDINGS, Unfolded, unfold
@@ -394,7 +394,7 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise TransformError(f"order must be an integer >= 1, got {order!r}")
-    eps = sp.Symbol("epsilon")
+    eps = eps_sym
     ordering = _ordering(model, small, eps)
     if chain is None:
         chain = _auto_chain(model, ordering)

@@ -31,17 +31,12 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from ..averaging import StandardForm
 from ..errors import TransformError
+from ..forms import A_sym, E_sym, StandardForm, psi_sym, theta_sym
 from .unfold import Pi_sym, Unfolded, branch_reduce, sigma_sym, z_sym, zdot_sym
 
-A_sym = sp.Symbol("A", positive=True)
-theta_sym = sp.Symbol("theta", real=True)
-psi_sym = sp.Symbol("psi", real=True)
 #: the velocity z' of the velocity form (Eq. 28); positive by convention (z increases)
 w_sym = sp.Symbol("v", positive=True)
-#: the energy of the energy form (Eq. 48)
-E_sym = sp.Symbol("E", positive=True)
 
 SLOW_FORMS = ("van-der-pol", "velocity", "energy")
 

@@ -24,7 +24,18 @@ import sympy as sp
 
 from vibroimpact.errors import AveragingError
 
-__all__ = ["StandardForm"]
+__all__ = ["StandardForm", "eps_sym", "A_sym", "theta_sym", "psi_sym", "chi_sym", "E_sym"]
+
+#: the bookkeeping small parameter of every standard form (Eqs. 9, 58)
+eps_sym = sp.Symbol("epsilon", positive=True)
+#: van der Pol amplitude and phase, z = A sin(psi), psi = t + theta (Eqs. 15-16)
+A_sym = sp.Symbol("A", positive=True)
+theta_sym = sp.Symbol("theta", real=True)
+psi_sym = sp.Symbol("psi", real=True)
+#: slow phase of a forced model, chi = n psi - Omega t (Sec. 6 of the docs)
+chi_sym = sp.Symbol("chi", real=True)
+#: energy of the unfolded flight (Eqs. 27, 52)
+E_sym = sp.Symbol("E", positive=True)
 
 
 def _sympify(e):
@@ -128,7 +139,7 @@ class StandardForm:
     phi: sp.Symbol
     f: tuple
     g: tuple = ()
-    eps: sp.Symbol = sp.Symbol("epsilon")
+    eps: sp.Symbol = eps_sym
     domain: tuple = ()
     small: tuple = ()
     names: tuple = ()
