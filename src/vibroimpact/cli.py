@@ -15,54 +15,19 @@ import sys
 from collections.abc import Sequence
 
 from ._json import dumps
-
-PROG = "vibroimpact"
-EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+from .commands.common import (
+    EXIT_ERROR,
+    EXIT_OK,
+    EXIT_USAGE,
+    PROG,
+    Parser,
+    UsageError,
+    add_model_arguments,
+    number,
+)
 
 #: simulation statuses that are failures of the run rather than outcomes of the model
 _FAILED_STATUSES = ("max_steps", "step_too_small", "nonfinite")
-
-
-class UsageError(Exception):
-    """A bad command line (unknown option, malformed value); exit code 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser that raises instead of printing usage and exiting."""
-
-    def error(self, message):  # noqa: D401 - argparse API
-        raise UsageError(f"{message} (see '{self.prog} --help')")
-
-
-def _assignment(text: str) -> tuple[str, float]:
-    """``NAME=VALUE`` -> (name, float); argparse type of ``--set``."""
-    name, sep, value = text.partition("=")
-    name = name.strip()
-    if not sep or not name:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE (e.g. beta=0.01), got {text!r}")
-    try:
-        return name, float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"value of {name} must be a number, got {value.strip()!r} in {text!r}") from None
-
-
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-
-
-def add_model_arguments(p: argparse.ArgumentParser, *, example: str = "beta=0.01",
-                        verb: str = "set") -> None:
-    """MODEL (a catalogue name or a TOML model file) and the repeatable --set NAME=VALUE,
-    shared by every command that takes a model."""
-    p.add_argument("model", help="catalogue name (see 'vibroimpact models') or path of a TOML "
-                   "model file (see examples/duffing_stop.toml)")
-    p.add_argument("--set", dest="params", action="append", type=_assignment, default=[],
-                   metavar="NAME=VALUE",
-                   help=f"{verb} a parameter (repeatable), e.g. --set {example}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -70,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
     from .simulate import METHODS
 
-    parser = _Parser(prog=PROG, description="Near-elastic vibro-impact analysis after "
+    parser = Parser(prog=PROG, description="Near-elastic vibro-impact analysis after "
                      "Thomsen & Fidlin (2008): catalogue models, simulation, paper figures.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -85,10 +50,10 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Event-driven simulation of a catalogue model or a TOML user "
                        "model file from (s0, v0) at t = 0 to t_end; prints a summary.")
     add_model_arguments(p)
-    p.add_argument("--s0", type=_number, required=True, help="initial displacement")
-    p.add_argument("--v0", type=_number, required=True, help="initial velocity")
-    p.add_argument("--t-end", dest="t_end", type=_number, required=True, help="final time (> 0)")
-    p.add_argument("--rtol", type=_number, default=1e-10, help="relative tolerance "
+    p.add_argument("--s0", type=number, required=True, help="initial displacement")
+    p.add_argument("--v0", type=number, required=True, help="initial velocity")
+    p.add_argument("--t-end", dest="t_end", type=number, required=True, help="final time (> 0)")
+    p.add_argument("--rtol", type=number, default=1e-10, help="relative tolerance "
                    "(default 1e-10)")
     p.add_argument("--method", choices=METHODS, default="auto",
                    help="integrator (default auto: exact stitching where possible, else dopri5)")

@@ -18,7 +18,7 @@ from typing import Literal, NamedTuple
 
 import sympy as sp
 
-from .errors import ModelError, check_range, format_interval
+from .errors import ModelError, TransformError, check_range, format_interval
 from .expressions import to_expr
 
 #: The state symbols of every model: displacement s, velocity v = s', time t.
@@ -145,7 +145,7 @@ class ImpactOscillator:
     forcing_frequency : sympy.Expr or None
         The declared (angular) forcing frequency of a forced model, e.g. ``Omega``: F must then
         depend on t through harmonics ``cos(k Omega t)``, ``sin(k Omega t)`` only. Optional;
-        without it the frequency is inferred from F (see ``forced.forcing_frequency``).
+        without it the frequency is inferred from F (see :func:`forcing_frequency`).
     """
 
     name: str
@@ -357,3 +357,66 @@ class ImpactOscillator:
             lines.append(f"  {p.name} = {self.values[p.name]:g}  in {p.range_text}"
                          + (f"  {p.description}" if p.description else ""))
         return "\n".join(lines)
+
+
+def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
+    """``(P, c)``: the forcing frequency of ``model`` is ``c * P`` (P a parameter symbol).
+
+    Every trigonometric function of t in ``F`` must have an argument ``k c P t + b`` with k an
+    integer (harmonics of one forcing frequency), e.g. ``q cos(Omega t)``.
+    """
+    F = model.F
+    if not F.has(t_sym):
+        raise TransformError(f"model {model.name!r}: s'' = {F} does not depend on t, there is "
+                             "no forcing frequency (use vibroimpact.transform for autonomous "
+                             "models)")
+    rates = []
+    for atom in F.atoms(sp.sin, sp.cos):
+        arg = sp.expand(atom.args[0])
+        if not arg.has(t_sym):
+            continue
+        a = sp.diff(arg, t_sym)
+        if a.has(t_sym, s_sym, v_sym):
+            raise TransformError(f"model {model.name!r}: forcing {atom} is not harmonic in t "
+                                 "(its argument must be linear in t)")
+        rates.append(sp.factor(a))
+    rest = F.subs({a: 0 for a in F.atoms(sp.sin, sp.cos) if a.has(t_sym)})
+    if rest.has(t_sym) or not rates:
+        raise TransformError(f"model {model.name!r}: the t-dependence of s'' = {F} is not a sum "
+                             "of harmonics cos(k Omega t), sin(k Omega t)")
+    declared = getattr(model, "forcing_frequency", None)
+    if declared is not None:
+        return _declared_frequency(model, declared, rates)
+    base = min(rates, key=lambda r: len(str(r)))
+    syms = [s for s in base.free_symbols]
+    if len(syms) != 1:
+        raise TransformError(f"model {model.name!r}: the forcing frequency {base} must be one "
+                             "parameter times a number (declare Omega as a parameter)")
+    (P,) = syms
+    c = sp.nsimplify(base / P)
+    if not c.is_Rational:
+        raise TransformError(f"model {model.name!r}: forcing frequency {base} is not a rational "
+                             f"multiple of {P}")
+    for r in rates:
+        k = sp.nsimplify(r / base)
+        if not (k.is_Integer or (k.is_Rational and k.q == 1)):
+            raise TransformError(f"model {model.name!r}: forcing rates {rates} are not integer "
+                                 f"multiples of one frequency {base}")
+    return P, c
+
+
+def _declared_frequency(model, declared, rates) -> tuple[sp.Symbol, sp.Expr]:
+    """``(P, c)`` of a declared frequency ``c P``; every rate must be an integer multiple of it."""
+    syms = sorted(declared.free_symbols, key=str)
+    c = sp.nsimplify(declared / syms[0]) if len(syms) == 1 else None
+    if c is None or c.free_symbols or not c.is_positive:
+        raise TransformError(f"model {model.name!r}: the declared forcing frequency {declared} "
+                             "must be one parameter times a positive number (e.g. Omega or "
+                             "2*pi*f)")
+    for r in rates:
+        k = sp.nsimplify(sp.simplify(r / declared))
+        if not (k.is_Integer and k != 0):
+            raise TransformError(f"model {model.name!r}: the forcing rate {r} in s'' = "
+                                 f"{model.F} is not an integer multiple of the declared forcing "
+                                 f"frequency {declared}")
+    return syms[0], c

@@ -225,7 +225,7 @@ def parse_model_text(text: str, where: str = "<model>"):
     import sympy as sp
 
     from .expressions import parse_expression
-    from .model import ImpactOscillator, Stop, s_sym, t_sym, v_sym
+    from .model import ImpactOscillator, Stop, forcing_frequency, s_sym, t_sym, v_sym
 
     data = _toml_loads(text, where)
     src = _Source(text, where)
@@ -293,8 +293,6 @@ def parse_model_text(text: str, where: str = "<model>"):
             raise src.error(("stops",), str(exc)) from None
         raise ModelError(f"{where}: {exc}") from None
     if ff is not None:
-        from .forced.transform import forcing_frequency
-
         try:
             forcing_frequency(m)
         except VibroImpactError as exc:

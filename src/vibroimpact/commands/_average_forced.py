@@ -12,8 +12,8 @@ from __future__ import annotations
 import sympy as sp
 
 from .._json import dumps
-from ..cli import EXIT_OK
 from ..errors import TransformError
+from .common import EXIT_OK
 
 
 def _index(m, n):

@@ -13,9 +13,9 @@ import argparse
 import sympy as sp
 
 from .._json import dumps
-from ..cli import EXIT_OK, add_model_arguments
 from ..errors import TransformError
 from ..model import t_sym
+from .common import EXIT_OK, add_model_arguments
 
 
 def _order(text: str) -> int:

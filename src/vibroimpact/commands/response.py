@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .._json import dumps
-from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
+from .common import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
 def _omega(text: str) -> np.ndarray:

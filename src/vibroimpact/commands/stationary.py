@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 
 from .._json import dumps
-from ..cli import EXIT_ERROR, EXIT_OK, add_model_arguments
+from .common import EXIT_ERROR, EXIT_OK, add_model_arguments
 
 
 def _orders(text: str) -> list[int]:

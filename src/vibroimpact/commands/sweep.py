@@ -15,7 +15,7 @@ import sys
 import numpy as np
 
 from .._json import dumps
-from ..cli import EXIT_ERROR, EXIT_OK, _number, add_model_arguments
+from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, number
 
 _WHAT = ("both", "simulate", "stationary")
 
@@ -100,20 +100,20 @@ def add_parser(subparsers) -> None:
                        help="dask scheduler address, e.g. tcp://10.0.0.5:8786 (its workers "
                        "are its own: not with --workers)")
     g = p.add_argument_group("simulation (--what simulate|both)")
-    g.add_argument("--s0", type=_number, default=None,
+    g.add_argument("--s0", type=number, default=None,
                    help="initial displacement (default per model: the paper's figures)")
-    g.add_argument("--v0", type=_number, default=None, help="initial velocity (same)")
-    g.add_argument("--t-max", dest="t_max", type=_number, default=None,
+    g.add_argument("--v0", type=number, default=None, help="initial velocity (same)")
+    g.add_argument("--t-max", dest="t_max", type=number, default=None,
                    help="longest simulated time (default 20000)")
-    g.add_argument("--t-chunk", dest="t_chunk", type=_number, default=None,
+    g.add_argument("--t-chunk", dest="t_chunk", type=number, default=None,
                    help="simulate in chunks of this length, checking stationarity after each "
                    "(default 500)")
-    g.add_argument("--tol", type=_number, default=None,
+    g.add_argument("--tol", type=number, default=None,
                    help="stationary when the impact speed drifts less than this over the "
                    "window (default 1e-4)")
     g.add_argument("--window", type=_positive_int, default=None,
                    help="impacts measured (default 50)")
-    g.add_argument("--rtol", type=_number, default=None, help="integrator tolerance "
+    g.add_argument("--rtol", type=number, default=None, help="integrator tolerance "
                    "(default 1e-10)")
     p.add_argument("--out", metavar="CSV", help="write rows as points finish; resume from it")
     p.add_argument("--retry-failed", action="store_true",

@@ -6,13 +6,13 @@
 
 from __future__ import annotations
 
+from ..model import forcing_frequency
 from .periodic import LinearForcedFlight, PeriodicOrbit, periodic_orbits
 from .response import Branch, Fold, FrequencyResponse, exact_errors, frequency_response, sweep
 from .transform import (
     ForcedForm,
     Resonance,
     forced_standard_form,
-    forcing_frequency,
     resonances,
     slow_flow,
 )

@@ -76,7 +76,7 @@ class ClearanceFlow:
         self.c, self.qc, self.qs = fl.c, fl.qc, fl.qs
         self.n = int(n)
         self.r = 1.0 - self.R
-        from .transform import forcing_frequency
+        from ..model import forcing_frequency
 
         self.Wsym = forcing_frequency(model)[0]
         self.rate_expr = None

@@ -49,7 +49,7 @@ class LinearForcedFlight:
     @classmethod
     def from_model(cls, model: ImpactOscillator) -> LinearForcedFlight:
         """Coefficients of a model that is linear between impacts with harmonic forcing."""
-        from .transform import forcing_frequency
+        from ..model import forcing_frequency
 
         P, fac = forcing_frequency(model)
         vals = {p.symbol: model.values[p.name] for p in model.parameters}

@@ -29,10 +29,10 @@ import sympy as sp
 from .._json import dumps, jsonable
 from .._version import __version__
 from ..errors import TransformError, VibroImpactError, check_range
-from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ._common import ResponseError, check_int, check_model, stationary_points
 from .periodic import LinearForcedFlight, periodic_orbits
-from .transform import A_sym, chi_sym, forced_standard_form, forcing_frequency, resonances_at
+from .transform import A_sym, chi_sym, forced_standard_form, resonances_at
 
 __all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations",
            "exact_errors", "sweep"]
