@@ -256,7 +256,9 @@ def test_embedded_form_reproduces_first_order(stop):
 
     ff = forced_standard_form(stop, 2)
     EA, EC, ES = average(embedded_standard_form(ff, 1), 1, method="structured").E[0]
-    E1A, E1X = ff.first_order()
+    from vibroimpact.analysis.resonance import first_order
+
+    E1A, E1X = first_order(ff.standard_form)
     on = {C_sym: sp.cos(chi_sym), S_sym: sp.sin(chi_sym)}
     assert sp.simplify(EA.xreplace(on) - E1A) == 0
     assert sp.simplify((C_sym * ES - S_sym * EC).xreplace(on) - E1X) == 0

@@ -155,7 +155,8 @@ def test_shared_helpers_replace_the_copies():
 
     import sympy as sp
 
-    from vibroimpact.forced import clearance, response, transform
+    from vibroimpact.forced import clearance, response
+    from vibroimpact.transform import forced as transform
     from vibroimpact.forced._common import stationary_points
     from vibroimpact.forced.response import _split_curve
 
@@ -166,9 +167,9 @@ def test_shared_helpers_replace_the_copies():
     assert inspect.getsource(transform).count("sp.expand_trig(sp.expand(e))") == 1
     C, S = sp.symbols("C S")
     chi = transform.chi_sym
-    assert transform._chi_to_cs(sp.cos(chi - 1), C, S, "{}").has(C, S)
+    assert transform.chi_to_cs(sp.cos(chi - 1), C, S, "{}").has(C, S)
     with pytest.raises(VibroImpactError):
-        transform._chi_to_cs(sp.exp(chi), C, S, "bad {}")
+        transform.chi_to_cs(sp.exp(chi), C, S, "bad {}")
 
     class Flow:
         def roots(self, W, lo, hi):

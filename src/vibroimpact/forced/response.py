@@ -32,7 +32,7 @@ from ..errors import TransformError, VibroImpactError, check_range
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ._common import ResponseError, check_int, check_model, stationary_points
 from .periodic import LinearForcedFlight, periodic_orbits
-from .transform import A_sym, chi_sym, forced_standard_form, resonances_at
+from .transform import A_sym, chi_sym, first_order, forced_standard_form, resonances_at
 
 __all__ = ["FrequencyResponse", "Branch", "Fold", "frequency_response", "slow_flow_equations",
            "exact_errors", "sweep"]
@@ -278,7 +278,7 @@ def _coeffs_trig(e):
 def slow_flow_equations(model: ImpactOscillator, n: int):
     """First-order slow flow (E_A, E_chi) in A, chi and the model's symbols (eps = 1)."""
     ff = forced_standard_form(model, n, order=1)
-    E = tuple(sp.expand(ff.to_physical(e)) for e in ff.first_order())
+    E = tuple(sp.expand(ff.to_physical(e)) for e in first_order(ff.standard_form))
     return ff, E
 
 

@@ -1,0 +1,292 @@
+"""Slow phase for harmonic forcing: unfolding + van der Pol + resonance phase.
+
+One-sided stop (lower at ``s = d`` or upper), forcing of frequency Omega in ``s'' = F(s, s', t)``::
+
+    s = d + g |z| = d + g sigma z,  g = +1 (lower) / -1 (upper),  sigma = sgn z      (Eq. 13, 35)
+    z'' = g sigma F(d + g sigma z, g sigma z', t) = -z + h(z, z', sigma, t)             (Eq. 14)
+    z'+ = R z'-  at z = 0
+
+with ``h`` small (the model's small parameters, 1 - R).  Van der Pol ``z = A sin psi``,
+``z' = A cos psi``, ``psi = t + theta`` (Eq. 15-16) gives ``A' = h cos psi``,
+``theta' = -h sin psi / A``.  The forcing depends on ``Omega t = Omega (psi - theta)``, which is
+not 2 pi-periodic in psi; for the resonance index n (an integer) the slow phase::
+
+    chi = n psi - Omega t            (so Omega t = n psi - chi)
+
+turns the system into the standard form (58) in ``x = (A, chi)`` with psi independent::
+
+    dA/dpsi   = A' / (1 + theta')
+    dchi/dpsi = n - Omega / (1 + theta')    = (n - Omega) + Omega theta' + O(eps^2)
+    A+ - A- = -(1 - R) A-,  chi+ = chi-     at psi = j pi
+
+The detuning ``nu = n - Omega`` is O(eps) (written ``Omega = n - eps nu`` while expanding).
+The unfolding multiplies the forcing by ``sgn(sin psi)``; which n give a first-order averaged
+forcing term is computed by averaging (:func:`vibroimpact.analysis.resonance.resonances`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..errors import TransformError
+from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
+from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
+from .unfold import branch_reduce, sigma_sym, z_sym, zdot_sym
+
+__all__ = ["ForcedForm", "forced_standard_form", "embedded_standard_form", "chi_to_cs",
+           "nu_sym", "r_sym", "C_sym", "S_sym", "model_key"]
+
+#: detuning nu = n - Omega and inelasticity r = 1 - R (the symbols used inside E_k)
+nu_sym = sp.Symbol("nu", real=True)
+r_sym = sp.Symbol("r", real=True)
+#: cos chi, sin chi as state variables of the embedded standard form
+C_sym, S_sym = sp.symbols("C S", real=True)
+
+
+def model_key(model) -> tuple:
+    """What a forced form depends on: equation, stops and parameter declarations."""
+    return model.F, model.stops, model.parameters
+
+
+@dataclass(frozen=True)
+class ForcedForm:
+    """The forced one-stop system in the standard form (58), for resonance index ``n``.
+
+    Attributes
+    ----------
+    model : ImpactOscillator
+    n : int
+        Resonance index: chi = n psi - Omega t; the form is for Omega near n.
+    omega : sympy.Symbol
+        The forcing-frequency parameter P (frequency ``c P``).
+    omega_factor : sympy.Rational
+        c.
+    side : {"lower", "upper"}
+    h : sympy.Expr
+        The perturbation ``z'' + z`` in z, zdot, sigma, t.
+    A_dot, theta_dot : sympy.Expr
+        ``A'``, ``theta'`` in A, psi, chi, with sigma = sgn(sin psi) and Omega t = n psi - chi.
+    standard_form : StandardForm
+        In x = (A, chi), independent psi, small parameters scaled by eps (detuning
+        ``nu = n - Omega``, inelasticity ``r = 1 - R``).
+    small : tuple of sympy.Symbol
+        The model parameters declared small (plus r and nu).
+    order : int
+        Highest power of eps kept.
+    """
+
+    model: ImpactOscillator
+    n: int
+    omega: sp.Symbol
+    omega_factor: sp.Rational
+    side: str
+    offset: sp.Expr
+    h: sp.Expr
+    A_dot: sp.Expr
+    theta_dot: sp.Expr
+    standard_form: StandardForm
+    small: tuple
+    order: int
+
+    def to_physical(self, expr: sp.Expr) -> sp.Expr:
+        """Replace eps -> 1, nu -> n - c P, r -> 1 - R (the model's symbols)."""
+        R = self.model.stops[0].R
+        return sp.sympify(expr).xreplace(
+            {eps_sym: 1, nu_sym: self.n - self.omega_factor * self.omega, r_sym: 1 - R})
+
+    def text(self) -> str:
+        return (f"s = {self.offset} {'+' if self.side == 'lower' else '-'} |z|,  z = A sin psi,"
+                f"  chi = {self.n} psi - {self.omega_factor * self.omega} t\n"
+                f"z'' + z = {self.h.xreplace({sigma_sym: sp.sign(z_sym)})}\n"
+                + str(self.standard_form))
+
+
+def _unfold_one_sided(model: ImpactOscillator):
+    if len(model.stops) != 1:
+        raise TransformError(
+            f"model {model.name!r} has {len(model.stops)} stops; the forced van der Pol form "
+            "is built for one stop (forced-stop); for a clearance use the energy-angle form "
+            "of vibroimpact.forced.clearance (frequency_response dispatches to it)")
+    st = model.stops[0]
+    if st.R.has(s_sym, v_sym, t_sym):
+        raise TransformError(f"model {model.name!r}: R must be constant")
+    g = 1 if st.side == "lower" else -1
+    d = st.position
+    s_of = d + g * sigma_sym * z_sym
+    v_of = g * sigma_sym * zdot_sym
+    Z = branch_reduce(sp.expand(g * sigma_sym * model.F.xreplace({s_sym: s_of, v_sym: v_of})))
+    # impact law in z: g sigma+ z'+ = -R g sigma- z'-, sigma+ = -sigma-
+    zm, zp = sp.symbols("zdot_m zdot_p", real=True)
+    sol = sp.solve(sp.Eq((g * -sigma_sym * zp), -st.R * g * sigma_sym * zm), zp)
+    rho = sp.simplify(sol[0] / zm)
+    return st.side, d, Z, rho
+
+
+_FORMS: dict = {}
+
+
+def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
+                         A_range: tuple[float, float] = (1e-3, 1e3)) -> ForcedForm:
+    """Transform a forced one-stop model to the standard form (58) for resonance ``Omega ~ n``.
+
+    Parameters
+    ----------
+    model : ImpactOscillator
+        One stop, ``s'' = F(s, s', t)`` with harmonic forcing (see :func:`forcing_frequency`);
+        the parameters declared ``small`` and ``1 - R`` are the small parameters.
+    n : int
+        Resonance index (>= 1).
+    order : int
+        Expansion order in eps (1 or 2).
+    A_range : (float, float)
+        Domain of A declared to the averaging engine (terms Delta/A need A > 0).
+
+    Raises
+    ------
+    TransformError
+        Not one stop, forcing not harmonic, unperturbed flight not ``z'' + z = 0``.
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise TransformError(f"resonance index n must be an integer >= 1, got {n!r}")
+    if order not in (1, 2):
+        raise TransformError(f"order must be 1 or 2, got {order!r}")
+    key = (model_key(model), n, order, tuple(A_range))
+    if key not in _FORMS:
+        _FORMS[key] = _build(model, n, order, A_range)
+    return _FORMS[key]
+
+
+def _build(model, n, order, A_range):
+    P, c = forcing_frequency(model)
+    side, d, Z, rho = _unfold_one_sided(model)
+    small = [p.symbol for p in model.parameters if p.small and p.symbol != P]
+    R = model.stops[0].R
+    if sp.simplify(rho - R) != 0:
+        raise TransformError(f"model {model.name!r}: unfolded impact law z'+ = {rho} z'-")
+    # unperturbed flight: small parameters -> 0
+    Z0 = sp.expand(Z.xreplace({s: 0 for s in small}))
+    if sp.simplify(Z0 + z_sym) != 0:
+        raise TransformError(
+            f"model {model.name!r}: with the small parameters {small} set to 0 the unfolded "
+            f"flight is z'' = {Z0}, not z'' = -z; the van der Pol form needs a unit natural "
+            "frequency (rescale time) and all other terms declared small")
+    h = sp.expand(Z + z_sym)
+    # van der Pol; sigma = sgn z = sgn(sin psi) for A > 0; Omega t = n psi - chi
+    c_om = c * P
+    vdp = {z_sym: A_sym * sp.sin(psi_sym), zdot_sym: A_sym * sp.cos(psi_sym),
+           sigma_sym: sp.sign(sp.sin(psi_sym)), t_sym: (n * psi_sym - chi_sym) / c_om}
+    hh = sp.expand(h.xreplace(vdp))
+    hh = hh.replace(lambda e: isinstance(e, (sp.sin, sp.cos)) and e.args[0].has(chi_sym),
+                    lambda e: e.func(sp.expand(e.args[0])))
+    A_dot = sp.expand(hh * sp.cos(psi_sym))
+    th_dot = sp.expand(-hh * sp.sin(psi_sym) / A_sym)
+    # scaling: small -> eps*small, R -> 1 - eps r, P -> (n - eps nu)/c
+    scale = {s: eps_sym * s for s in small}
+    scale[P] = (n - eps_sym * nu_sym) / c
+    Rsyms = R.free_symbols
+    if len(Rsyms) == 1:
+        (Rs,) = Rsyms
+        scale[Rs] = sp.solve(sp.Eq(R, 1 - eps_sym * r_sym), Rs)[0]
+        jumpA = -eps_sym * r_sym * A_sym
+    else:
+        jumpA = (R - 1) * A_sym  # numeric R: not scaled
+    Ae = A_dot.xreplace(scale)
+    Te = th_dot.xreplace(scale)
+    if order == 1:
+        rhsA = Ae
+        rhsC = (n - scale[P] * c) + n * Te
+    else:
+        rhsA = Ae / (1 + Te)
+        rhsC = n - (scale[P] * c) / (1 + Te)
+    sf = StandardForm.from_series(
+        (A_sym, chi_sym), psi_sym, [rhsA, rhsC], [jumpA, 0], eps=eps_sym, order=order,
+        domain={A_sym: A_range}, small=tuple(small) + (r_sym, nu_sym), names=("A", "chi"))
+    return ForcedForm(model=model, n=n, omega=P, omega_factor=c, side=side, offset=d, h=h,
+                      A_dot=A_dot, theta_dot=th_dot, standard_form=sf,
+                      small=tuple(small) + (r_sym, nu_sym), order=order)
+
+
+def chi_to_cs(e, C, S, message):
+    """``e`` with cos chi -> C, sin chi -> S after trigonometric expansion; ``message``
+    (formatted with the expression) is raised when chi is left inside another function."""
+    e = sp.expand(sp.expand_trig(sp.expand(e)))
+    e = e.xreplace({sp.cos(chi_sym): C, sp.sin(chi_sym): S})
+    if e.has(chi_sym):
+        raise TransformError(message.format(e))
+    return e
+
+
+_C, _S = sp.symbols("C_chi S_chi", real=True)
+_FIRST: dict = {}
+
+
+
+
+def _eps_coeffs(expr, N):
+    """Coefficients [c_0, ..., c_N] of ``expr`` as a polynomial in eps (truncated)."""
+    e = sp.expand(expr)
+    return [e.coeff(eps_sym, k) for k in range(N + 1)]
+
+
+def _mul(a, b, N):
+    out = [sp.S.Zero] * (N + 1)
+    for i, ai in enumerate(a):
+        if ai == 0:
+            continue
+        for j in range(N + 1 - i):
+            if b[j] != 0:
+                out[i + j] += ai * b[j]
+    return [sp.expand(o) for o in out]
+
+
+def embedded_standard_form(ff: ForcedForm, order: int) -> StandardForm:
+    """The standard form (58) in x = (A, C, S) = (A, cos chi, sin chi), psi independent.
+
+    ``C' = -S chi'``, ``S' = C chi'``: the right-hand sides are trigonometric polynomials in psi
+    with coefficients rational in (A, C, S), inside the structured engine's class at every
+    order (chi inside ``cos(n psi - chi)`` is not).  ``A'/(1 + theta')`` and
+    ``n - Omega/(1 + theta')`` are expanded in eps by polynomial arithmetic (no ``series``).
+    Averaging commutes with the psi-independent embedding chi -> (cos chi, sin chi) up to the
+    gauge of u_2 (E_1, E_2 are the same as for (A, chi) in the zero-mean gauge).
+    """
+    key = ("embedded", ff.standard_form, order)
+    if key in _FORMS:
+        return _FORMS[key]
+    N = order
+
+    def cs(e):
+        return chi_to_cs(e, C_sym, S_sym, "cannot write {} with cos chi, sin chi")
+
+    P, c = ff.omega, ff.omega_factor
+    small = [s for s in ff.small if s not in (r_sym, nu_sym)]
+    scale = {s: eps_sym * s for s in small}
+    scale[P] = (ff.n - eps_sym * nu_sym) / c
+    a = _eps_coeffs(cs(ff.A_dot).xreplace(scale), N)
+    th = _eps_coeffs(cs(ff.theta_dot).xreplace(scale), N)
+    if a[0] != 0 or th[0] != 0:
+        raise TransformError("A' and theta' must vanish with the small parameters")
+    # 1/(1 + theta') = sum_k (-theta')^k, truncated at eps^N
+    inv = [sp.S.One] + [sp.S.Zero] * N
+    powk = [sp.S.One] + [sp.S.Zero] * N
+    neg = [-x for x in th]
+    for _ in range(N):
+        powk = _mul(powk, neg, N)
+        inv = [sp.expand(x + y) for x, y in zip(inv, powk, strict=True)]
+    rA = _mul(a, inv, N)
+    W = _eps_coeffs(ff.n - eps_sym * nu_sym, N)
+    rX = [sp.expand(-x) for x in _mul(W, inv, N)]
+    rX[0] += ff.n
+    if sp.simplify(rX[0]) != 0:
+        raise TransformError("dchi/dpsi must be O(eps)")
+    f = [(rA[k], sp.expand(-S_sym * rX[k]), sp.expand(C_sym * rX[k])) for k in range(1, N + 1)]
+    R = ff.model.stops[0].R
+    jumpA = -r_sym * A_sym if len(R.free_symbols) == 1 else (R - 1) * A_sym
+    g = [(jumpA, 0, 0)] + [(0, 0, 0)] * (N - 1)
+    dom = dict(ff.standard_form.domain)
+    dom.update({C_sym: (-1, 1), S_sym: (-1, 1)})
+    sf = StandardForm((A_sym, C_sym, S_sym), psi_sym, f, g, eps=eps_sym, domain=dom,
+                      small=ff.small, names=("A", "cos_chi", "sin_chi"))
+    _FORMS[key] = sf
+    return sf
