@@ -71,8 +71,8 @@ def test_simulate_json_p1_has_61_impacts(capsys):
     summ = json.loads(out)
     assert summ["impacts"] == 61
     assert summ["status"] == "done"
-    assert summ["model"] == "oscillator-stop"
-    assert summ["parameters"]["beta"] == 0.01
+    assert summ["provenance"]["model"] == "oscillator-stop"
+    assert summ["provenance"]["parameters"]["beta"] == 0.01
     assert summ["t_end"] == 200
 
 
@@ -105,7 +105,7 @@ def test_set_repeats_and_last_wins(capsys):
                                 "R=0.9", "--set", "Delta=0", "--s0", "0", "--v0", "1",
                                 "--t-end", "1", "--json"])
     assert code == 0
-    assert json.loads(out)["parameters"] == {"beta": 0.01, "R": 0.9, "Delta": 0.0}
+    assert json.loads(out)["provenance"]["parameters"] == {"beta": 0.01, "R": 0.9, "Delta": 0.0}
 
 
 @pytest.mark.parametrize("argv, code, fragments", [

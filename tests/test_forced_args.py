@@ -156,9 +156,9 @@ def test_shared_helpers_replace_the_copies():
     import sympy as sp
 
     from vibroimpact.forced import clearance, response
-    from vibroimpact.transform import forced as transform
     from vibroimpact.forced._common import stationary_points
     from vibroimpact.forced.response import _split_curve
+    from vibroimpact.transform import forced as transform
 
     src = inspect.getsource(response)
     assert src.count("stab[i] != stab[start]") == 1 and src.count("_branches_of(") == 4

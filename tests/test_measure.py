@@ -115,7 +115,7 @@ def test_friction_stop_fig9_converges_to_first_order_prediction():
     long = measure(vi.simulate(m, 0.0, 0.1, 4000.0))
     assert me.impact_speed == pytest.approx(long.impact_speed, rel=3 * me.tol)
     # the joined trajectory is one motion: impacts in time order, dense output continuous
-    assert np.all(np.diff(tr.impacts.t) > 0) and tr.provenance["chunks"] >= 2
+    assert np.all(np.diff(tr.impacts.t) > 0) and tr.provenance.options["chunks"] >= 2
     assert tr.t[-1] == pytest.approx(me.t_end)
 
 
@@ -124,7 +124,7 @@ def test_chunks_join_into_the_single_run():
     m = vi.model("oscillator-stop", beta=0.002, R=0.995, Delta=0.01)
     tr, me = simulate_to_stationarity(m, 0.3, 0.4, t_chunk=37.0, t_max=150.0, window=10)
     one = vi.simulate(m, 0.3, 0.4, 150.0)
-    assert tr.provenance["chunks"] == 5 and tr.t[-1] == 150.0
+    assert tr.provenance.options["chunks"] == 5 and tr.t[-1] == 150.0
     assert len(tr.impacts) == len(one.impacts)
     np.testing.assert_allclose(tr.impacts.t, one.impacts.t, rtol=0, atol=1e-9)
     np.testing.assert_allclose(tr.impacts.v_minus, one.impacts.v_minus, rtol=0, atol=1e-9)

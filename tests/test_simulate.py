@@ -250,9 +250,9 @@ def test_trajectory_exports(tmp_path):
     data = np.loadtxt(path, delimiter=",", skiprows=2)
     assert data.shape == (len(tr.t), 6)
     assert tr.counters["impacts"] == len(tr.impacts) and tr.counters["steps"] > 0
-    assert tr.provenance["model"] == "oscillator-stop"
-    assert tr.provenance["parameters"] == P1
-    assert tr.summary()["status"] == "done"
+    assert tr.provenance.model == "oscillator-stop"
+    assert tr.provenance.parameters == P1
+    assert tr.to_dict()["status"] == "done"
     ax = tr.plot()
     assert ax.get_xlabel() == "time t"
 

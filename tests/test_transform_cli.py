@@ -72,7 +72,8 @@ def test_simulate_accepts_a_model_file(capsys):
     assert main(["simulate", EXAMPLE, "--s0", "0.8", "--v0", "0", "--t-end", "10", "--set",
                  "k3=0.1", "--json", "--method", "scipy"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["model"] == "duffing-stop" and data["parameters"]["k3"] == 0.1
+    prov = data["provenance"]
+    assert prov["model"] == "duffing-stop" and prov["parameters"]["k3"] == 0.1
 
 
 def test_average_second_order_without_closed_form_is_numeric(capsys):

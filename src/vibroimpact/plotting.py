@@ -29,17 +29,17 @@ def plot_trajectory(traj, *, ax=None, velocity=False, n=4000, label=None, **kwar
     t = t[(t >= traj.t[0]) & (t <= traj.t[-1])]
     s, v = traj(t)
     y = v if velocity else s
-    ax.plot(t, y, label=label or traj.provenance.get("model", "simulation"), **kwargs)
+    ax.plot(t, y, label=label or traj.provenance.model or "simulation", **kwargs)
     if not velocity:
-        for stop in traj.provenance.get("stops", []):
+        for stop in traj.provenance.stops:
             ax.axhline(stop["position"], color="0.6", lw=0.8, ls=":")
     if not velocity and len(traj.impacts):
         pos = [traj.s[np.searchsorted(traj.t, ti)] for ti in traj.impacts.t]
         ax.plot(traj.impacts.t, pos, ".", ms=3, color="k", label="impacts")
     ax.set_xlabel("time t")
     ax.set_ylabel("velocity ds/dt" if velocity else "displacement s")
-    params = traj.provenance.get("parameters", {})
-    ax.set_title(f"{traj.provenance.get('model', '')}  "
+    params = traj.provenance.parameters
+    ax.set_title(f"{traj.provenance.model or ''}  "
                  + ", ".join(f"{k}={v:g}" for k, v in params.items()), fontsize=9)
     ax.legend(loc="upper right", fontsize=8)
     return ax

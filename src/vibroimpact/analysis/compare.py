@@ -75,12 +75,12 @@ def _check_pair(prediction, trajectory) -> None:
     if not isinstance(trajectory, Trajectory):
         raise VibroImpactError("trajectory must be a Trajectory (see vibroimpact.simulate), "
                                f"got {type(trajectory).__name__}")
-    prov = trajectory.provenance or {}
-    name = prov.get("model")
+    prov = trajectory.provenance
+    name = prov.model
     if name is not None and name != prediction.model:
         raise VibroImpactError(f"the prediction is of model {prediction.model!r} but the "
                                f"trajectory of model {name!r}: compare like with like")
-    tpar = prov.get("parameters") or {}
+    tpar = prov.parameters
     diff = [f"{k} = {prediction.params[k]:g} (prediction) vs {tpar[k]:g} (trajectory)"
             for k in sorted(set(prediction.params) & set(tpar))
             if not math.isclose(float(prediction.params[k]), float(tpar[k]),

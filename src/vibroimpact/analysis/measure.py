@@ -144,7 +144,7 @@ def measure(traj: Trajectory, *, window: int = 50, tol: float = 1e-4) -> Measure
     dt = np.diff(t_imp)
     frequency = math.pi / float(np.mean(dt)) if n >= 2 else math.nan
     peak = _peak_distance(traj, t_imp[0], t_imp[-1]) if n >= 2 else math.nan
-    drift = _drift(speed, n_stops=len(traj.provenance.get("stops", ())) or 1)
+    drift = _drift(speed, n_stops=len(traj.provenance.stops) or 1)
     base |= {"t_first": float(t_imp[0]), "t_last": float(t_imp[-1])}
     values = (impact_speed, frequency, peak, drift)
 
@@ -264,7 +264,7 @@ def _drift(speed: np.ndarray, *, n_stops: int) -> float:
 def _peak_distance(traj: Trajectory, ta: float, tb: float) -> float:
     """max over [ta, tb] of the distance from the nearest stop, turning points located on the
     dense output (``v = 0`` bracketed between records, bisection on ``traj(t)``)."""
-    stops = np.array([st["position"] for st in traj.provenance.get("stops", ())], dtype=float)
+    stops = np.array([st["position"] for st in traj.provenance.stops], dtype=float)
     t, s, v = traj.t, traj.s, traj.v
     i0 = int(np.searchsorted(t, ta, side="left"))
     i1 = int(np.searchsorted(t, tb, side="right"))
@@ -356,9 +356,8 @@ def _join(chunks: list[Trajectory]) -> Trajectory:
     counters["impacts"] = len(impacts)
     t = cat("t")
     counters["records"] = int(t.shape[0])
-    prov = dict(first.provenance)
-    prov["t_end"] = float(last.t[-1])
-    prov["chunks"] = len(chunks)
+    prov = first.provenance.replace(options={"t_end": float(last.t[-1]),
+                                             "chunks": len(chunks)})
     message = last.message
     if last.status == "done":
         message = (f"reached t_end = {last.t[-1]:g} with {len(impacts)} impacts "

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..results import Provenance
 from .trajectory import Impacts, Trajectory, _Hermite
 
 
@@ -93,4 +94,4 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_i
     return Trajectory(t_arr, s_arr, v_arr, a_arr, impacts, status, message, f"scipy-{method}",
                       {"steps": nsteps, "rejected": 0, "rhs_evaluations": nfev,
                        "impacts": len(impacts), "records": len(t_arr)},
-                      provenance or {}, [], _Hermite(t_arr, s_arr, v_arr, a_arr, rest))
+                      provenance or Provenance(), [], _Hermite(t_arr, s_arr, v_arr, a_arr, rest))

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
-from .._version import __version__
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
+from ..results import Provenance
 from . import _impact as K
 from ._stitching import KIND_CONSTANT, KIND_OSCILLATOR
 from ._stitching import stitch as stitch_kernel
@@ -119,11 +119,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                               f"{model.name!r} has F = {model.F}; use method='dopri5'")
     options = {"rtol": rtol, "atol": atol, "method": method, "max_step": h_max,
                "chatter_velocity": chatter_v}
-    provenance = {"model": model.name, "parameters": dict(model.values),
-                  "stops": [{"position": d, "side": st.side, "R": r}
-                            for st, d, r in zip(model.stops, num.pos, num.R, strict=True)],
-                  "s0": s0, "v0": v0,
-                  "t0": t0, "t_end": t_end, "options": options, "version": __version__}
+    provenance = Provenance.of(model, method=method,
+                               options={**options, "s0": s0, "v0": v0, "t0": t0,
+                                        "t_end": t_end})
     if method == "scipy":
         from .reference import simulate_scipy
 

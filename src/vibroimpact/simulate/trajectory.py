@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -10,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .._json import dumps
+from ..results import Provenance, Result
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,7 @@ class _LinearFlight:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(Result):
     """A simulated motion of an impact oscillator.
 
     Attributes
@@ -136,8 +136,8 @@ class Trajectory:
         ``"stitch"``, ``"dopri5"`` or ``"scipy-<method>"``.
     counters : dict
         steps, rejected steps, rhs evaluations, impacts, records.
-    provenance : dict
-        model name, parameters, options and the vibroimpact version.
+    provenance : Provenance
+        model, parameters, stops, method and options (tolerances, s0, v0, t0, t_end), version.
     sticking : list of (t_start, t_end, stop)
         Intervals during which the mass rests on a stop.
 
@@ -154,7 +154,7 @@ class Trajectory:
     message: str
     method: str
     counters: dict[str, int]
-    provenance: dict[str, Any]
+    provenance: Provenance
     sticking: list[tuple[float, float, int]] = field(default_factory=list)
     _interp: Any = field(default=None, repr=False, compare=False)
 
@@ -172,24 +172,17 @@ class Trajectory:
     def t_end(self) -> float:
         return float(self.t[-1])
 
-    def summary(self) -> dict[str, Any]:
-        """A JSON-serialisable summary (no arrays)."""
+    def to_dict(self) -> dict[str, Any]:
+        """Status, message, provenance and a summary of the run (no arrays)."""
         return {
-            "model": self.provenance.get("model"),
-            "parameters": self.provenance.get("parameters"),
+            **self._base_dict(),
             "method": self.method,
-            "status": self.status,
-            "message": self.message,
             "t_end": self.t_end,
             "final_state": {"s": float(self.s[-1]), "v": float(self.v[-1])},
             "impacts": len(self.impacts),
             "counters": dict(self.counters),
             "sticking": [list(x) for x in self.sticking],
-            "version": self.provenance.get("version"),
         }
-
-    def to_json(self) -> str:
-        return dumps(self.summary(), indent=2)
 
     def to_frame(self):
         """The records as a pandas DataFrame (columns t, s, v, a, impact, stop)."""
@@ -217,8 +210,7 @@ class Trajectory:
     def to_csv(self, path) -> None:
         """Write the records as CSV (t, s, v, a, impact, stop), with provenance as comments."""
         impact, stop = self._impact_columns()
-        header = "# " + json.dumps({k: self.provenance[k] for k in ("model", "parameters",
-                                                                    "version")}) + "\n"
+        header = "# " + dumps(self.provenance.to_dict()) + "\n"
         with open(path, "w") as fh:
             fh.write(header)
             fh.write("t,s,v,a,impact,stop\n")

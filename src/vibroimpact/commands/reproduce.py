@@ -1,0 +1,32 @@
+"""``vibroimpact reproduce [FIG ...] --out DIR``: the paper's figures, their data and report.md."""
+
+from __future__ import annotations
+
+from .common import EXIT_OK
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("reproduce", help="regenerate the paper's figures and report.md",
+                       description="Regenerate Figs. 1, 3, 5, 6, 8, 9, 10, 11 and 12 of Thomsen & "
+                       "Fidlin (2008) from scratch: analytical predictions derived from the models "
+                       "(transformation + averaging) against simulations. Writes PNG, SVG, the CSV "
+                       "data of each figure and DIR/report.md (tables of errors, parameters, "
+                       "conventions, errata).")
+    p.add_argument("figures", nargs="*", metavar="FIG",
+                   help="figures to make, e.g. fig3 or 3 (default: all)")
+    p.add_argument("--out", default="figures", metavar="DIR",
+                   help="output directory (default: figures)")
+    p.add_argument("--only", action="append", metavar="FIG",
+                   help="same as the positional FIG (repeatable)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def run(args) -> int:
+    from ..figures import reproduce
+
+    figs = [*args.figures, *(args.only or [])]
+    command = "vibroimpact reproduce " + " ".join([*figs, "--out", args.out])
+    files = reproduce(args.out, figs or None, progress=not args.no_progress, command=command)
+    for f in files:
+        print(f)
+    return EXIT_OK
