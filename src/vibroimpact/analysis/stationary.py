@@ -211,7 +211,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     """
     from ..averaging import SlowFlow, average
     from ..model import ImpactOscillator
-    from .predict import kind_of, small_parameter_conditions, transformed
+    from .predict import kind_of, transformed
+    from .validity import small_parameter_conditions
 
     if isinstance(model, str):
         # a catalogue name or a TOML model file; params (if any) are its parameter values

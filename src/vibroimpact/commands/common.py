@@ -48,3 +48,42 @@ def add_model_arguments(p: argparse.ArgumentParser, *, example: str = "beta=0.01
     p.add_argument("--set", dest="params", action="append", type=assignment, default=[],
                    metavar="NAME=VALUE",
                    help=f"{verb} a parameter (repeatable), e.g. --set {example}")
+
+
+def check_output(path: str | None, what: str, *, plot: bool = False) -> None:
+    """Check an output path before any work is done, so that no result is lost at the end.
+
+    The parent directory is created when missing (as ``reproduce --out`` does); a path that is a
+    directory, an unwritable directory or, with ``plot=True``, a format matplotlib cannot write
+    is refused with a one-line :class:`~vibroimpact.errors.VibroImpactError` naming ``what``
+    (the option, e.g. ``"--plot"``).
+    """
+    import os
+    from pathlib import Path
+
+    from ..errors import VibroImpactError
+
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise VibroImpactError(f"{what} {str(path)!r} is a directory; give a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise VibroImpactError(f"{what} {str(path)!r}: cannot create the directory "
+                               f"{str(parent)!r} ({exc.strerror or exc})") from None
+    if not os.access(parent, os.W_OK):
+        raise VibroImpactError(f"{what} {str(path)!r}: the directory {str(parent)!r} is not "
+                               "writable")
+    if plot:
+        from matplotlib.figure import Figure
+
+        supported = Figure().canvas.get_supported_filetypes()
+        suffix = p.suffix.lower().lstrip(".")
+        if suffix not in supported:
+            raise VibroImpactError(
+                f"{what} {str(path)!r}: unsupported plot format "
+                f"{('.' + suffix) if suffix else '(no suffix)'}; use one of "
+                + ", ".join("." + k for k in sorted(supported)))
