@@ -109,22 +109,22 @@ def test_set_repeats_and_last_wins(capsys):
 
 
 @pytest.mark.parametrize("argv, code, fragments", [
-    (["simulate", "no-such-model", "--s0", "0", "--v0", "1", "--t-end", "1"], 1,
+    (["simulate", "no-such-model", "--s0", "0", "--v0", "1", "--t-end", "1"], 2,
      ["no-such-model", "oscillator-stop"]),
     (["simulate", "oscillator-stop", "--set", "gamma=1", "--s0", "0", "--v0", "1",
-      "--t-end", "1"], 1, ["gamma", "beta, R, Delta"]),
+      "--t-end", "1"], 2, ["gamma", "beta, R, Delta"]),
     (["simulate", "oscillator-stop", "--set", "R=1.5", "--s0", "0", "--v0", "1",
-      "--t-end", "1"], 1, ["R", "(0, 1]"]),
+      "--t-end", "1"], 2, ["R", "(0, 1]"]),
     (["simulate", "oscillator-stop", "--set", "beta", "--s0", "0", "--v0", "1",
       "--t-end", "1"], 2, ["--set", "NAME=VALUE", "'beta'"]),
     (["simulate", "oscillator-stop", "--set", "beta=abc", "--s0", "0", "--v0", "1",
       "--t-end", "1"], 2, ["beta", "number", "'abc'"]),
     # the stop of the default model is at s = -Delta = -0.01
-    (["simulate", "oscillator-stop", "--s0", "-0.5", "--v0", "1", "--t-end", "1"], 1,
+    (["simulate", "oscillator-stop", "--s0", "-0.5", "--v0", "1", "--t-end", "1"], 2,
      ["s0", "-0.5", "stop"]),
-    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "0"], 1,
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "0"], 2,
      ["t_end"]),
-    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "-3"], 1,
+    (["simulate", "oscillator-stop", "--s0", "0", "--v0", "1", "--t-end", "-3"], 2,
      ["t_end"]),
     (["simulate", "oscillator-stop", "--s0", "zero", "--v0", "1", "--t-end", "1"], 2,
      ["--s0", "'zero'"]),
@@ -159,7 +159,7 @@ def test_error_in_subprocess_has_no_traceback():
     res = subprocess.run([sys.executable, "-m", "vibroimpact", "simulate", "oscillator-stop",
                           "--set", "R=1.5", "--s0", "0", "--v0", "1", "--t-end", "1"],
                          capture_output=True, text=True, timeout=120)
-    assert res.returncode == 1
+    assert res.returncode == 2
     assert res.stderr.strip() == ("vibroimpact: error: R = 1.5 is outside the valid range "
                                   "(0, 1]")
 

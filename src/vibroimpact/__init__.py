@@ -4,77 +4,113 @@ The public API follows the pipeline of the paper::
 
     model ──► simulate ──► Trajectory                       (the reference, event-driven)
     model ──► transform ──► StandardForm ──► average ──► SlowFlow ──► stationary / predict
+
+Every public name is loaded at first use (PEP 562), so ``import vibroimpact`` costs no more
+than Python itself; the science (sympy, numba, scipy) is imported by the first name that
+needs it. ``dir(vibroimpact)`` and ``from vibroimpact import *`` list every name.
 """
 
 from __future__ import annotations
 
-from ._version import __version__  # noqa: E402
-from .averaging import SlowFlow, SlowFlowSolution, average  # noqa: E402
-from .catalog import model, models  # noqa: E402
-from .errors import (
-    AveragingError,
-    ExpressionError,
-    ModelError,
-    SimulationError,
-    TransformError,
-    VibroImpactError,
+import importlib
+import sys
+import types
+
+from ._version import __version__
+
+#: Public name -> defining module, grouped by pipeline stage (the order of ``__all__``).
+_STAGES: tuple[tuple[str, dict[str, str]], ...] = (
+    ("model", {
+        "ImpactOscillator": "vibroimpact.model",
+        "Stop": "vibroimpact.model",
+        "Parameter": "vibroimpact.model",
+        "model": "vibroimpact.catalog",
+        "models": "vibroimpact.catalog",
+        "load_model": "vibroimpact.model_file",
+    }),
+    ("simulate", {
+        "simulate": "vibroimpact.simulate.simulate",
+        "Trajectory": "vibroimpact.simulate.trajectory",
+        "Impacts": "vibroimpact.simulate.trajectory",
+    }),
+    ("transform", {
+        "transform": "vibroimpact.transform.chain",
+        "Transformed": "vibroimpact.transform.chain",
+        "StandardForm": "vibroimpact.forms",
+    }),
+    ("averaging", {
+        "average": "vibroimpact.averaging.core",
+        "SlowFlow": "vibroimpact.averaging.slow_flow",
+        "SlowFlowSolution": "vibroimpact.averaging.slow_flow",
+    }),
+    ("analysis", {
+        "stationary": "vibroimpact.analysis.stationary",
+        "Stationary": "vibroimpact.analysis.stationary",
+        "StationarySolution": "vibroimpact.analysis.stationary",
+        "predict": "vibroimpact.analysis.predict",
+        "Prediction": "vibroimpact.analysis.predict",
+        "predict_stationary": "vibroimpact.analysis.predict",
+        "compare": "vibroimpact.analysis.compare",
+        "Comparison": "vibroimpact.analysis.compare",
+        "fit_order": "vibroimpact.analysis.compare",
+        "compare_stationary": "vibroimpact.analysis.compare",
+        "measure": "vibroimpact.analysis.measure",
+        "Measurement": "vibroimpact.analysis.measure",
+        "simulate_to_stationarity": "vibroimpact.analysis.measure",
+        "frequency_response": "vibroimpact.forced",
+        "FrequencyResponse": "vibroimpact.forced",
+        "periodic_orbits": "vibroimpact.forced",
+    }),
+    ("sweep", {
+        "sweep": "vibroimpact.sweep",
+        "SweepResult": "vibroimpact.sweep",
+        "SweepError": "vibroimpact.sweep",
+    }),
+    ("errors", {
+        "VibroImpactError": "vibroimpact.errors",
+        "InputError": "vibroimpact.errors",
+        "ModelError": "vibroimpact.errors",
+        "ExpressionError": "vibroimpact.errors",
+        "SimulationError": "vibroimpact.errors",
+        "TransformError": "vibroimpact.errors",
+        "AveragingError": "vibroimpact.errors",
+    }),
 )
-from .forms import StandardForm  # noqa: E402
-from .model import ImpactOscillator, Parameter, Stop  # noqa: E402
-from .simulate import Impacts, Trajectory, simulate  # noqa: E402
 
-__all__ = [
-    "__version__",
-    # model
-    "ImpactOscillator",
-    "Stop",
-    "Parameter",
-    "model",
-    "models",
-    # simulate
-    "simulate",
-    "Trajectory",
-    "Impacts",
-    # averaging
-    "StandardForm",
-    "average",
-    "SlowFlow",
-    "SlowFlowSolution",
-    # errors
-    "VibroImpactError",
-    "ModelError",
-    "ExpressionError",
-    "SimulationError",
-    "TransformError",
-    "AveragingError",
-]
+_WHERE: dict[str, str] = {name: module for _, names in _STAGES for name, module in names.items()}
 
-# analysis: measurement of simulated stationary motions (appended)
-from .analysis.measure import Measurement, measure, simulate_to_stationarity  # noqa: E402
+__all__ = ["__version__", *_WHERE]
 
-__all__ += ["Measurement", "measure", "simulate_to_stationarity"]
 
-# transform: from a model to its standard form (appended)
-from .model_file import load_model  # noqa: E402
-from .transform import Transformed, transform  # noqa: E402
+def __getattr__(name: str):
+    """Import the module that defines ``name`` and keep the value (PEP 562)."""
+    try:
+        module = _WHERE[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
 
-__all__ += ["transform", "Transformed", "load_model"]
 
-# sweeps: one task per grid point on serial / processes / dask executors (appended)
-from .sweep import SweepError, SweepResult  # noqa: E402
-from .sweep import sweep as sweep  # noqa: E402  (the function; the module: vibroimpact.sweep)
+def __dir__() -> list[str]:
+    return sorted({*__all__, *(n for n in globals() if n.startswith("__"))})
 
-__all__ += ["sweep", "SweepResult", "SweepError"]
 
-# analysis: stationary solutions, predictions, comparison with simulation (appended, issue 5)
-from .analysis.compare import Comparison, compare, compare_stationary, fit_order  # noqa: E402
-from .analysis.predict import Prediction, predict, predict_stationary  # noqa: E402
-from .analysis.stationary import Stationary, StationarySolution, stationary  # noqa: E402
+class _Face(types.ModuleType):
+    """The package module, which keeps a public function over a submodule of the same name.
 
-__all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Prediction",
-            "predict_stationary", "compare", "Comparison", "fit_order", "compare_stationary"]
+    ``simulate``, ``transform``, ``model`` and ``sweep`` are both functions of the face and
+    modules of the package. Importing such a module binds its name on the package; here that
+    binding is dropped, so ``vibroimpact.simulate`` stays the function (the module is
+    ``sys.modules["vibroimpact.simulate"]``, and ``from vibroimpact.simulate import ...``
+    works as usual).
+    """
 
-# forced oscillators with stops: frequency responses, exact periodic orbits (appended, issue 7)
-from .forced import FrequencyResponse, frequency_response, periodic_orbits  # noqa: E402
+    def __setattr__(self, name: str, value) -> None:
+        if name in _WHERE and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
 
-__all__ += ["frequency_response", "FrequencyResponse", "periodic_orbits"]
+
+sys.modules[__name__].__class__ = _Face

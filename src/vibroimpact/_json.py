@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from typing import Any
-
-import numpy as np
 
 __all__ = ["jsonable", "dumps"]
 
@@ -21,18 +20,22 @@ def jsonable(x: Any) -> Any:
         return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, (int, np.integer)):
+    # numpy is not imported for this: a numpy value exists only once numpy has been imported
+    np = sys.modules.get("numpy")
+    if np is not None:
+        if isinstance(x, np.ndarray):
+            return jsonable(x.tolist())
+        if isinstance(x, np.generic):
+            x = x.item()
+    if isinstance(x, bool):
+        return x
+    if isinstance(x, int):
         return int(x)
-    if isinstance(x, (float, np.floating)):
-        v = float(x)
-        if math.isnan(v):
+    if isinstance(x, float):
+        if math.isnan(x):
             return None
-        return v if math.isfinite(v) else ("inf" if v > 0 else "-inf")
-    if isinstance(x, (complex, np.complexfloating)):
+        return float(x) if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, complex):
         return [jsonable(x.real), jsonable(x.imag)]
     return x
 

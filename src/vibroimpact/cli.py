@@ -1,9 +1,22 @@
 """Command line: ``vibroimpact COMMAND ...``, one module per command in :mod:`vibroimpact.commands`.
 
-A thin layer over the library: parse, call one library function, print. Every
-:class:`~vibroimpact.VibroImpactError` and every bad command-line value ends as one line
-``vibroimpact: error: ...`` on stderr, with exit code 1 (domain error) or 2 (usage error).
-Nothing happens at import; :func:`main` is the entry point (``python -m vibroimpact`` too).
+A thin layer over the library: parse, call one library function, print. Every failure ends as
+one line ``vibroimpact: error: ...`` on stderr, never a traceback. Exit codes:
+
+====  ===========================================================================================
+0     success
+1     a valid run failed: the model cannot be transformed or averaged, a sweep or a figure
+      failed, an output file cannot be written
+2     bad input: a malformed command line (argparse), or a model, model file, expression,
+      parameter value or simulation input the library rejects
+      (:class:`~vibroimpact.errors.ModelError`, :class:`~vibroimpact.errors.ExpressionError`,
+      :class:`~vibroimpact.errors.SimulationError`)
+130   interrupted (Ctrl-C), also while the science is being imported
+====  ===========================================================================================
+
+Nothing happens at import, and building the parser imports no science (sympy, numba, scipy):
+each command imports it in its ``run``. :func:`main` is the entry point (``python -m
+vibroimpact`` too).
 """
 
 from __future__ import annotations
@@ -13,43 +26,40 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 
-from .commands.common import (
-    EXIT_ERROR,
-    EXIT_OK,
-    EXIT_USAGE,
-    PROG,
-    Parser,
-    UsageError,
-)
+from .commands.common import EXIT_ERROR, EXIT_OK, EXIT_USAGE, PROG, Parser, UsageError
+from .errors import ModelError, SimulationError, VibroImpactError
+
+#: Library errors that mean bad input (exit code 2) rather than a failed run (exit code 1).
+INPUT_ERRORS = (ModelError, SimulationError)
+
+EXIT_INTERRUPTED = 130
 
 
-def build_parser() -> argparse.ArgumentParser:
+def commands() -> dict[str, ModuleType]:
+    """The sub-command modules by name, in the order of ``--help``.
+
+    Each defines ``add_parser(subparsers)`` and ``run(args) -> int``. They are imported here,
+    not at the import of this module, so that :func:`main` also catches a Ctrl-C meanwhile.
+    """
+    from .commands import average, models, reproduce, response, simulate, stationary, sweep
+
+    return {"models": models, "simulate": simulate, "reproduce": reproduce, "average": average,
+            "stationary": stationary, "sweep": sweep, "response": response}
+
+
+def build_parser(modules: dict[str, ModuleType] | None = None) -> argparse.ArgumentParser:
     """The argument parser (built on demand, never at import)."""
     from ._version import __version__
 
     parser = Parser(prog=PROG, description="Near-elastic vibro-impact analysis after "
-                     "Thomsen & Fidlin (2008): catalogue models, simulation, paper figures.")
+                    "Thomsen & Fidlin (2008): catalogue models, simulation, paper figures.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
-    for _name, mod in _plugins():
+    for mod in (commands() if modules is None else modules).values():
         mod.add_parser(sub)
     return parser
-
-
-#: Sub-commands that live in their own module ``vibroimpact.commands.<name>``; each module
-#: defines ``add_parser(subparsers)`` and ``run(args) -> int``. Listed here, loaded when present.
-PLUGINS = ("models", "simulate", "reproduce", "average", "stationary", "sweep", "response")
-
-
-def _plugins():
-    import importlib
-    import importlib.util
-
-    for name in PLUGINS:
-        if importlib.util.find_spec(f"vibroimpact.commands.{name}") is not None:
-            yield name, importlib.import_module(f"vibroimpact.commands.{name}")
 
 
 def _error(message: str, code: int) -> int:
@@ -59,21 +69,31 @@ def _error(message: str, code: int) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
-    from .errors import VibroImpactError
-
     try:
-        args = build_parser().parse_args(argv)
+        return _run(argv)
+    except KeyboardInterrupt as exc:  # e.g. vibroimpact.sweep.SweepInterrupted: what was kept
+        if argv is None:
+            # the program itself (not an in-process call): it ends now, and a second ^C (a
+            # terminal or timeout(1) send more than one) must not turn its exit into a traceback
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return _error(f"interrupted: {exc}" if str(exc) else "interrupted", EXIT_INTERRUPTED)
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    modules = commands()
+    try:
+        args = build_parser(modules).parse_args(argv)
     except UsageError as exc:
         return _error(str(exc), EXIT_USAGE)
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK
     if args.command is None:
-        names = [n for n, _ in _plugins()]
-        return _error(f"a command is required: {', '.join(names)} (see '{PROG} --help')",
+        return _error(f"a command is required: {', '.join(modules)} (see '{PROG} --help')",
                       EXIT_USAGE)
     try:
-        run = dict(_plugins())[args.command].run
-        return run(args)
+        return modules[args.command].run(args)
+    except (UsageError, *INPUT_ERRORS) as exc:
+        return _error(str(exc), EXIT_USAGE)
     except VibroImpactError as exc:
         return _error(str(exc), EXIT_ERROR)
     except BrokenPipeError:  # stdout closed early (| head): stop quietly, as Unix tools do
@@ -86,9 +106,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # unwritable --out / --plot path, full disk, ...
         what = exc.strerror or str(exc)
         return _error(f"{exc.filename}: {what}" if exc.filename else what, EXIT_ERROR)
-    except KeyboardInterrupt as exc:  # e.g. vibroimpact.sweep.SweepInterrupted: what was kept
-        if argv is None:
-            # the program itself (not an in-process call): it ends now, and a second ^C (a
-            # terminal or timeout(1) send more than one) must not turn its exit into a traceback
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-        return _error(f"interrupted: {exc}" if str(exc) else "interrupted", 130)

@@ -10,7 +10,11 @@ class VibroImpactError(Exception):
     """Base class of all vibroimpact errors."""
 
 
-class ModelError(VibroImpactError, ValueError):
+class InputError(VibroImpactError, ValueError):
+    """Bad input, refused before any work: a name, value or file (command-line exit code 2)."""
+
+
+class ModelError(InputError):
     """A model, stop or parameter is ill-defined (unknown name, value out of range, ...)."""
 
 
@@ -18,7 +22,7 @@ class ExpressionError(ModelError):
     """A user-supplied expression string does not parse or uses a forbidden construct."""
 
 
-class SimulationError(VibroImpactError, ValueError):
+class SimulationError(InputError):
     """Bad simulation input (initial state beyond a stop, t_end <= 0, non-finite values, ...)."""
 
 
@@ -35,7 +39,9 @@ def check_range(name: str, value: float, low: float | None = None, high: float |
                 error: type[VibroImpactError] = ModelError) -> float:
     """Return ``float(value)`` if it is finite and inside the interval, else raise ``error``.
 
-    The message states the parameter and the valid range, e.g. ``R = 1.5 is outside (0, 1]``.
+    The message states the parameter and the valid range, e.g. ``R = 1.5 is outside the valid
+    range (0, 1]``; for NaN or an infinity, that the value is not finite (and the bounds a
+    finite value must respect, if any).
     """
     try:
         x = float(value)
@@ -46,10 +52,22 @@ def check_range(name: str, value: float, low: float | None = None, high: float |
     bad_high = high is not None and (x >= high if high_open else x > high)
     if finite and not (bad_low or bad_high):
         return x
-    interval = format_interval(low, high, low_open, high_open)
     if not finite:
-        raise error(f"{name} = {value!r} is not finite; valid range is {interval}")
-    raise error(f"{name} = {x:g} is outside the valid range {interval}")
+        raise error(f"{name} = {x!r} is not finite; give a finite number"
+                    + _bounds_text(low, high, low_open, high_open))
+    raise error(f"{name} = {x:g} is outside the valid range "
+                f"{format_interval(low, high, low_open, high_open)}")
+
+
+def _bounds_text(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
+    """`` in (0, 1]``, `` >= 0``, `` < 1`` or nothing: the finite bounds of an interval."""
+    if low is not None and high is not None:
+        return " in " + format_interval(low, high, low_open, high_open)
+    if low is not None:
+        return f" {'>' if low_open else '>='} {low:g}"
+    if high is not None:
+        return f" {'<' if high_open else '<='} {high:g}"
+    return ""
 
 
 def format_interval(low: float | None, high: float | None, low_open: bool = False,

@@ -35,6 +35,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .catalog import is_model_name, model, names
 from .errors import ModelError, VibroImpactError
 
 __all__ = ["load_model", "resolve_model", "parse_model_text"]
@@ -326,19 +327,23 @@ def load_model(path) -> Any:
 def resolve_model(name_or_path, params: Mapping[str, float] | None = None):
     """A catalogue model by name, or a user model file by path, with ``params`` set.
 
-    Used by every command that takes a MODEL argument (``simulate``, ``average``, ...).
-    """
-    from .catalog import _REGISTRY, model
+    The one place where a model's name or path is turned into a model: every public function
+    and command that takes a MODEL (``transform``, ``stationary``, ``simulate``, ...) calls it.
 
+    Raises
+    ------
+    ModelError
+        Neither a catalogue name nor an existing model file, or a bad parameter value.
+    """
     params = dict(params or {})
+    if is_model_name(name_or_path):
+        return model(name_or_path, **params)
     key = str(name_or_path)
-    if key in _REGISTRY:
-        return model(key, **params)
     p = Path(key)
     if p.suffix.lower() == ".toml" or p.exists():
         if not p.exists():
             raise ModelError(f"model file {key!r} not found")
         m = load_model(p)
         return m.with_params(**params) if params else m
-    raise ModelError(f"unknown model {key!r}: neither a catalogue model ({', '.join(_REGISTRY)}) "
+    raise ModelError(f"unknown model {key!r}: neither a catalogue model ({', '.join(names())}) "
                      "nor an existing .toml model file")

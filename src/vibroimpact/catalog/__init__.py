@@ -1,30 +1,100 @@
-"""The catalogue of the paper's systems: ``model(name, **params)`` and ``models()``.
+"""The catalogue of the paper's systems: ``model(name, **params)``, ``models()``, ``entry(name)``.
 
-Each entry is a module with a ``build()`` returning an :class:`~vibroimpact.ImpactOscillator`
-with the paper's defaults; its docstring gives the equations and the paper reference.
+Each catalogue module's docstring gives the equations and the paper reference; its models are
+:class:`~vibroimpact.catalog.entry.Entry` data (equation and stops as text, the parameter
+table), so that the catalogue can be listed without building a model (or importing sympy).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cached_property
+from typing import TYPE_CHECKING
 
 from ..errors import ModelError
-from ..model import ImpactOscillator
-from . import forced, friction, mass_clearance, oscillator_stop
+from . import friction, mass_clearance, oscillator_stop
+from .entry import Entry
 
-_REGISTRY: dict[str, Callable[[], ImpactOscillator]] = {
-    "oscillator-stop": oscillator_stop.build,
-    "mass-clearance": mass_clearance.build,
-    "friction-stop": friction.build_stop,
-    "friction-clearance": friction.build_clearance,
-    "forced-stop": forced.build_stop,
-    "forced-clearance": forced.build_clearance,
-}
+if TYPE_CHECKING:
+    from ..model import ImpactOscillator
+
+__all__ = ["Entry", "entry", "is_model_name", "model", "models", "names"]
+
+
+class _Built:
+    """A catalogue model written as code, a builder function: its data come from the model."""
+
+    def __init__(self, name: str, build: Callable[[], ImpactOscillator]):
+        self.name, self._build = name, build
+
+    @cached_property
+    def model(self) -> ImpactOscillator:
+        return self._build()
+
+    @property
+    def description(self) -> str:
+        return self.model.description
+
+    def to_dict(self) -> dict:
+        m = self.model
+        return {
+            "description": m.description,
+            "reference": m.reference,
+            "equation": f"s'' = {m.F}",
+            "stops": [{"side": st.side, "position": str(st.position), "R": str(st.R)}
+                      for st in m.stops],
+            "parameters": [{"name": p.name, "default": p.default, "range": p.range_text,
+                            "description": p.description} for p in m.parameters],
+        }
+
+
+def _forced_stop() -> ImpactOscillator:
+    from .forced import build_stop  # sympy: only when the model is built
+
+    return build_stop()
+
+
+def _forced_clearance() -> ImpactOscillator:
+    from .forced import build_clearance  # sympy: only when the model is built
+
+    return build_clearance()
+
+
+_REGISTRY: dict[str, Entry | _Built] = {e.name: e for e in (
+    oscillator_stop.ENTRY,
+    mass_clearance.ENTRY,
+    friction.STOP,
+    friction.CLEARANCE,
+    _Built("forced-stop", _forced_stop),
+    _Built("forced-clearance", _forced_clearance),
+)}
+
+
+def names() -> tuple[str, ...]:
+    """The names of the catalogue models, in the order of the paper."""
+    return tuple(_REGISTRY)
+
+
+def is_model_name(name: object) -> bool:
+    """Whether ``name`` is the name of a catalogue model (anything else is ``False``)."""
+    return isinstance(name, str) and name in _REGISTRY
+
+
+def entry(name: str) -> Entry | _Built:
+    """The data of a catalogue model (``.to_dict()``, ``.model``), without building it.
+
+    Raises :class:`ModelError` for an unknown name, listing the catalogue.
+    """
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        raise ModelError(f"unknown model {name!r}; the catalogue has: "
+                         f"{', '.join(_REGISTRY)}") from None
 
 
 def models() -> dict[str, str]:
     """Names of the catalogue models, each with its one-line description."""
-    return {name: build().description for name, build in _REGISTRY.items()}
+    return {name: e.description for name, e in _REGISTRY.items()}
 
 
 def model(name: str, **params: float) -> ImpactOscillator:
@@ -32,9 +102,6 @@ def model(name: str, **params: float) -> ImpactOscillator:
 
     Raises :class:`ModelError` for an unknown name or parameter, or a value out of range.
     """
-    try:
-        build = _REGISTRY[name]
-    except KeyError:
-        raise ModelError(f"unknown model {name!r}; the catalogue has: "
-                         f"{', '.join(_REGISTRY)}") from None
-    return build().with_params(**params) if params else build()
+    m = entry(name).model
+    return m.with_params(**params) if params else m
+

@@ -14,44 +14,46 @@ Defaults: ``friction-stop`` Fig. 9 (h1, h2, h3, R, Delta) = (-0.02, -0.1, 0.05, 
 
 from __future__ import annotations
 
-from ..model import ImpactOscillator, Parameter, Stop, s_sym, v_sym
+from .entry import Entry
+
+#: h(v) = h1 v + h2 v^2 + h3 v^3 of Eq. (33), between impacts
+EQUATION = "-s - (h1*v + h2*v**2 + h3*v**3)"
 
 
 def _parameters(h1, h2, h3, R, Delta, v_b, delta_low):
+    clearance = delta_low is not None
     return (
-        Parameter("h1", h1, description="linear friction slope (negative: energy input)",
-                  small=True),
-        Parameter("h2", h2, description="quadratic friction coefficient", small=True),
-        Parameter("h3", h3, description="cubic friction coefficient", small=True),
-        Parameter("R", R, 0.0, 1.0, low_open=True, description="coefficient of restitution"),
-        Parameter("Delta", Delta, delta_low, None, low_open=delta_low is not None,
-                  description="equilibrium-to-stop distance", small=delta_low is None),
-        Parameter("v_b", v_b, 0.0, None, low_open=True, description="belt speed"),
+        {"name": "h1", "default": h1, "small": True,
+         "description": "linear friction slope (negative: energy input)"},
+        {"name": "h2", "default": h2, "description": "quadratic friction coefficient",
+         "small": True},
+        {"name": "h3", "default": h3, "description": "cubic friction coefficient", "small": True},
+        {"name": "R", "default": R, "low": 0.0, "high": 1.0, "low_open": True,
+         "description": "coefficient of restitution"},
+        {"name": "Delta", "default": Delta, "low": delta_low, "low_open": clearance,
+         "description": "equilibrium-to-stop distance", "small": not clearance},
+        {"name": "v_b", "default": v_b, "low": 0.0, "low_open": True,
+         "description": "belt speed"},
     )
 
 
-def _F(params):
-    h1, h2, h3 = (p.symbol for p in params[:3])
-    return -s_sym - (h1 * v_sym + h2 * v_sym**2 + h3 * v_sym**3)
+STOP = Entry(
+    name="friction-stop",
+    description="friction oscillator on a moving belt, one stop at s = Delta (Sec. 4.3, Eq. 33)",
+    reference="Thomsen & Fidlin 2008, Sec. 4.3, Eq. (33)",
+    equation=EQUATION,
+    stops=(("Delta", "upper", "R"),),
+    parameters=_parameters(-0.02, -0.1, 0.05, 0.99, 0.05, 2.0 / 3.0, None),
+    v_limit="v_b",
+)
 
-
-def build_stop() -> ImpactOscillator:
-    """``friction-stop``: one stop at s = Delta (Sec. 4.3, Eq. 33)."""
-    params = _parameters(-0.02, -0.1, 0.05, 0.99, 0.05, 2.0 / 3.0, None)
-    R, Delta, v_b = (p.symbol for p in params[3:])
-    return ImpactOscillator(
-        "friction-stop", _F(params), (Stop(Delta, "upper", R),), params, v_limit=v_b,
-        reference="Thomsen & Fidlin 2008, Sec. 4.3, Eq. (33)",
-        description="friction oscillator on a moving belt, one stop at s = Delta "
-                    "(Sec. 4.3, Eq. 33)")
-
-
-def build_clearance() -> ImpactOscillator:
-    """``friction-clearance``: two stops at s = -Delta, Delta (Sec. 4.4, Eq. 43)."""
-    params = _parameters(-0.05, 0.0, 0.0, 0.95, 1.0, 10.0, 0.0)
-    R, Delta, v_b = (p.symbol for p in params[3:])
-    return ImpactOscillator(
-        "friction-clearance", _F(params), (Stop(-Delta, "lower", R), Stop(Delta, "upper", R)),
-        params, v_limit=v_b, reference="Thomsen & Fidlin 2008, Sec. 4.4, Eq. (43)",
-        description="friction oscillator on a moving belt in a clearance |s| <= Delta "
-                    "(Sec. 4.4, Eq. 43)")
+CLEARANCE = Entry(
+    name="friction-clearance",
+    description="friction oscillator on a moving belt in a clearance |s| <= Delta "
+                "(Sec. 4.4, Eq. 43)",
+    reference="Thomsen & Fidlin 2008, Sec. 4.4, Eq. (43)",
+    equation=EQUATION,
+    stops=(("-Delta", "lower", "R"), ("Delta", "upper", "R")),
+    parameters=_parameters(-0.05, 0.0, 0.0, 0.95, 1.0, 10.0, 0.0),
+    v_limit="v_b",
+)

@@ -10,19 +10,20 @@ Defaults: Fig. 3(a), (Delta, 1 - R, beta) = (0.01, 0.01, 0.01).
 
 from __future__ import annotations
 
-from ..model import ImpactOscillator, Parameter, Stop, s_sym, v_sym
+from .entry import Entry
 
-PARAMETERS = (
-    Parameter("beta", 0.01, 0.0, None, description="viscous damping ratio", small=True),
-    Parameter("R", 0.99, 0.0, 1.0, low_open=True, description="coefficient of restitution"),
-    Parameter("Delta", 0.01, description="equilibrium-to-stop distance (stop at s = -Delta)",
-              small=True),
+ENTRY = Entry(
+    name="oscillator-stop",
+    description="damped harmonic oscillator with one stop at s = -Delta (Sec. 4.1, Eq. 11)",
+    reference="Thomsen & Fidlin 2008, Sec. 4.1, Eq. (11)",
+    equation="-2*beta*v - s",
+    stops=(("-Delta", "lower", "R"),),
+    parameters=(
+        {"name": "beta", "default": 0.01, "low": 0.0, "description": "viscous damping ratio",
+         "small": True},
+        {"name": "R", "default": 0.99, "low": 0.0, "high": 1.0, "low_open": True,
+         "description": "coefficient of restitution"},
+        {"name": "Delta", "default": 0.01,
+         "description": "equilibrium-to-stop distance (stop at s = -Delta)", "small": True},
+    ),
 )
-
-
-def build() -> ImpactOscillator:
-    beta, R, Delta = (p.symbol for p in PARAMETERS)
-    return ImpactOscillator(
-        "oscillator-stop", -2 * beta * v_sym - s_sym, (Stop(-Delta, "lower", R),), PARAMETERS,
-        reference="Thomsen & Fidlin 2008, Sec. 4.1, Eq. (11)",
-        description="damped harmonic oscillator with one stop at s = -Delta (Sec. 4.1, Eq. 11)")
