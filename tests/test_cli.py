@@ -6,6 +6,7 @@ import csv
 import json
 import subprocess
 import sys
+import textwrap
 
 import pytest
 
@@ -229,3 +230,49 @@ def test_every_json_output_is_standard_json(capsys, tmp_path, argv):
     assert isinstance(data, dict) and data
     if argv[0] == "stationary":
         assert "null" in out and "NaN" not in out
+
+
+@pytest.mark.parametrize("argv, fragments", [
+    (["simulate", "oscillator-stop", "--set", "R=nan", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], ["R = nan is not finite", "(0, 1]"]),
+    (["simulate", "oscillator-stop", "--set", "Delta=inf", "--s0", "0", "--v0", "1",
+      "--t-end", "1"], ["Delta = inf is not finite"]),
+    (["simulate", "oscillator-stop", "--s0", "nan", "--v0", "1", "--t-end", "1"],
+     ["s0 = nan is not finite"]),
+])
+def test_non_finite_values_say_not_finite(capsys, argv, fragments):
+    got, out, err = run(capsys, argv)
+    assert_one_line_error(got, err, 2, *fragments)
+    # no "valid range (-inf, inf)" for a parameter without bounds
+    assert "(-inf, inf)" not in err and "valid range" not in err
+
+
+def test_model_file_errors_exit_with_2(capsys, tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text('equation = "-s + "\n[[stops]]\nposition = 0\nside = "lower"\nR = 1\n')
+    got, _, err = run(capsys, ["simulate", str(f), "--s0", "0.5", "--v0", "0", "--t-end", "1"])
+    assert_one_line_error(got, err, 2, "bad.toml", "equation")
+
+
+def test_ctrl_c_while_the_science_is_imported():
+    # A real SIGINT, sent by the process to itself at the moment sympy starts to be imported
+    # (an import hook), i.e. inside main(): one line and exit code 130, no traceback.
+    code = textwrap.dedent("""
+        import os, signal, sys
+
+        class Interrupt:
+            def find_spec(self, name, path=None, target=None):
+                if name == "sympy":
+                    os.kill(os.getpid(), signal.SIGINT)
+                return None
+
+        sys.meta_path.insert(0, Interrupt())
+        from vibroimpact.cli import main
+        sys.argv = ["vibroimpact", "models", "oscillator-stop"]
+        raise SystemExit(main())
+        """)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 130, res.stderr
+    assert res.stderr.strip() == "vibroimpact: error: interrupted"
+    assert res.stdout == ""
