@@ -276,3 +276,28 @@ def test_ctrl_c_while_the_science_is_imported():
     assert res.returncode == 130, res.stderr
     assert res.stderr.strip() == "vibroimpact: error: interrupted"
     assert res.stdout == ""
+
+
+@pytest.mark.parametrize("change, fragments", [
+    # a parameter named like a function once crashed averaging inside lambdify
+    (("beta", "sin"), ["key 'parameters.sin'", "parameter name 'sin' is reserved"]),
+    # a name with a carriage return once rewrote the terminal line
+    (('name = "mine"', 'name = "ok\\rvibroimpact: all fine"'),
+     ["key 'name'", "control character '\\r'"]),
+])
+def test_hostile_model_files_are_refused_in_one_line(capsys, tmp_path, change, fragments):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "mine"\nequation = "-2*beta*v - s"\n[[stops]]\nposition = "-Delta"\n'
+                 'side = "lower"\nR = 0.9\n[parameters]\nbeta = 0.01\nDelta = 0.02\n'
+                 .replace(*change))
+    for command in (["simulate", str(f), "--s0", "0.5", "--v0", "0", "--t-end", "1"],
+                    ["average", str(f)]):
+        got, out, err = run(capsys, command)
+        assert_one_line_error(got, err, 2, *fragments)
+        assert "\r" not in err and out == ""
+
+
+def test_unknown_model_name_is_escaped(capsys):
+    got, out, err = run(capsys, ["models", "x\x1b[2J\ry"])
+    assert_one_line_error(got, err, 2, r"'x\x1b[2J\ry'")
+    assert "\x1b" not in err and "\r" not in err

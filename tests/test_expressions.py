@@ -422,3 +422,14 @@ def test_round_trip_random_trees(expr):
     back = parse(text)
     assert _equal(back, expr), text
     assert parse(expression_to_text(back)) == back, text
+
+
+@pytest.mark.parametrize("name", ALLOWED_FUNCTIONS)
+def test_a_function_name_is_never_a_symbol(name):
+    with pytest.raises(ExpressionError, match=f"symbol name '{name}' is the name of a function"):
+        parse_expression("s", {"s": sympy.Symbol("s"), name: sympy.Symbol(name)})
+    # to_expr makes no symbol of a bare function name either: the parser explains the call
+    from vibroimpact.expressions import to_expr
+
+    with pytest.raises(ExpressionError, match=f"the function '{name}' must be called"):
+        to_expr(f"2*{name}")

@@ -6,7 +6,9 @@ import pytest
 import sympy as sp
 
 import vibroimpact as vi
+from vibroimpact.expressions import ALLOWED_FUNCTIONS
 from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym, t_sym, v_sym
+from vibroimpact.model_file import parse_model_text
 
 BETA = Parameter("beta", 0.02, 0.0, None)
 DELTA = Parameter("Delta", 0.05)
@@ -119,3 +121,54 @@ def test_text_given_to_the_constructors_is_parsed_safely_never_executed(tmp_path
     for m in (m1, m2):
         assert m.stop_position(0) == -0.1 and m.numeric_R(0) == 0.9
         assert m.F == vi.model("oscillator-stop").F
+
+
+RESERVED = sorted({*ALLOWED_FUNCTIONS, "pi", "E", "I", "oo", "zoo", "nan"})
+
+
+@pytest.mark.parametrize("name", RESERVED)
+def test_a_parameter_may_not_be_named_like_a_function_or_constant(name):
+    # such a name shadows the function inside lambdify ("'numpy.ndarray' object is not
+    # callable" when averaging) or makes the printed equation ambiguous
+    with pytest.raises(vi.ModelError, match=f"parameter name '{name}' is reserved"):
+        Parameter(name, 1.0)
+    # the same refusal through a model file, naming the key and its line
+    text = f'equation = "-s"\n[[stops]]\nposition = 0\nside = "lower"\nR = 1\n' \
+           f'[parameters.{name}]\nvalue = 1.0\n'
+    with pytest.raises(vi.ModelError, match=f"m.toml: line 6: key 'parameters.{name}': "
+                                            f"parameter name '{name}' is reserved"):
+        parse_model_text(text, "m.toml")
+
+
+@pytest.mark.parametrize("name", ["", "2x", "a b", "lambda", "class", "s", "v", "t", 3])
+def test_a_parameter_name_is_an_identifier_and_not_the_state(name):
+    with pytest.raises(vi.ModelError, match="parameter name"):
+        Parameter(name, 1.0)
+
+
+@pytest.mark.parametrize("label", ["name", "description", "reference"])
+@pytest.mark.parametrize("char", ["\n", "\r", "\x1b", "\x00", "\u202e", "\x85"])
+def test_model_texts_refuse_control_characters(label, char):
+    # echoed raw into a terminal, "\r" or an escape sequence could rewrite what is shown
+    kw = {"name": "ok", label: f"evil{char}text"}
+    with pytest.raises(vi.ModelError, match="control character") as info:
+        ImpactOscillator(kw.pop("name"), -s_sym, (Stop(0, "lower", 1),), **kw)
+    assert char not in str(info.value) and info.value.key == label
+
+
+def test_declared_forcing_frequency_is_checked_on_construction():
+    q, W = Parameter("q", 0.01), Parameter("W", 2.0, 0.0, None, low_open=True)
+    F = -s_sym + q.symbol * sp.cos(W.symbol * t_sym)
+    m = ImpactOscillator("ok", F, (Stop(-1, "lower", 1),), (q, W), forcing_frequency=W.symbol)
+    assert m.forcing_frequency == W.symbol
+    # cos(1.5 W t) is not a harmonic of W: the same check as for a model file
+    F_bad = -s_sym + q.symbol * sp.cos(sp.Rational(3, 2) * W.symbol * t_sym)
+    with pytest.raises(vi.ModelError, match="not an integer multiple of the declared") as info:
+        ImpactOscillator("bad", F_bad, (Stop(-1, "lower", 1),), (q, W),
+                         forcing_frequency=W.symbol)
+    assert info.value.key == "forcing_frequency"
+    with pytest.raises(vi.ModelError, match="one parameter times a positive number"):
+        ImpactOscillator("bad", F, (Stop(-1, "lower", 1),), (q, W),
+                         forcing_frequency=W.symbol * q.symbol)
+    # a valid declared frequency stays valid for every parameter value
+    assert m.with_params(W=3.0).values["W"] == 3.0

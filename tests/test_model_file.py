@@ -228,3 +228,35 @@ def test_stop_at_a_fixed_distance_gets_a_sensible_fix():
                                                 r"declared small") as info:
         vi.transform(m)
     assert "declare -1 small" not in str(info.value)
+
+
+@pytest.mark.parametrize("text", [
+    "x = " + "[" * 100_000,          # tomllib recurses once per level: RecursionError
+    "x = " + "{a = " * 100_000,
+])
+def test_deeply_nested_toml_is_a_model_file_error(text, tmp_path):
+    msg = _bad(text, tmp_path)
+    assert msg.startswith(str(tmp_path / "bad.toml")) and "nested too deeply" in msg
+
+
+def test_oversized_model_file_is_refused_before_parsing(tmp_path):
+    from vibroimpact.model_file import MAX_FILE_BYTES
+
+    msg = _bad(GOOD + "#" * MAX_FILE_BYTES, tmp_path)
+    assert "larger than" in msg and str(MAX_FILE_BYTES) in msg
+
+
+@pytest.mark.parametrize("name", ['"evil\\nname"', '"evil\\rname"', '"x\\u001b[2Jy"'])
+def test_model_name_with_control_characters_names_the_key(name, tmp_path):
+    msg = _bad(GOOD.replace('name = "mine"', f"name = {name}"), tmp_path)
+    assert "line 1: key 'name'" in msg and "control character" in msg
+    assert not any(c in msg for c in "\n\r\x1b")
+
+
+def test_error_keys_come_from_the_model_not_from_words_in_the_message():
+    # a model named "...stop" once had every construction error attributed to [[stops]]
+    text = FORCED.replace('name = "my-forced"', 'name = "my-stop"').replace("cos(W*t)",
+                                                                            "cos(1.5*W*t)")
+    with pytest.raises(ModelError, match=r"f.toml: line 3: key 'forcing_frequency': model "
+                                         r"'my-stop': .* not an integer multiple"):
+        parse_model_text(text, "f.toml")

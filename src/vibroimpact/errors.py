@@ -15,7 +15,15 @@ class InputError(VibroImpactError, ValueError):
 
 
 class ModelError(InputError):
-    """A model, stop or parameter is ill-defined (unknown name, value out of range, ...)."""
+    """A model, stop or parameter is ill-defined (unknown name, value out of range, ...).
+
+    ``key`` names the part of the model the error is about (``"name"``, ``"stops"``,
+    ``"forcing_frequency"``, ...) when it is known, so that a model file can point at its line.
+    """
+
+    def __init__(self, message: str = "", *, key: str | None = None) -> None:
+        super().__init__(message)
+        self.key = key
 
 
 class ExpressionError(ModelError):

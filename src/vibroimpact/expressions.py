@@ -12,7 +12,8 @@ Allowed
 - numbers: ``int`` and ``float`` literals (``1``, ``0.5``, ``1e-3``); ``1/2`` stays the exact
   rational 1/2;
 - names: the keys of the ``symbols`` mapping, and the constants ``pi`` and ``E`` (Euler's e)
-  unless the mapping shadows them;
+  unless the mapping shadows them; a function's name is never a symbol (see
+  :data:`RESERVED_NAMES`);
 - operators: ``+ - * / **`` and unary ``-`` / ``+``;
 - calls of the functions in :data:`ALLOWED_FUNCTIONS`, positional arguments only.
 
@@ -52,6 +53,7 @@ __all__ = [
     "MAX_EXPONENT",
     "MAX_LENGTH",
     "MAX_POWER_DIGITS",
+    "RESERVED_NAMES",
     "expression_to_text",
     "parse_expression",
     "to_expr",
@@ -103,6 +105,11 @@ _FUNCTIONS: dict[str, tuple[Callable[..., sympy.Expr], int, int]] = {
 ALLOWED_FUNCTIONS: tuple[str, ...] = tuple(_FUNCTIONS)
 
 _CONSTANTS: dict[str, sympy.Expr] = {"pi": sympy.pi, "E": sympy.E}
+
+#: Names a model parameter may not have: the functions and constants of the expression syntax,
+#: and the names sympy prints for the imaginary unit and the special values (``I``, ``oo``,
+#: ``zoo``, ``nan``), which would make a printed equation ambiguous.
+RESERVED_NAMES: frozenset[str] = frozenset({*_FUNCTIONS, *_CONSTANTS, "I", "oo", "zoo", "nan"})
 
 _BINOPS: dict[type[ast.operator], tuple[str, Callable[[sympy.Expr, sympy.Expr], sympy.Expr]]] = {
     ast.Add: ("+", lambda a, b: a + b),
@@ -215,7 +222,7 @@ def to_expr(value, *, what: str = "expression") -> sympy.Expr:
             called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
             names = {n.id for n in ast.walk(tree)
                      if isinstance(n, ast.Name) and id(n) not in called}
-        names -= {"pi", "E"}
+        names -= {*_CONSTANTS, *_FUNCTIONS}
         return parse_expression(value, {n: sympy.Symbol(n, real=True) for n in names},
                                 what=what)
     if isinstance(value, bool):
@@ -285,6 +292,9 @@ class _Parser:
             if not isinstance(key, str) or not key.isidentifier() or keyword.iskeyword(key):
                 raise ExpressionError(
                     f"{self.what}: symbol name {key!r} is not a valid identifier")
+            if key in _FUNCTIONS:
+                raise ExpressionError(
+                    f"{self.what}: symbol name {key!r} is the name of a function; rename it")
             if not isinstance(value, sympy.Expr):
                 raise ExpressionError(
                     f"{self.what}: symbol {key!r} must be a sympy symbol, "

@@ -10,7 +10,9 @@ A *lower* stop at position ``d`` keeps ``s >= d``; an *upper* stop keeps ``s <= 
 
 from __future__ import annotations
 
+import keyword
 import math
+import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
@@ -19,12 +21,24 @@ from typing import Literal, NamedTuple
 import sympy as sp
 
 from .errors import ModelError, TransformError, check_range, format_interval
-from .expressions import to_expr
+from .expressions import RESERVED_NAMES, to_expr
 
 #: The state symbols of every model: displacement s, velocity v = s', time t.
 s_sym, v_sym, t_sym = sp.symbols("s v t", real=True)
 
 Side = Literal["lower", "upper"]
+
+
+def _check_text(value: object, label: str) -> None:
+    """A model's name, description or reference: one line of text, no control characters
+    (which, echoed into a terminal, could rewrite what is shown)."""
+    if not isinstance(value, str):
+        raise ModelError(f"model {label} must be a string, got {type(value).__name__}",
+                         key=label)
+    bad = next((c for c in value if unicodedata.category(c).startswith("C")), None)
+    if bad is not None:
+        raise ModelError(f"model {label} {value!r} contains the control character {bad!r}; "
+                         "use one line of printable text", key=label)
 
 
 class NumericModel(NamedTuple):
@@ -57,6 +71,25 @@ def _linear_structure(F: sp.Expr):
     return f0, -ks, -cv
 
 
+def check_parameter_name(name: object) -> str:
+    """Return ``name`` if it can name a parameter, else raise :class:`ModelError` naming it.
+
+    A parameter name is an identifier, not a Python keyword, not a state name (``s``, ``v``,
+    ``t``) and not a function or constant of the expression syntax (``sin``, ``exp``, ``pi``,
+    ``E``, ``I``, ...: :data:`vibroimpact.expressions.RESERVED_NAMES`), which it would shadow.
+    """
+    if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
+        raise ModelError(f"parameter name {name!r} is not an identifier (letters, digits and "
+                         "_, not a Python keyword)", key="parameters")
+    if name in ("s", "v", "t"):
+        raise ModelError(f"parameter name {name!r} is reserved for the state (s, v = s', t)",
+                         key="parameters")
+    if name in RESERVED_NAMES:
+        raise ModelError(f"parameter name {name!r} is reserved: it is a function or constant "
+                         "of the expression syntax; rename the parameter", key="parameters")
+    return name
+
+
 @dataclass(frozen=True)
 class Parameter:
     """A named model parameter with its default value and valid range.
@@ -72,6 +105,9 @@ class Parameter:
     high_open: bool = False
     description: str = ""
     small: bool = False  # declared small in the paper's ordering (Eq. 12, 34, 46)
+
+    def __post_init__(self) -> None:
+        check_parameter_name(self.name)
 
     @property
     def symbol(self) -> sp.Symbol:
@@ -159,12 +195,17 @@ class ImpactOscillator:
     forcing_frequency: sp.Expr | None = None
 
     def __post_init__(self) -> None:
+        for label in ("name", "description", "reference"):
+            _check_text(getattr(self, label), label)
         object.__setattr__(self, "parameters", tuple(self.parameters))
+        for p in self.parameters:
+            if not isinstance(p, Parameter):
+                raise ModelError(f"model {self.name!r}: parameters must be Parameter objects, "
+                                 f"got {type(p).__name__}", key="parameters")
         # bind every name to the model's own symbol (s, v, t and the real parameter
         # symbols), whatever the assumptions of the symbols given; text is parsed safely
         canon = {"s": s_sym, "v": v_sym, "t": t_sym,
-                 **{p.name: p.symbol for p in self.parameters
-                    if isinstance(p, Parameter)}}
+                 **{p.name: p.symbol for p in self.parameters}}
 
         def bind(e, what):
             e = to_expr(e, what=f"model {self.name!r}: {what}")
@@ -186,10 +227,6 @@ class ImpactOscillator:
         names = [p.name for p in self.parameters]
         if len(set(names)) != len(names):
             raise ModelError(f"model {self.name!r}: duplicate parameter names {names}")
-        for reserved in ("s", "v", "t"):
-            if reserved in names:
-                raise ModelError(f"model {self.name!r}: parameter name {reserved!r} is reserved "
-                                 "for the state (s, v = s', t)")
         allowed = {s_sym, v_sym, t_sym} | {p.symbol for p in self.parameters}
         exprs = [("F", F)]
         for i, st in enumerate(self.stops):
@@ -204,14 +241,16 @@ class ImpactOscillator:
             if not F.has(t_sym):
                 raise ModelError(f"model {self.name!r}: a forcing frequency "
                                  f"{self.forcing_frequency} is declared but s'' = {F} does not "
-                                 "depend on t")
+                                 "depend on t", key="forcing_frequency")
         for label, e in exprs:
+            key = "equation" if label == "F" else "stops" if label.startswith("stop") else label
             extra = {str(x) for x in e.free_symbols} - {str(x) for x in allowed}
             if extra:
                 raise ModelError(f"model {self.name!r}: {label} uses undeclared symbol(s) "
-                                 f"{sorted(extra)}; declare them as parameters")
+                                 f"{sorted(extra)}; declare them as parameters", key=key)
             if label != "F" and e.free_symbols & {s_sym, v_sym, t_sym}:
-                raise ModelError(f"model {self.name!r}: {label} must depend on parameters only")
+                raise ModelError(f"model {self.name!r}: {label} must depend on parameters only",
+                                 key=key)
         # bind and check values: defaults first, then overrides
         vals: dict[str, float] = {}
         by_name = {p.name: p for p in self.parameters}
@@ -222,13 +261,22 @@ class ImpactOscillator:
         for p in self.parameters:
             vals[p.name] = p.check(self.values.get(p.name, p.default))
         object.__setattr__(self, "values", dict(vals))
-        for i, st in enumerate(self.stops):
-            check_range(f"R (stop {i} of model {self.name!r})", self.numeric_R(i), 0.0, 1.0,
-                        low_open=True)
-            pos = self._num(st.position, f"stop {i} position")
-            if not math.isfinite(pos):
-                raise ModelError(f"model {self.name!r}: stop {i} position is not finite")
-        self._check_stop_layout()
+        try:
+            for i, st in enumerate(self.stops):
+                check_range(f"R (stop {i} of model {self.name!r})", self.numeric_R(i), 0.0, 1.0,
+                            low_open=True)
+                pos = self._num(st.position, f"stop {i} position")
+                if not math.isfinite(pos):
+                    raise ModelError(f"model {self.name!r}: stop {i} position is not finite")
+            self._check_stop_layout()
+        except ModelError as exc:
+            raise ModelError(str(exc), key="stops") from None
+        if self.forcing_frequency is not None:
+            # the declared frequency must be that of every harmonic of t in F (Eq. 58)
+            try:
+                forcing_frequency(self)
+            except TransformError as exc:
+                raise ModelError(str(exc), key="forcing_frequency") from None
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -365,9 +413,14 @@ def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
     Every trigonometric function of t in ``F`` must have an argument ``k c P t + b`` with k an
     integer (harmonics of one forcing frequency), e.g. ``q cos(Omega t)``.
     """
-    F = model.F
+    return _forcing_frequency(model.name, model.F, getattr(model, "forcing_frequency", None))
+
+
+@lru_cache(maxsize=256)
+def _forcing_frequency(name: str, F: sp.Expr, declared: sp.Expr | None):
+    """:func:`forcing_frequency` of a model's parts (cached: every with_params checks it)."""
     if not F.has(t_sym):
-        raise TransformError(f"model {model.name!r}: s'' = {F} does not depend on t, there is "
+        raise TransformError(f"model {name!r}: s'' = {F} does not depend on t, there is "
                              "no forcing frequency (use vibroimpact.transform for autonomous "
                              "models)")
     rates = []
@@ -377,46 +430,45 @@ def forcing_frequency(model: ImpactOscillator) -> tuple[sp.Symbol, sp.Rational]:
             continue
         a = sp.diff(arg, t_sym)
         if a.has(t_sym, s_sym, v_sym):
-            raise TransformError(f"model {model.name!r}: forcing {atom} is not harmonic in t "
+            raise TransformError(f"model {name!r}: forcing {atom} is not harmonic in t "
                                  "(its argument must be linear in t)")
         rates.append(sp.factor(a))
     rest = F.subs({a: 0 for a in F.atoms(sp.sin, sp.cos) if a.has(t_sym)})
     if rest.has(t_sym) or not rates:
-        raise TransformError(f"model {model.name!r}: the t-dependence of s'' = {F} is not a sum "
+        raise TransformError(f"model {name!r}: the t-dependence of s'' = {F} is not a sum "
                              "of harmonics cos(k Omega t), sin(k Omega t)")
-    declared = getattr(model, "forcing_frequency", None)
     if declared is not None:
-        return _declared_frequency(model, declared, rates)
+        return _declared_frequency(name, F, declared, rates)
     base = min(rates, key=lambda r: len(str(r)))
     syms = [s for s in base.free_symbols]
     if len(syms) != 1:
-        raise TransformError(f"model {model.name!r}: the forcing frequency {base} must be one "
+        raise TransformError(f"model {name!r}: the forcing frequency {base} must be one "
                              "parameter times a number (declare Omega as a parameter)")
     (P,) = syms
     c = sp.nsimplify(base / P)
     if not c.is_Rational:
-        raise TransformError(f"model {model.name!r}: forcing frequency {base} is not a rational "
+        raise TransformError(f"model {name!r}: forcing frequency {base} is not a rational "
                              f"multiple of {P}")
     for r in rates:
         k = sp.nsimplify(r / base)
         if not (k.is_Integer or (k.is_Rational and k.q == 1)):
-            raise TransformError(f"model {model.name!r}: forcing rates {rates} are not integer "
+            raise TransformError(f"model {name!r}: forcing rates {rates} are not integer "
                                  f"multiples of one frequency {base}")
     return P, c
 
 
-def _declared_frequency(model, declared, rates) -> tuple[sp.Symbol, sp.Expr]:
+def _declared_frequency(name, F, declared, rates) -> tuple[sp.Symbol, sp.Expr]:
     """``(P, c)`` of a declared frequency ``c P``; every rate must be an integer multiple of it."""
     syms = sorted(declared.free_symbols, key=str)
     c = sp.nsimplify(declared / syms[0]) if len(syms) == 1 else None
     if c is None or c.free_symbols or not c.is_positive:
-        raise TransformError(f"model {model.name!r}: the declared forcing frequency {declared} "
+        raise TransformError(f"model {name!r}: the declared forcing frequency {declared} "
                              "must be one parameter times a positive number (e.g. Omega or "
                              "2*pi*f)")
     for r in rates:
         k = sp.nsimplify(sp.simplify(r / declared))
         if not (k.is_Integer and k != 0):
-            raise TransformError(f"model {model.name!r}: the forcing rate {r} in s'' = "
-                                 f"{model.F} is not an integer multiple of the declared forcing "
+            raise TransformError(f"model {name!r}: the forcing rate {r} in s'' = "
+                                 f"{F} is not an integer multiple of the declared forcing "
                                  f"frequency {declared}")
     return syms[0], c

@@ -43,6 +43,8 @@ __all__ = ["load_model", "resolve_model", "parse_model_text"]
 _TOP = ("name", "description", "reference", "equation", "v_limit", "forcing_frequency", "stops",
         "parameters")
 _STOP = ("position", "side", "R")
+#: Largest model file read, in bytes (a model file is a few hundred bytes).
+MAX_FILE_BYTES = 1_000_000
 _PARAM = ("value", "range", "open", "small", "description")
 
 
@@ -59,6 +61,9 @@ def _toml_loads(text: str, where: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"{where}: invalid TOML: {exc}") from None
+    except RecursionError:  # the parser recurses once per level of nested arrays and tables
+        raise ModelError(f"{where}: invalid TOML: arrays or tables nested too "
+                         "deeply") from None
 
 
 # ---------------------------------------------------------------------------- line numbers
@@ -170,7 +175,7 @@ def _expr_text(src: _Source, path: tuple, value: Any) -> str:
 
 
 def _parameters(src: _Source, data: Mapping) -> tuple:
-    from .model import Parameter
+    from .model import Parameter, check_parameter_name
 
     table = data.get("parameters", {})
     if not isinstance(table, Mapping):
@@ -180,9 +185,10 @@ def _parameters(src: _Source, data: Mapping) -> tuple:
         path = ("parameters", name)
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
             raise src.error(path, "a parameter name must be an identifier (letters, digits, _)")
-        if name in ("s", "v", "t", "pi", "E"):
-            raise src.error(path, f"{name!r} is reserved (state s, v = s', time t; constants "
-                                  "pi, E)")
+        try:
+            check_parameter_name(name)
+        except ModelError as exc:
+            raise src.error(path, str(exc)) from None
         if isinstance(entry, bool) or isinstance(entry, (int, float)):
             entry = {"value": entry}  # short form: NAME = VALUE
         if not isinstance(entry, Mapping):
@@ -226,7 +232,7 @@ def parse_model_text(text: str, where: str = "<model>"):
     import sympy as sp
 
     from .expressions import parse_expression
-    from .model import ImpactOscillator, Stop, forcing_frequency, s_sym, t_sym, v_sym
+    from .model import ImpactOscillator, Stop, s_sym, t_sym, v_sym
 
     data = _toml_loads(text, where)
     src = _Source(text, where)
@@ -289,15 +295,10 @@ def parse_model_text(text: str, where: str = "<model>"):
                              reference=data.get("reference", f"user model file {where}"),
                              description=data.get("description", f"user model from {where}"),
                              forcing_frequency=ff)
-    except VibroImpactError as exc:
-        if "stop" in str(exc):  # the stop layout: name the [[stops]] tables
-            raise src.error(("stops",), str(exc)) from None
+    except ModelError as exc:
+        if exc.key in _TOP:  # e.g. the stop layout: name the [[stops]] tables
+            raise src.error((exc.key,), str(exc)) from None
         raise ModelError(f"{where}: {exc}") from None
-    if ff is not None:
-        try:
-            forcing_frequency(m)
-        except VibroImpactError as exc:
-            raise src.error(("forcing_frequency",), str(exc)) from None
     return m
 
 
@@ -316,7 +317,12 @@ def load_model(path) -> Any:
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise ModelError(f"model file {str(p)!r} is larger than {MAX_FILE_BYTES} bytes; a "
+                             "model file holds one equation, its stops and its parameters")
+        text = data.decode("utf-8")
     except OSError as exc:
         raise ModelError(f"cannot read model file {str(p)!r}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
