@@ -14,7 +14,7 @@ implementation (git revision --baseline, default 9bea781, checked out with ``git
 into a temporary directory and run with its own PYTHONPATH). Printed: the times, the ratio
 previous / now, and each time over the interpreter floor.
 
-Run:  python benchmarks/bench_startup.py [--repeat N] [--baseline REV]
+Run:  python benchmarks/bench_startup.py [--repeat N] [--baseline REV] [--src DIR]
 """
 
 from __future__ import annotations
@@ -57,6 +57,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--baseline", default="9bea781", help="git revision of the previous "
                     "implementation (default: %(default)s)")
+    ap.add_argument("--src", type=Path, default=ROOT / "src", help="the source tree measured "
+                    "as 'now' (default: this checkout's src/)")
     opts = ap.parse_args()
 
     with tempfile.TemporaryDirectory(prefix="bench-startup-") as tmp:
@@ -64,7 +66,7 @@ def main() -> None:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
                         str(old), opts.baseline], check=True)
         try:
-            trees = {"now": ROOT / "src", "previous": old / "src"}
+            trees = {"now": opts.src.resolve(), "previous": old / "src"}
             runs = [(label, tree) for label in COMMANDS
                     for tree in (trees if label in PACKAGE_ROWS else ("now",))]
             times: dict[tuple[str, str], list[float]] = {run: [] for run in runs}

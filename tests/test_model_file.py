@@ -260,3 +260,16 @@ def test_error_keys_come_from_the_model_not_from_words_in_the_message():
     with pytest.raises(ModelError, match=r"f.toml: line 3: key 'forcing_frequency': model "
                                          r"'my-stop': .* not an integer multiple"):
         parse_model_text(text, "f.toml")
+
+
+def test_resolve_model_is_the_one_boundary(tmp_path):
+    from vibroimpact.catalog import is_model_name, names
+
+    f = tmp_path / "mine.toml"
+    f.write_text(GOOD)
+    # a catalogue name, a path given as str or as Path: the same resolver, the same model
+    assert resolve_model(f).name == resolve_model(str(f)).name == "mine"
+    assert all(is_model_name(n) and resolve_model(n).name == n for n in names())
+    assert not is_model_name(f) and not is_model_name(None)
+    with pytest.raises(ModelError, match="neither a catalogue model"):
+        resolve_model("oscillator_stop")

@@ -37,7 +37,7 @@ INPUT_ERRORS = (ModelError, SimulationError)
 EXIT_INTERRUPTED = 130
 
 
-def commands() -> dict[str, ModuleType]:
+def command_modules() -> dict[str, ModuleType]:
     """The sub-command modules by name, in the order of ``--help``.
 
     Each defines ``add_parser(subparsers)`` and ``run(args) -> int``. They are imported here,
@@ -57,7 +57,7 @@ def build_parser(modules: dict[str, ModuleType] | None = None) -> argparse.Argum
                     "Thomsen & Fidlin (2008): catalogue models, simulation, paper figures.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for mod in (commands() if modules is None else modules).values():
+    for mod in (command_modules() if modules is None else modules).values():
         mod.add_parser(sub)
     return parser
 
@@ -80,7 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(argv: Sequence[str] | None) -> int:
-    modules = commands()
+    modules = command_modules()
     try:
         args = build_parser(modules).parse_args(argv)
     except UsageError as exc:
