@@ -172,3 +172,16 @@ def test_declared_forcing_frequency_is_checked_on_construction():
                          forcing_frequency=W.symbol * q.symbol)
     # a valid declared frequency stays valid for every parameter value
     assert m.with_params(W=3.0).values["W"] == 3.0
+
+
+@pytest.mark.parametrize("name", ["friction-stop", "forced-stop"])
+def test_catalogue_models_are_new_at_each_call(name):
+    # the simulator memoises its compiled kernels on the instance, which then cannot be
+    # pickled (for a process pool): a catalogue model handed out before must not be shared
+    import pickle
+
+    m = vi.model(name)
+    vi.simulate(m, 0.0, 0.1, 1.0)
+    fresh = vi.model(name)
+    assert fresh is not m and fresh == m
+    assert pickle.loads(pickle.dumps(fresh)) == m

@@ -43,9 +43,9 @@ __all__ = ["load_model", "resolve_model", "parse_model_text"]
 _TOP = ("name", "description", "reference", "equation", "v_limit", "forcing_frequency", "stops",
         "parameters")
 _STOP = ("position", "side", "R")
+_PARAM = ("value", "range", "open", "small", "description")
 #: Largest model file read, in bytes (a model file is a few hundred bytes).
 MAX_FILE_BYTES = 1_000_000
-_PARAM = ("value", "range", "open", "small", "description")
 
 
 def _toml_loads(text: str, where: str) -> dict:
@@ -295,8 +295,8 @@ def parse_model_text(text: str, where: str = "<model>"):
                              reference=data.get("reference", f"user model file {where}"),
                              description=data.get("description", f"user model from {where}"),
                              forcing_frequency=ff)
-    except ModelError as exc:
-        if exc.key in _TOP:  # e.g. the stop layout: name the [[stops]] tables
+    except VibroImpactError as exc:
+        if getattr(exc, "key", None) in _TOP:  # e.g. the stop layout: the [[stops]] tables
             raise src.error((exc.key,), str(exc)) from None
         raise ModelError(f"{where}: {exc}") from None
     return m

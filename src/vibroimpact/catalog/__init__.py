@@ -25,18 +25,18 @@ class _Built:
     """A catalogue model written as code, a builder function: its data come from the model."""
 
     def __init__(self, name: str, build: Callable[[], ImpactOscillator]):
-        self.name, self._build = name, build
+        self.name, self.build = name, build
 
     @cached_property
-    def model(self) -> ImpactOscillator:
-        return self._build()
+    def _template(self) -> ImpactOscillator:
+        return self.build()
 
     @property
     def description(self) -> str:
-        return self.model.description
+        return self._template.description
 
     def to_dict(self) -> dict:
-        m = self.model
+        m = self._template
         return {
             "description": m.description,
             "reference": m.reference,
@@ -81,7 +81,7 @@ def is_model_name(name: object) -> bool:
 
 
 def entry(name: str) -> Entry | _Built:
-    """The data of a catalogue model (``.to_dict()``, ``.model``), without building it.
+    """The data of a catalogue model (``.to_dict()``, ``.build()``), without building it.
 
     Raises :class:`ModelError` for an unknown name, listing the catalogue.
     """
@@ -102,6 +102,6 @@ def model(name: str, **params: float) -> ImpactOscillator:
 
     Raises :class:`ModelError` for an unknown name or parameter, or a value out of range.
     """
-    m = entry(name).model
+    m = entry(name).build()
     return m.with_params(**params) if params else m
 

@@ -8,7 +8,7 @@ first asked for (:meth:`Entry.build`).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
@@ -47,9 +47,16 @@ class Entry:
     v_limit: str | None = None
     forcing_frequency: str | None = None
 
+    def build(self) -> ImpactOscillator:
+        """A new model with the default parameter values.
+
+        New at each call, as the simulator memoises its compiled kernels on a model instance
+        (which then cannot be pickled); the text is parsed once.
+        """
+        return replace(self._template)
+
     @cached_property
-    def model(self) -> ImpactOscillator:
-        """The model with its default parameter values (built once: models are immutable)."""
+    def _template(self) -> ImpactOscillator:
         # sympy is imported here, when a model is first built, not to list the catalogue
         from ..model import ImpactOscillator, Parameter
 

@@ -23,7 +23,7 @@ def run(args) -> int:
         print(dumps(data, indent=2))
         return EXIT_OK
     if args.name is not None:
-        print(entry(args.name).model.describe())
+        print(entry(args.name).build().describe())
         return EXIT_OK
     width = max(len(n) for n in data)
     for i, (n, d) in enumerate(data.items()):
