@@ -76,11 +76,13 @@ def test_refuses_restitution_not_small():
         transform(vi.model("oscillator-stop"), small=["beta", "Delta"])
 
 
-def test_refuses_forced_model():
+def test_forced_model_needs_the_resonance_index():
     params = (*OSC_PARAMS, Parameter("a", 0.01, small=True))
     m = _user("-2*beta*v - s + a*cos(t)", [("-Delta", "lower", "R")], params)
-    with pytest.raises(TransformError, match="depends explicitly on t"):
+    with pytest.raises(TransformError, match=r"resonance index n .*resonances\(model\)"):
         transform(m)
+    with pytest.raises(TransformError, match="n .*applies to forced models only"):
+        transform(vi.model("oscillator-stop"), n=2)
 
 
 def test_refuses_asymmetric_clearance_and_unequal_restitution():

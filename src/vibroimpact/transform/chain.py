@@ -2,7 +2,9 @@
 
 A chain is an unfolding (``unfold-lower``, ``unfold-upper``, ``clearance``) followed by a
 slow-variable transformation (``van-der-pol``, ``velocity``, ``energy``); see
-:mod:`~vibroimpact.transform.unfold` and :mod:`~vibroimpact.transform.slow_variables`.
+:mod:`~vibroimpact.transform.unfold` and :mod:`~vibroimpact.transform.slow_variables`.  A forced
+model (t in F) adds the slow phase ``chi = n psi - Omega t`` for the resonance index n
+(:mod:`~vibroimpact.transform.forced`).
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ import sympy as sp
 
 from ..errors import TransformError
 from ..forms import StandardForm, eps_sym
-from ..model import ImpactOscillator, s_sym, v_sym
-from .slow_variables import BUILDERS, SLOW_FORMS, Ordering, SlowForm, make_standard_form
+from ..model import ImpactOscillator, t_sym
+from .forced import forced_standard_form
+from .ordering import auto_chain, ordering_of
+from .slow_variables import BUILDERS, SLOW_FORMS, SlowForm, make_standard_form
 from .unfold import UNFOLDINGS, Unfolded, unfold
 
 __all__ = ["Transformed", "transform", "CHAINS"]
@@ -30,6 +34,10 @@ CHAINS = {
                                      "(Sec. 4.3, 5.2)",
     ("clearance", "velocity"): "symmetric clearance, (nearly) free flight (Sec. 4.2)",
     ("clearance", "energy"): "symmetric clearance, quasi-conservative flight (Sec. 4.4)",
+    ("unfold-lower", "van-der-pol", "slow-phase"): "forced, one lower stop: slow phase "
+                                                   "chi = n psi - Omega t (Omega near n)",
+    ("unfold-upper", "van-der-pol", "slow-phase"): "forced, one upper stop: slow phase "
+                                                   "chi = n psi - Omega t (Omega near n)",
 }
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
@@ -295,58 +303,9 @@ class _Linear:
         return xj[:, i] * (1 - w) + xj[:, i + 1] * w
 
 
-def _auto_chain(m: ImpactOscillator, ordering: Ordering) -> tuple:
-    if len(m.stops) == 1:
-        return ("unfold-lower" if m.stops[0].side == "lower" else "unfold-upper", "van-der-pol")
-    if len(m.stops) == 2:
-        if not m.F.has(s_sym, v_sym):
-            return ("clearance", "velocity")
-        return ("clearance", "energy")
-    raise TransformError(f"model {m.name!r} has {len(m.stops)} stops; the transformations handle "
-                         "one stop (unfolding) or two (a clearance)")
-
-
-def _ordering(m: ImpactOscillator, small, eps) -> Ordering:
-    names = {p.name: p for p in m.parameters}
-    R = m.stops[0].R
-    r_names = sorted({str(s) for st in m.stops for s in st.R.free_symbols})
-    if small is None:
-        chosen = [p.name for p in m.parameters if p.small]
-        chosen += [n for n in r_names if n not in chosen]
-    else:
-        if isinstance(small, str):
-            small = [small]
-        chosen = list(dict.fromkeys(small))
-        bad = [n for n in chosen if n not in names]
-        if bad:
-            raise TransformError(f"small: model {m.name!r} has no parameter(s) {bad}; its "
-                                 f"parameters are {list(names)}")
-    restitution_small = False
-    if isinstance(R, sp.Symbol) and R.name in names:
-        restitution_small = R.name in chosen
-        if not restitution_small:
-            raise TransformError(
-                f"small: the restitution {R.name} is not declared small, so the jump "
-                f"z'+ - z'- = -(1 - {R.name}) z'- is O(1) and no standard form (9) exists; add "
-                f"{R.name!r} to small (it means 1 - {R.name} << 1)")
-    elif R.free_symbols:
-        raise TransformError(
-            f"model {m.name!r}: the restitution R = {R} is an expression of parameters; write it "
-            "as one parameter so that 1 - R can be declared small")
-    else:
-        rv = float(R)
-        if not 0.5 < rv <= 1.0:
-            raise TransformError(f"model {m.name!r}: R = {rv:g} is not near-elastic "
-                                 "(the standard form needs 1 - R small)")
-    scaled = tuple(names[n].symbol for n in chosen
-                   if not (restitution_small and n == getattr(R, "name", None))
-                   and n not in r_names)
-    return Ordering(eps=eps, small=scaled, restitution=R, restitution_small=restitution_small,
-                    names=tuple(chosen))
-
-
 def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
-              chain: Sequence[str] | None = None, order: int = 2) -> Transformed:
+              chain: Sequence[str] | None = None, order: int = 2,
+              n: int | None = None) -> Transformed:
     r"""Bring an impact oscillator to the standard form with small jumps (Eq. 9, 58).
 
     Parameters
@@ -366,6 +325,12 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         ``average(sf, 2)``, which needs the factor 1/(1 + theta') of Eq. 71-72; use
         ``order=1`` for the printed first-order forms (19), (29), (37), (54)).  Averaging to
         order N needs ``order >= N``.
+    n : int, optional
+        Forced models only (and required for them): the resonance index, Omega near n/c for
+        the forcing frequency c P; the chain ends in the slow phase ``chi = n psi - c P t`` and
+        the standard form is in ``(A, chi)`` with the detuning ``nu = n - c P`` and ``r = 1 - R``
+        (those of :func:`~vibroimpact.transform.forced.forced_standard_form`).  The
+        first-order resonances are listed by :func:`vibroimpact.analysis.resonance.resonances`.
 
     Returns
     -------
@@ -376,7 +341,8 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     TransformError
         With the reason: wrong stop layout for the chain, a stop far from the equilibrium for
         the one-sided unfolding, a flight that is not quasi-linear/quasi-conservative, an
-        asymmetric clearance, a restitution not declared small, a forced (t-dependent) model...
+        asymmetric clearance, a restitution not declared small, a forced model without ``n``
+        (or an autonomous one with ``n``)...
 
     Examples
     --------
@@ -395,9 +361,15 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise TransformError(f"order must be an integer >= 1, got {order!r}")
     eps = eps_sym
-    ordering = _ordering(model, small, eps)
+    forced = model.F.has(t_sym)
+    if forced:
+        return _transform_forced(model, small, chain, order, n)
+    if n is not None:
+        raise TransformError(f"n (the resonance index) applies to forced models only; "
+                             f"model {model.name!r} is autonomous (s'' = {model.F})")
+    ordering = ordering_of(model, small, eps)
     if chain is None:
-        chain = _auto_chain(model, ordering)
+        chain = auto_chain(model)
     chain = tuple(chain)
     if len(chain) != 2 or chain[0] not in UNFOLDINGS or chain[1] not in SLOW_FORMS:
         raise TransformError(f"chain must be (unfolding, slow variables) with an unfolding in "
@@ -412,3 +384,25 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
                        small=ordering.names, z_system=u, inverse=form.inverse, time=form.time,
                        rhs=form.rhs, jump=form.jump, jump_phase=form.jump_phase, order=order,
                        details=form.display, _form=form)
+
+
+def _transform_forced(model, small, chain, order, n) -> Transformed:
+    """unfold -> van der Pol -> slow phase for the resonance index ``n`` (Omega ~ n/c)."""
+    if n is None:
+        raise TransformError(
+            f"model {model.name!r} is forced (s'' = {model.F} depends on t): give the resonance "
+            "index n (the slow phase chi = n psi - Omega t, Omega near n), e.g. "
+            "transform(model, n=2); the first-order resonances are listed by "
+            "vibroimpact.analysis.resonance.resonances(model)")
+    default = auto_chain(model, forced=True)
+    if chain is not None and tuple(chain) != default:
+        raise TransformError(f"model {model.name!r} is forced: its chain is {default}, got "
+                             f"{tuple(chain)}")
+    ordering = ordering_of(model, small, eps_sym)
+    ff = forced_standard_form(model, n, order=order, small=small)
+    form = ff.slow_form
+    return Transformed(model=model, chain=default, standard_form=ff.standard_form, eps=eps_sym,
+                       small=ordering.names, z_system=ff.z_system, inverse=form.inverse,
+                       time=form.time, rhs=form.rhs, jump=form.jump,
+                       jump_phase=form.jump_phase, order=order, details=form.display,
+                       _form=form)

@@ -1,15 +1,16 @@
-"""Slow phase for harmonic forcing: unfolding + van der Pol + resonance phase.
+"""The slow phase: the last step of the chain of a harmonically forced one-stop model.
 
-One-sided stop (lower at ``s = d`` or upper), forcing of frequency Omega in ``s'' = F(s, s', t)``::
+The chain is the one of an autonomous model, ``unfold-lower``/``unfold-upper`` then
+``van-der-pol`` (:mod:`~vibroimpact.transform.unfold`,
+:mod:`~vibroimpact.transform.slow_variables`), with t kept in the perturbation::
 
-    s = d + g |z| = d + g sigma z,  g = +1 (lower) / -1 (upper),  sigma = sgn z      (Eq. 13, 35)
-    z'' = g sigma F(d + g sigma z, g sigma z', t) = -z + h(z, z', sigma, t)             (Eq. 14)
-    z'+ = R z'-  at z = 0
+    s = d + g |z|,  g = +1 (lower) / -1 (upper)                                      (Eq. 13, 35)
+    z'' = -z + h(z, z', sigma, t),   z'+ = R z'-  at z = 0                            (Eq. 14)
+    z = A sin psi,  z' = A cos psi,  psi = t + theta:  A' = h cos psi,  theta' = -h sin psi / A
 
-with ``h`` small (the model's small parameters, 1 - R).  Van der Pol ``z = A sin psi``,
-``z' = A cos psi``, ``psi = t + theta`` (Eq. 15-16) gives ``A' = h cos psi``,
-``theta' = -h sin psi / A``.  The forcing depends on ``Omega t = Omega (psi - theta)``, which is
-not 2 pi-periodic in psi; for the resonance index n (an integer) the slow phase::
+with ``h`` small (the model's small parameters, 1 - R).  The forcing depends on
+``Omega t = Omega (psi - theta)``, which is not 2 pi-periodic in psi; for the resonance index n
+(an integer) the slow phase::
 
     chi = n psi - Omega t            (so Omega t = n psi - chi)
 
@@ -26,14 +27,17 @@ forcing term is computed by averaging (:func:`vibroimpact.analysis.resonance.res
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import numpy as np
 import sympy as sp
 
 from ..errors import TransformError
 from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
-from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
-from .unfold import branch_reduce, sigma_sym, z_sym, zdot_sym
+from ..model import ImpactOscillator, forcing_frequency, t_sym
+from .ordering import auto_chain, ordering_of
+from .slow_variables import SlowForm, van_der_pol
+from .unfold import Unfolded, sigma_sym, unfold, z_sym
 
 __all__ = ["ForcedForm", "forced_standard_form", "embedded_standard_form", "chi_to_cs",
            "nu_sym", "r_sym", "C_sym", "S_sym", "model_key"]
@@ -64,6 +68,8 @@ class ForcedForm:
     omega_factor : sympy.Rational
         c.
     side : {"lower", "upper"}
+    offset : sympy.Expr
+        The stop position d.
     h : sympy.Expr
         The perturbation ``z'' + z`` in z, zdot, sigma, t.
     A_dot, theta_dot : sympy.Expr
@@ -75,6 +81,11 @@ class ForcedForm:
         The model parameters declared small (plus r and nu).
     order : int
         Highest power of eps kept.
+    z_system : Unfolded
+        The unfolded system (the first step of the chain).
+    slow_form : SlowForm
+        The last step of the chain (exact right-hand sides, inverse map, time t(A, chi, psi)),
+        for :func:`vibroimpact.transform.transform`.
     """
 
     model: ImpactOscillator
@@ -89,6 +100,13 @@ class ForcedForm:
     standard_form: StandardForm
     small: tuple
     order: int
+    z_system: Unfolded | None = field(default=None, compare=False, repr=False)
+    slow_form: SlowForm | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def chi_definition(self) -> str:
+        """The slow phase of this model as text, e.g. ``chi = 2*psi - Omega*t``."""
+        return f"chi = {self.n}*psi - {self.omega_factor * self.omega}*t"
 
     def to_physical(self, expr: sp.Expr) -> sp.Expr:
         """Replace eps -> 1, nu -> n - c P, r -> 1 - R (the model's symbols)."""
@@ -103,33 +121,22 @@ class ForcedForm:
                 + str(self.standard_form))
 
 
-def _unfold_one_sided(model: ImpactOscillator):
-    if len(model.stops) != 1:
-        raise TransformError(
-            f"model {model.name!r} has {len(model.stops)} stops; the forced van der Pol form "
-            "is built for one stop (forced-stop); for a clearance use the energy-angle form "
-            "of vibroimpact.forced.clearance (frequency_response dispatches to it)")
-    st = model.stops[0]
-    if st.R.has(s_sym, v_sym, t_sym):
-        raise TransformError(f"model {model.name!r}: R must be constant")
-    g = 1 if st.side == "lower" else -1
-    d = st.position
-    s_of = d + g * sigma_sym * z_sym
-    v_of = g * sigma_sym * zdot_sym
-    Z = branch_reduce(sp.expand(g * sigma_sym * model.F.xreplace({s_sym: s_of, v_sym: v_of})))
-    # impact law in z: g sigma+ z'+ = -R g sigma- z'-, sigma+ = -sigma-
-    zm, zp = sp.symbols("zdot_m zdot_p", real=True)
-    sol = sp.solve(sp.Eq((g * -sigma_sym * zp), -st.R * g * sigma_sym * zm), zp)
-    rho = sp.simplify(sol[0] / zm)
-    return st.side, d, Z, rho
-
-
 _FORMS: dict = {}
 
 
+def _check_index(n) -> None:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise TransformError(f"resonance index n must be an integer >= 1, got {n!r}")
+
+
 def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
-                         A_range: tuple[float, float] = (1e-3, 1e3)) -> ForcedForm:
+                         A_range: tuple[float, float] = (1e-3, 1e3),
+                         small=None) -> ForcedForm:
     """Transform a forced one-stop model to the standard form (58) for resonance ``Omega ~ n``.
+
+    The chain unfold -> van der Pol -> slow phase (see the module docstring), derived from the
+    model's own F and stop; :func:`vibroimpact.transform.transform` with ``n`` gives the same
+    standard form.
 
     Parameters
     ----------
@@ -139,52 +146,69 @@ def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
     n : int
         Resonance index (>= 1).
     order : int
-        Expansion order in eps (1 or 2).
+        Expansion order in eps (>= 1).
     A_range : (float, float)
         Domain of A declared to the averaging engine (terms Delta/A need A > 0).
+    small : sequence of str, optional
+        The small parameters (default: those the model marks small, and R meaning 1 - R small),
+        as in :func:`vibroimpact.transform.transform`.
 
     Raises
     ------
     TransformError
         Not one stop, forcing not harmonic, unperturbed flight not ``z'' + z = 0``.
     """
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise TransformError(f"resonance index n must be an integer >= 1, got {n!r}")
-    if order not in (1, 2):
-        raise TransformError(f"order must be 1 or 2, got {order!r}")
-    key = (model_key(model), n, order, tuple(A_range))
+    _check_index(n)
+    n = int(n)
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise TransformError(f"order must be an integer >= 1, got {order!r}")
+    small_key = None if small is None else tuple([small] if isinstance(small, str) else small)
+    key = (model_key(model), n, order, tuple(A_range), small_key)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, n, order, A_range)
+        _FORMS[key] = _build(model, n, order, A_range, small_key)
     return _FORMS[key]
 
 
-def _build(model, n, order, A_range):
+def _chi_args(e: sp.Expr) -> sp.Expr:
+    """sin/cos of arguments with chi expanded (``cos(2 psi - chi)``, not a product form)."""
+    return e.replace(lambda a: isinstance(a, (sp.sin, sp.cos)) and a.args[0].has(chi_sym),
+                     lambda a: a.func(sp.expand(a.args[0])))
+
+
+def _build(model, n, order, A_range, small):
     P, c = forcing_frequency(model)
-    side, d, Z, rho = _unfold_one_sided(model)
-    small = [p.symbol for p in model.parameters if p.small and p.symbol != P]
-    R = model.stops[0].R
-    if sp.simplify(rho - R) != 0:
-        raise TransformError(f"model {model.name!r}: unfolded impact law z'+ = {rho} z'-")
-    # unperturbed flight: small parameters -> 0
-    Z0 = sp.expand(Z.xreplace({s: 0 for s in small}))
-    if sp.simplify(Z0 + z_sym) != 0:
+    kind = auto_chain(model, forced=True)
+    ordering = ordering_of(model, small, eps_sym)
+    u = unfold(model, kind[0])
+    vdp = van_der_pol(u, ordering, 1, model)
+    omega = vdp.display["omega"]
+    if sp.simplify(omega - 1) != 0:
         raise TransformError(
-            f"model {model.name!r}: with the small parameters {small} set to 0 the unfolded "
-            f"flight is z'' = {Z0}, not z'' = -z; the van der Pol form needs a unit natural "
-            "frequency (rescale time) and all other terms declared small")
-    h = sp.expand(Z + z_sym)
-    # van der Pol; sigma = sgn z = sgn(sin psi) for A > 0; Omega t = n psi - chi
+            f"model {model.name!r}: with the small parameters {list(ordering.names)} set to 0 "
+            f"the unfolded flight is z'' = -({omega**2}) z, not z'' = -z; the slow phase "
+            "chi = n psi - Omega t needs a unit natural frequency (rescale time)")
+    return slow_phase(model, u, vdp, ordering, n, order, A_range, P, c)
+
+
+def slow_phase(model, u: Unfolded, vdp: SlowForm, ordering, n: int, order: int,
+               A_range, P: sp.Symbol, c) -> ForcedForm:
+    """The slow-phase step: the van der Pol form (A, theta) of a forced model -> (A, chi).
+
+    Takes the exact ``A'``, ``theta'`` of the van der Pol step (in A, psi and t), puts
+    ``Omega t = n psi - chi`` and expands in eps with every small parameter p -> eps p,
+    ``R -> 1 - eps r`` and ``Omega -> n - eps nu`` (the module docstring).
+    """
+    small = [s for s in ordering.small if s != P]
     c_om = c * P
-    vdp = {z_sym: A_sym * sp.sin(psi_sym), zdot_sym: A_sym * sp.cos(psi_sym),
-           sigma_sym: sp.sign(sp.sin(psi_sym)), t_sym: (n * psi_sym - chi_sym) / c_om}
-    hh = sp.expand(h.xreplace(vdp))
-    hh = hh.replace(lambda e: isinstance(e, (sp.sin, sp.cos)) and e.args[0].has(chi_sym),
-                    lambda e: e.func(sp.expand(e.args[0])))
-    A_dot = sp.expand(hh * sp.cos(psi_sym))
-    th_dot = sp.expand(-hh * sp.sin(psi_sym) / A_sym)
+    on_phase = {t_sym: (n * psi_sym - chi_sym) / c_om}
+    A_dot = _chi_args(sp.expand(vdp.display["Adot"].xreplace(on_phase)))
+    th_dot = _chi_args(sp.expand(vdp.display["thetadot"].xreplace(on_phase)))
     # scaling: small -> eps*small, R -> 1 - eps r, P -> (n - eps nu)/c
     scale = {s: eps_sym * s for s in small}
     scale[P] = (n - eps_sym * nu_sym) / c
+    R = model.stops[0].R
+    if sp.simplify(u.rho - R) != 0:
+        raise TransformError(f"model {model.name!r}: unfolded impact law z'+ = {u.rho} z'-")
     Rsyms = R.free_symbols
     if len(Rsyms) == 1:
         (Rs,) = Rsyms
@@ -200,12 +224,30 @@ def _build(model, n, order, A_range):
     else:
         rhsA = Ae / (1 + Te)
         rhsC = n - (scale[P] * c) / (1 + Te)
+    names = tuple(small) + (r_sym, nu_sym)
     sf = StandardForm.from_series(
         (A_sym, chi_sym), psi_sym, [rhsA, rhsC], [jumpA, 0], eps=eps_sym, order=order,
-        domain={A_sym: A_range}, small=tuple(small) + (r_sym, nu_sym), names=("A", "chi"))
-    return ForcedForm(model=model, n=n, omega=P, omega_factor=c, side=side, offset=d, h=h,
-                      A_dot=A_dot, theta_dot=th_dot, standard_form=sf,
-                      small=tuple(small) + (r_sym, nu_sym), order=order)
+        domain={A_sym: A_range}, small=names, names=("A", "chi"))
+    # the exact system in the model's symbols, and the maps of the chain's last step
+    rhs = (A_dot / (1 + th_dot), n - c_om / (1 + th_dot))
+    jump = ((u.rho - 1) * A_sym, sp.Integer(0))
+    t_of = (n * psi_sym - chi_sym) / c_om
+    fwd_vdp, checks = vdp.forward, vdp.checks
+    om_expr = c_om
+
+    def forward(values, t, s, v, phi_ref):
+        (Aval, _), psi0 = fwd_vdp(values, t, s, v, phi_ref)
+        W = float(sp.sympify(om_expr).xreplace(values))
+        return np.array([Aval, n * psi0 - W * np.asarray(t, dtype=float)]), psi0
+
+    form = SlowForm("slow-phase", (A_sym, chi_sym), psi_sym, rhs, jump, sp.Integer(0), sf.f,
+                    sf.g, dict(vdp.inverse), ("explicit", t_of), {A_sym: A_range}, forward,
+                    checks, {"Adot": A_dot, "thetadot": th_dot, "omega": c_om,
+                             "chi": sp.Eq(chi_sym, n * psi_sym - c_om * t_sym)})
+    h = sp.expand(u.Z + z_sym)
+    return ForcedForm(model=model, n=n, omega=P, omega_factor=c, side=model.stops[0].side,
+                      offset=u.offset, h=h, A_dot=A_dot, theta_dot=th_dot, standard_form=sf,
+                      small=names, order=order, z_system=u, slow_form=form)
 
 
 def chi_to_cs(e, C, S, message):
@@ -216,12 +258,6 @@ def chi_to_cs(e, C, S, message):
     if e.has(chi_sym):
         raise TransformError(message.format(e))
     return e
-
-
-_C, _S = sp.symbols("C_chi S_chi", real=True)
-_FIRST: dict = {}
-
-
 
 
 def _eps_coeffs(expr, N):

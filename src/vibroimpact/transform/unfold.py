@@ -9,7 +9,7 @@ Three unfoldings, each with a branch variable sigma = +-1::
 with Pi(z) = arcsin(sin z) and M(z) = dPi/dz = sgn(cos z) (Eq. 24-26). z changes branch at every
 impact (z- z+ < 0 for the one-sided unfoldings, Eq. 3, 13, 35; M- M+ < 0 for the clearance).
 
-Between impacts ``s'' = F(s, s', t)`` becomes ``z'' = Z(z, z', sigma)``; e.g. for the lower stop
+Between impacts ``s'' = F(s, s', t)`` becomes ``z'' = Z(z, z', sigma, t)``; e.g. for the lower stop
 ``s' = sigma z'``, ``s'' = sigma z''`` (sigma constant off z = 0), so ``z'' = sigma F(sigma z + d,
 sigma z')`` (Eq. 14).  At an impact s and the branch law give ``z'+ = rho z'-``; with the
 kinematic law ``s'+ = -R s'-`` one finds ``rho = R`` in all three cases, i.e.
@@ -131,15 +131,6 @@ class Unfolded:
                 f"z'+ - z'- = {jump}    at {self.where}")
 
 
-def _check_autonomous(m: ImpactOscillator) -> None:
-    if m.F.has(t_sym):
-        raise TransformError(
-            f"model {m.name!r}: s'' = {m.F} depends explicitly on t (forcing); the standard forms "
-            "built here (Eq. 19, 29, 54) are autonomous, so a forced model cannot be transformed "
-            "here; for its resonances and frequency response use vibroimpact.frequency_response "
-            "(CLI: vibroimpact response)")
-
-
 def _jump_ratio(m: ImpactOscillator, s_of, v_of, at: dict) -> sp.Expr:
     """rho with z'+ = rho z'- from s'+ = -R s'- and the branch switch sigma+ = -sigma-."""
     zm, zp = sp.symbols("zdot_minus zdot_plus", real=True)
@@ -163,8 +154,10 @@ def _jump_ratio(m: ImpactOscillator, s_of, v_of, at: dict) -> sp.Expr:
 
 
 def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
-    """Unfold the model ``m`` with ``kind`` in :data:`UNFOLDINGS` (checks the stop layout)."""
-    _check_autonomous(m)
+    """Unfold the model ``m`` with ``kind`` in :data:`UNFOLDINGS` (checks the stop layout).
+
+    A forced model (t in F) is unfolded by the same substitution; t stays in ``Z``.
+    """
     if kind not in UNFOLDINGS:
         raise TransformError(f"unknown unfolding {kind!r}; choose one of {UNFOLDINGS}")
     for i, st in enumerate(m.stops):

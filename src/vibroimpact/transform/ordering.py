@@ -1,0 +1,73 @@
+"""The eps-ordering of a model (which parameters are small) and its default chain."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..errors import TransformError
+from ..model import ImpactOscillator, s_sym, v_sym
+from .slow_variables import Ordering
+
+__all__ = ["auto_chain", "ordering_of"]
+
+
+def auto_chain(m: ImpactOscillator, forced: bool = False) -> tuple:
+    """The default chain of ``m``; ``forced``: ends in the slow phase (one stop only)."""
+    if forced:
+        if len(m.stops) != 1:
+            raise TransformError(
+                f"model {m.name!r} is forced and has {len(m.stops)} stops; the slow phase "
+                "chi = n psi - Omega t follows the van der Pol variables of a one-sided "
+                "unfolding (one stop, e.g. forced-stop); the forced clearance is averaged in its "
+                "energy-angle form by vibroimpact.frequency_response")
+        side = "unfold-lower" if m.stops[0].side == "lower" else "unfold-upper"
+        return (side, "van-der-pol", "slow-phase")
+    if len(m.stops) == 1:
+        return ("unfold-lower" if m.stops[0].side == "lower" else "unfold-upper", "van-der-pol")
+    if len(m.stops) == 2:
+        if not m.F.has(s_sym, v_sym):
+            return ("clearance", "velocity")
+        return ("clearance", "energy")
+    raise TransformError(f"model {m.name!r} has {len(m.stops)} stops; the transformations handle "
+                         "one stop (unfolding) or two (a clearance)")
+
+
+def ordering_of(m: ImpactOscillator, small, eps) -> Ordering:
+    """The eps-ordering of ``m``: the parameters named in ``small`` (default: those the model
+    marks small, and the restitution R meaning 1 - R small) are scaled by eps."""
+    names = {p.name: p for p in m.parameters}
+    R = m.stops[0].R
+    r_names = sorted({str(s) for st in m.stops for s in st.R.free_symbols})
+    if small is None:
+        chosen = [p.name for p in m.parameters if p.small]
+        chosen += [n for n in r_names if n not in chosen]
+    else:
+        if isinstance(small, str):
+            small = [small]
+        chosen = list(dict.fromkeys(small))
+        bad = [n for n in chosen if n not in names]
+        if bad:
+            raise TransformError(f"small: model {m.name!r} has no parameter(s) {bad}; its "
+                                 f"parameters are {list(names)}")
+    restitution_small = False
+    if isinstance(R, sp.Symbol) and R.name in names:
+        restitution_small = R.name in chosen
+        if not restitution_small:
+            raise TransformError(
+                f"small: the restitution {R.name} is not declared small, so the jump "
+                f"z'+ - z'- = -(1 - {R.name}) z'- is O(1) and no standard form (9) exists; add "
+                f"{R.name!r} to small (it means 1 - {R.name} << 1)")
+    elif R.free_symbols:
+        raise TransformError(
+            f"model {m.name!r}: the restitution R = {R} is an expression of parameters; write it "
+            "as one parameter so that 1 - R can be declared small")
+    else:
+        rv = float(R)
+        if not 0.5 < rv <= 1.0:
+            raise TransformError(f"model {m.name!r}: R = {rv:g} is not near-elastic "
+                                 "(the standard form needs 1 - R small)")
+    scaled = tuple(names[n].symbol for n in chosen
+                   if not (restitution_small and n == getattr(R, "name", None))
+                   and n not in r_names)
+    return Ordering(eps=eps, small=scaled, restitution=R, restitution_small=restitution_small,
+                    names=tuple(chosen))
