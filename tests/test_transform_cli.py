@@ -82,3 +82,63 @@ def test_average_second_order_without_closed_form_is_numeric(capsys):
     assert main(["average", "friction-clearance", "--order", "2"]) == 0
     out = capsys.readouterr().out
     assert "slow flow, order 2 (numeric" in out and "E2[E] = E2_E(" in out
+
+
+FORCED_TOML = '''
+name = "forced-upper"
+equation = "-2*beta*v - s + q*sin(W*t)"
+[[stops]]
+position = "Delta"
+side = "upper"
+R = "R"
+[parameters.beta]
+value = 0.01
+small = true
+[parameters.q]
+value = 0.02
+small = true
+[parameters.W]
+value = 1.9
+range = [0, "inf"]
+open = ["low"]
+[parameters.R]
+value = 0.95
+range = [0, 1]
+open = ["low"]
+[parameters.Delta]
+value = 0.03
+small = true
+'''
+
+
+def test_average_forced_third_order(capsys):
+    from vibroimpact.analysis.resonance import slow_flow
+    from vibroimpact.catalog import model
+
+    assert main(["average", "forced-stop", "--order", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["chain"] == ["unfold-lower", "van-der-pol", "slow-phase"]
+    assert data["slow_phase"] == "chi = 2*psi - Omega*t"
+    assert data["slow_flow"]["method"] == "structured" and len(data["slow_flow"]["E"]) == 3
+    # the printed rows are the library's slow flow (checked against quadrature in
+    # test_averaging_angles.py)
+    assert data["slow_flow"]["E"] == [[str(e) for e in row]
+                                      for row in slow_flow(model("forced-stop"), 2, 3)]
+    assert main(["average", "forced-stop", "--order", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "slow-phase" in out and "E3: dA/dpsi" in out and "chi = 2*psi - Omega*t" in out
+
+
+def test_average_forced_user_model_names_its_own_slow_phase(tmp_path, capsys):
+    path = tmp_path / "forced_upper.toml"
+    path.write_text(FORCED_TOML)
+    assert main(["average", str(path), "--n", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "unfold-upper -> van-der-pol -> slow-phase" in out
+    assert "chi = 2*psi - W*t" in out and "Omega" not in out
+
+
+def test_average_resonance_index_bounded(capsys):
+    assert main(["average", "forced-stop", "--n", "13"]) == 1
+    err = capsys.readouterr().err
+    assert "--n must be an integer in 1..12" in err and err.count("\n") == 1

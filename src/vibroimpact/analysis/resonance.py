@@ -1,8 +1,9 @@
 """First-order resonances and the averaged slow flow of a forced model, to any order.
 
-The standard form in (A, chi) comes from :func:`vibroimpact.transform.forced.forced_standard_form`;
-Omega ~ n is a resonance when the slow phase chi survives in E_1 (the averaged forcing is
-nonzero).  Above first order the embedded (A, cos chi, sin chi) form is averaged and mapped back.
+The standard form in (A, chi) comes from :func:`vibroimpact.transform.forced.forced_standard_form`
+(the chain unfold -> van der Pol -> slow phase); Omega ~ n is a resonance when the slow phase chi
+survives in E_1 (the averaged forcing is nonzero).  Every order is the exact structured average
+of that form (chi enters through cos chi, sin chi only).
 """
 
 from __future__ import annotations
@@ -15,40 +16,24 @@ from ..averaging import average
 from ..errors import TransformError
 from ..forms import StandardForm, chi_sym
 from ..model import ImpactOscillator
-from ..transform.forced import (
-    C_sym,
-    S_sym,
-    chi_to_cs,
-    embedded_standard_form,
-    forced_standard_form,
-    model_key,
-)
+from ..transform.forced import C_sym, S_sym, forced_standard_form, model_key
 
-__all__ = ["Resonance", "first_order", "resonances", "resonances_at", "slow_flow"]
+__all__ = ["MAX_INDEX", "Resonance", "first_order", "resonances", "resonances_at", "slow_flow"]
 
-_C, _S = sp.symbols("C_chi S_chi", real=True)
+#: the highest resonance index accepted anywhere (``average --n``, the response of a forced model)
+MAX_INDEX = 12
+
 _FIRST: dict = {}
 _SLOW: dict = {}
 
 
 def first_order(sf: StandardForm) -> tuple:
-    """E_1 = (E_A, E_chi) of a forced standard form, exact: cos chi, sin chi enter f_1
-    linearly, so they are averaged as constants C, S by the structured engine and put back
-    (first order only: the recursion at second order differentiates with respect to chi)."""
-    if sf in _FIRST:
-        return _FIRST[sf]
-
-    f1 = [chi_to_cs(e, _C, _S, "f1 = {} is not linear in cos(chi), sin(chi)")
-          for e in sf.f_k(1)]
-    dom = dict(sf.domain)
-    dom.update({_C: (-1, 1), _S: (-1, 1)})
-    sf1 = StandardForm(sf.x[:1] + (sp.Dummy("chi_dummy"),), sf.phi, [f1], [sf.g_k(1)],
-                       eps=sf.eps, domain=dom, jump_phase=sf.jump_phase, validate=False)
-    sl = average(sf1, 1, method="structured")
-    back = {_C: sp.cos(chi_sym), _S: sp.sin(chi_sym)}
-    E1 = tuple(sp.expand(e.xreplace(back)) for e in sl.E[0])
-    _FIRST[sf] = E1
-    return E1
+    """E_1 = (E_A, E_chi) of a forced standard form, exact (the structured engine averages
+    the slow phase chi with cos chi, sin chi as coefficients)."""
+    if sf not in _FIRST:
+        sl = average(sf, 1, method="structured")
+        _FIRST[sf] = tuple(sp.expand(e) for e in sl.E[0])
+    return _FIRST[sf]
 
 
 @dataclass(frozen=True)
@@ -111,8 +96,9 @@ def resonances(model: ImpactOscillator, *, max_index: int = 8) -> tuple[Resonanc
 
 
 def _reduce_circle(e):
-    """Reduce a rational function of C, S modulo C^2 + S^2 = 1, then write C, S as cos, sin."""
-    num, den = sp.fraction(sp.together(e))
+    """Reduce a rational function of cos chi, sin chi modulo cos**2 + sin**2 = 1."""
+    to_cs = {sp.cos(chi_sym): C_sym, sp.sin(chi_sym): S_sym}
+    num, den = sp.fraction(sp.together(sp.sympify(e).xreplace(to_cs)))
     G = [C_sym**2 + S_sym**2 - 1]
     _, num_r = sp.reduced(sp.expand(num), G, S_sym, C_sym)
     _, den_r = sp.reduced(sp.expand(den), G, S_sym, C_sym)
@@ -120,25 +106,25 @@ def _reduce_circle(e):
     return sp.expand(num_r.xreplace(back)) / sp.factor(den_r.xreplace(back))
 
 
-def slow_flow(model: ImpactOscillator, n: int, order: int = 1) -> tuple:
+def slow_flow(model: ImpactOscillator, n: int, order: int = 1, *, method: str = "auto") -> tuple:
     """Averaged equations ``((E_A1, E_chi1), (E_A2, E_chi2), ...)`` up to ``order``.
 
-    In A, chi and the model's own symbols (eps = 1, nu = n - Omega, r = 1 - R put back).
-    Order 1 is the exact structured average of the (A, chi) form; order >= 2 averages the
-    embedded (A, cos chi, sin chi) form (:func:`embedded_standard_form`) and maps back with
-    ``E_chi = C E_S - S E_C``.
+    In A, chi and the model's own symbols (eps = 1, nu = n - Omega, r = 1 - R put back): the
+    average (:func:`vibroimpact.averaging.average` with ``method``, zero-mean gauge) of the
+    (A, chi) standard form :func:`~vibroimpact.transform.forced.forced_standard_form` of that
+    order; ``"auto"`` gives the exact structured average (chi enters through cos chi, sin chi),
+    reduced modulo cos**2 chi + sin**2 chi = 1.  Order 3 of ``forced-stop`` takes about 10 s.
     """
-    ff = forced_standard_form(model, n, order=1)
-    key = ("slow", ff.standard_form, order)
-    if key in _SLOW:
-        return _SLOW[key]
-    out = [tuple(sp.expand(ff.to_physical(e)) for e in first_order(ff.standard_form))]
-    if order >= 2:
-        sl = average(embedded_standard_form(ff, order), order, method="structured")
-        for k in range(2, order + 1):
-            EA, EC, ES = sl.E[k - 1]
-            EA = _reduce_circle(EA)
-            EX = _reduce_circle(C_sym * ES - S_sym * EC)
-            out.append((ff.to_physical(EA), ff.to_physical(EX)))
-    _SLOW[key] = tuple(out)
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise TransformError(f"order must be an integer >= 1, got {order!r}")
+    ff = forced_standard_form(model, n, order=order)
+    key = ("slow", ff.standard_form, order, method)
+    if key not in _SLOW:
+        sl = average(ff.standard_form, order, method=method)
+        exact = sl.method == "structured"
+        out = []
+        for k, row in enumerate(sl.E, start=1):
+            tidy = sp.expand if k == 1 or not exact else _reduce_circle
+            out.append(tuple(tidy(ff.to_physical(e)) for e in row))
+        _SLOW[key] = tuple(out)
     return _SLOW[key]

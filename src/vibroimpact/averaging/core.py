@@ -87,6 +87,29 @@ def _symbols(sf):
     return set(sf.x) | set(sf.parameters)
 
 
+def angle_variables(sf: StandardForm) -> tuple:
+    """The state variables that enter f and g only through cos and sin of integer multiples
+    (e.g. the slow phase chi of a forced form): the structured backend averages them exactly
+    with cos and sin as coefficients (their zero-mean gauge is the one of x itself)."""
+    out = []
+    terms = [sp.sympify(e) for row in sf.f + sf.g for e in row]
+    for x in sf.x:
+        seen = False
+        for e in terms:
+            if not e.has(x):
+                continue
+            trig = [t for t in e.atoms(sp.sin, sp.cos) if t.has(x)]
+            if any(not sp.diff(t.args[0], x).is_Integer for t in trig):
+                break
+            if e.xreplace({t: sp.Dummy() for t in trig}).has(x):
+                break
+            seen = seen or bool(trig)
+        else:
+            if seen:
+                out.append(x)
+    return tuple(out)
+
+
 def _run(sf, order, backend, gauge, name):
     E, u = average_recursion(sf, order, backend, gauge=gauge)
     E_expr = tuple(tuple(backend.scalar_expr(c) for c in row) for row in E)
@@ -132,7 +155,8 @@ def _average_cached(sf, order, method, gauge):
     reasons = []
     if method in ("auto", "structured"):
         try:
-            return _run(sf, order, TrigBackend(sf.phi, _symbols(sf)), gauge, "structured")
+            backend = TrigBackend(sf.phi, _symbols(sf), angles=angle_variables(sf))
+            return _run(sf, order, backend, gauge, "structured")
         except NotTrigPolynomial as exc:
             if method == "structured":
                 raise AveragingError(f"structured averaging impossible: {exc}") from exc

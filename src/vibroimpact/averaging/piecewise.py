@@ -73,6 +73,11 @@ class TrigBackend:
         The independent variable.
     symbols : sequence of sympy.Symbol
         All symbols the coefficients may contain (state and parameters).
+    angles : sequence of sympy.Symbol, optional
+        State variables that enter only through ``cos``/``sin`` of integer multiples (a slow
+        phase such as chi of the forced form): coefficients are then rational in
+        ``C = cos(angle)``, ``S = sin(angle)`` (after ``expand_trig``) and
+        ``d/d angle = -S d/dC + C d/dS``.  The output is written back with cos and sin.
 
     Notes
     -----
@@ -84,12 +89,19 @@ class TrigBackend:
     name = "structured"
     exact = True
 
-    def __init__(self, phi: sp.Symbol, symbols):
+    def __init__(self, phi: sp.Symbol, symbols, angles=()):
         self.phi = phi
-        syms = sorted(set(symbols) - {phi}, key=lambda s: s.name)
-        self.symbols = tuple(syms) + (PI_SYMBOL,)
+        self.angles = {a: (sp.Dummy(f"cos_{a}"), sp.Dummy(f"sin_{a}")) for a in angles}
+        cs = [c for pair in self.angles.values() for c in pair]
+        syms = sorted(set(symbols) - {phi} - set(self.angles), key=lambda s: s.name)
+        self.symbols = tuple(syms) + tuple(cs) + (PI_SYMBOL,)
         self.K = FracField(self.symbols, QQ)
         self.gens = dict(zip(self.symbols, self.K.gens, strict=True))
+        self._to_cs = {}
+        self._back = {PI_SYMBOL: sp.pi}
+        for a, (C, S) in self.angles.items():
+            self._to_cs.update({sp.cos(a): C, sp.sin(a): S})
+            self._back.update({C: sp.cos(a), S: sp.sin(a)})
         self._point_cache: dict = {}
         self._scalar_cache: dict = {}
 
@@ -102,8 +114,14 @@ class TrigBackend:
             return hit
         if expr.has(self.phi):
             raise NotTrigPolynomial(f"{expr} depends on {self.phi}")
+        e = expr
+        if self.angles and e.has(*self.angles):
+            e = sp.expand_trig(sp.expand(e)).xreplace(self._to_cs)
+            if e.has(*self.angles):
+                raise NotTrigPolynomial(f"coefficient {expr} is not rational in cos and sin of "
+                                        f"{tuple(self.angles)}")
         try:
-            val = self.K.from_expr(expr.subs(sp.pi, PI_SYMBOL))
+            val = self.K.from_expr(e.subs(sp.pi, PI_SYMBOL))
         except (ValueError, TypeError, sp.PolynomialError, sp.CoercionFailed) as exc:
             raise NotTrigPolynomial(
                 f"coefficient {expr} is not rational in {self.symbols}") from exc
@@ -148,9 +166,9 @@ class TrigBackend:
                 raise NotTrigPolynomial(f"{e} is not 2*pi-periodic in {phi}")
             m = int(a)
             sign = 1
-            if m < 0:
+            if m < 0:  # sin(-m phi + b) = -sin(m phi - b), cos(-m phi + b) = cos(m phi - b)
                 m = -m
-                sign = -1 if isinstance(e, sp.sin) else 1
+                sign = -1
             cb, sb = self.scalar(sp.cos(b)), self.scalar(sp.sin(b))
             if isinstance(e, sp.sin):  # sin(m phi + b) = sin(m phi) cos b + cos(m phi) sin b
                 terms = {(0, m, 1): sign * cb, (0, m, 0): sb} if m else {(0, 0, 0): sb}
@@ -242,16 +260,19 @@ class TrigBackend:
         return result
 
     def diff(self, a: dict, sym: sp.Symbol) -> dict:
-        g = self.gens[sym]
         out = {}
         for k, v in a.items():
-            d = v.diff(g)
+            d = self.diff_scalar(v, sym)
             if d:
                 out[k] = d
         return out
 
     def diff_scalar(self, c, sym: sp.Symbol):
-        return c.diff(self.gens[sym])
+        pair = self.angles.get(sym)
+        if pair is None:
+            return c.diff(self.gens[sym])
+        C, S = (self.gens[v] for v in pair)
+        return C * c.diff(S) - S * c.diff(C)
 
     # ---------------------------------------------------------------- calculus
     def _point(self, pt):
@@ -302,7 +323,7 @@ class TrigBackend:
 
     # ---------------------------------------------------------------- output
     def scalar_expr(self, c) -> sp.Expr:
-        return sp.sympify(c.as_expr()).subs(PI_SYMBOL, sp.pi)
+        return sp.sympify(c.as_expr()).xreplace(self._back)
 
     def piece_expr(self, a: dict) -> sp.Expr:
         phi = self.phi

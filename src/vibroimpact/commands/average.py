@@ -1,20 +1,18 @@
 """``vibroimpact average MODEL [--set NAME=VALUE] [--order N] [--latex | --json]``.
 
-Prints the transformation chain of the model (unfolding + slow variables), the unfolded system,
-the standard form (9)/(58) and its slow flow (Eq. 10, 60) to order N, for a catalogue model or
-a TOML user model file.  A thin layer over :func:`vibroimpact.transform` and
-:func:`vibroimpact.average`.
+Prints the transformation chain of the model (unfolding + slow variables, and the slow phase
+chi for a forced model), the unfolded system, the standard form (9)/(58) and its slow flow
+(Eq. 10, 60) to order N, for a catalogue model or a TOML user model file.  A thin layer over
+:func:`vibroimpact.transform` and :func:`vibroimpact.average` (its ``method="auto"`` policy).
+A forced model is averaged near the resonance Omega ~ n / c (``--n``, or the first-order
+resonance nearest the model's forcing frequency).
 """
 
 from __future__ import annotations
 
 import argparse
 
-import sympy as sp
-
 from .._json import dumps
-from ..errors import TransformError
-from ..model import t_sym
 from .common import EXIT_OK, add_model_arguments
 
 
@@ -53,10 +51,10 @@ def add_parser(subparsers) -> None:
                    "(default: chosen from the model)")
     p.add_argument("--method", choices=("auto", "structured", "generic", "numeric"),
                    default="auto", help="averaging method (default auto: exact structured "
-                   "averaging, else quadrature (numeric, any order); the slow generic "
-                   "sympy path is tried only when asked for with --method generic)")
+                   "averaging; else, above first order and for polynomial-trigonometric "
+                   "terms, sympy integration; else quadrature (numeric, any order))")
     p.add_argument("--n", type=_order, default=None, metavar="N",
-                   help="forced models: the resonance index (Omega ~ N; default: the "
+                   help="forced models: the resonance index (Omega ~ N, N <= 12; default: the "
                    "first-order resonance nearest the model's Omega)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--latex", action="store_true", help="print LaTeX")
@@ -64,6 +62,8 @@ def add_parser(subparsers) -> None:
 
 
 def _numeric_E(sl, values) -> list | None:
+    import sympy as sp
+
     """E_k with the parameter values substituted (None for the quadrature path)."""
     if sl.numeric:
         return None
@@ -114,6 +114,8 @@ def _text(tr, sl) -> str:
 
 
 def _latex(tr, sl) -> str:
+    import sympy as sp
+
     u = tr.z_system
     sf = tr.standard_form
     where = r"\tfrac{\pi}{2} + j\pi" if u.kind == "clearance" else "0"
@@ -136,34 +138,96 @@ def _latex(tr, sl) -> str:
     return "\n".join(rows)
 
 
-def _average(average, sf, order, method):
-    from ..errors import AveragingError
+def _index(m, n):
+    """The resonance index: ``n`` checked, or the first-order resonance nearest Omega."""
+    from ..analysis.resonance import MAX_INDEX, resonances, resonances_at
+    from ..errors import TransformError
+    from ..model import forcing_frequency
 
-    if method != "auto":
-        return average(sf, order, method=method)
-    try:
-        return average(sf, order, method="structured")
-    except AveragingError:
-        # no exact trigonometric-polynomial average: quadrature at any order (flagged numeric);
-        # the slow sympy path is taken only when asked for with --method generic
-        return average(sf, order, method="numeric")
+    P, c = forcing_frequency(m)
+    W = float(c * m.values[P.name])
+    if n is not None:
+        if n > MAX_INDEX:
+            raise TransformError(f"--n must be an integer in 1..{MAX_INDEX}, got {n}")
+        if not resonances_at(m, n):
+            raise TransformError(f"model {m.name!r}: Omega ~ {n} is not a first-order resonance "
+                                 "(the averaged forcing vanishes there)")
+        return n, W
+    top = min(MAX_INDEX, max(8, int(W) + 2))
+    found = resonances(m, max_index=top)
+    if not found:
+        raise TransformError(f"model {m.name!r}: no first-order resonance n <= {top} found")
+    return min(found, key=lambda r: abs(r.frequency - W)).n, W
+
+
+def _run_forced(m, args) -> int:
+    import sympy as sp
+
+    from ..analysis.resonance import slow_flow
+    from ..averaging import average
+    from ..errors import TransformError
+    from ..transform import transform
+
+    for opt in ("small", "chain"):
+        if getattr(args, opt):
+            raise TransformError(f"--{opt} does not apply to the forced model {m.name!r}: its "
+                                 "chain (unfolding, van der Pol, slow phase chi) and ordering "
+                                 "(the parameters it marks small, 1 - R, the detuning) are fixed")
+    if len(m.stops) != 1:
+        raise TransformError(f"model {m.name!r}: the forced clearance has a numeric first-order "
+                             "slow flow only (energy-angle form, averages by quadrature); use "
+                             "'vibroimpact response' for its frequency response")
+    n, W = _index(m, args.n)
+    tr = transform(m, n=n, order=args.order)
+    sl = average(tr.standard_form, args.order, method=args.method)
+    E = slow_flow(m, n, args.order, method=args.method)  # the same average, model symbols
+    W_sym = tr.details["omega"]  # this model's forcing frequency, e.g. Omega
+    chi_text = f"chi = {n}*psi - {W_sym}*t"
+    if args.json:
+        data = _data(tr, sl)
+        data.update({"resonance_index": n, "forcing_frequency": W, "slow_phase": chi_text})
+        data["slow_flow"]["E"] = [[str(e) for e in row] for row in E]
+        data["slow_flow"]["E_at_values"] = None
+        print(dumps(data, indent=2))
+        return EXIT_OK
+    A, chi = sl.x
+    if args.latex:
+        rows = [f"% {m.name}: slow flow near {W_sym} ~ {n}, {chi_text}", r"\begin{aligned}"]
+        for i, x in enumerate((A, chi)):
+            rhs = " + ".join(f"\\varepsilon^{{{k + 1}}} \\left({sp.latex(row[i])}\\right)"
+                             for k, row in enumerate(E))
+            rows.append(f"\\frac{{d{sp.latex(x)}}}{{d\\psi}} &= {rhs} \\\\")
+        rows.append(r"\end{aligned}")
+        print("\n".join(rows))
+        return EXIT_OK
+    lines = [m.describe(), "", tr.text(), "",
+             f"forced: slow flow near the resonance {W_sym} ~ {n}, {chi_text} "
+             f"(order {args.order}, {sl.method}; eps = 1, the small parameters and the detuning "
+             "in the coefficients)"]
+    if sl.method == "numeric":
+        lines.append("  (E by quadrature: an implemented function of the state and parameters)")
+    for k, row in enumerate(E, start=1):
+        lines.append(f"  E{k}: dA/dpsi   = {row[0]}")
+        lines.append(f"      dchi/dpsi = {row[1]}")
+    print("\n".join(lines))
+    return EXIT_OK
 
 
 def run(args) -> int:
     from ..averaging import average
+    from ..errors import TransformError
+    from ..model import t_sym
     from ..model_file import resolve_model
     from ..transform import transform
 
     m = resolve_model(args.model, dict(args.params))
     if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
-        from ._average_forced import run_forced
-
-        return run_forced(m, args)
-    elif args.n is not None:
+        return _run_forced(m, args)
+    if args.n is not None:
         raise TransformError(f"--n (resonance index) applies to forced models only; "
                              f"{m.name!r} is autonomous")
     tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
-    sl = _average(average, tr.standard_form, args.order, args.method)
+    sl = average(tr.standard_form, args.order, method=args.method)
     if args.json:
         print(dumps(_data(tr, sl), indent=2))
     elif args.latex:
