@@ -4,10 +4,12 @@ Prints the wall time of the second- and third-order averaging of Eqs. (72)-(73) 
 and <= 60 s on 2 cores) with the structured engine, and the ratio against a generic
 implementation (same recursion, every piece integrated by ``sympy.integrate`` and the averages
 simplified) measured in the same run, for the second order only (it takes much longer).
+``--forced`` adds the forced (A, chi) form of ``forced-stop`` at Omega ~ 2, orders 2 and 3 (the
+slow phase chi averaged as an angle variable), against its quadrature path at one point.
 
 Usage::
 
-    python benchmarks/bench_averaging.py [--skip-generic] [--repeat N]
+    python benchmarks/bench_averaging.py [--skip-generic] [--repeat N] [--forced]
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--skip-generic", action="store_true", help="skip the slow baseline")
     ap.add_argument("--repeat", type=int, default=3, help="best of N for the engine")
+    ap.add_argument("--forced", action="store_true", help="also the forced-stop (A, chi) form")
     args = ap.parse_args(argv)
 
     print(f"python {platform.python_version()}, sympy {sp.__version__}, "
@@ -73,7 +76,25 @@ def main(argv=None) -> int:
         same = sp.simplify(E[1][0] - sl2.E[1][0]) == 0
         print(f"generic sympy.integrate, order 2: {tg:8.3f} s   (same E2: {same})")
         print(f"speed-up structured / generic at order 2: {tg / t2:8.1f}x")
+    if args.forced:
+        _forced(args.repeat)
     return 0
+
+
+def _forced(repeat):
+    from vibroimpact.catalog import model
+    from vibroimpact.transform.forced import forced_standard_form
+
+    for order in (2, 3):
+        sf = forced_standard_form(model("forced-stop"), 2, order=order).standard_form
+        t, _ = _time(lambda sf=sf, order=order: average(sf, order), max(1, repeat - 1))
+        tq, sq = _time(lambda sf=sf, order=order: average(sf, order, method="numeric"), 1)
+        e = sq.E[-1][0]
+        t0 = time.perf_counter()
+        sp.lambdify(e.args, e)(*([0.5] * len(e.args)))
+        tp = time.perf_counter() - t0
+        print(f"forced-stop (A, chi), order {order}: structured {t:8.3f} s; quadrature "
+              f"set-up {tq:.3f} s + {tp:.3f} s at one point")
 
 
 if __name__ == "__main__":

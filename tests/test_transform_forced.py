@@ -91,3 +91,19 @@ def test_refusals_name_the_problem(stop):
         transform(stop, n=2, chain=("unfold-lower", "van-der-pol"))
     with pytest.raises(TransformError, match="2 stops"):
         transform(vi.model("forced-clearance"), n=1)
+
+
+def test_forced_results_follow_the_convention(stop):
+    import json
+
+    ff = forced_standard_form(stop, 2)
+    tr = transform(stop, n=2, order=1)
+    for r in (ff, tr, tr.standard_form):
+        d = r.to_dict()
+        assert json.loads(json.dumps(d)) == d and d["status"] == "ok"
+        prov = d["provenance"]
+        assert prov["model"] == "forced-stop" and prov["order"] == 1
+        assert prov["method"] == "unfold-lower -> van-der-pol -> slow-phase"
+        assert prov["options"]["n"] == 2
+    assert ff.to_dict()["slow_phase"] == "chi = 2*psi - Omega*t"
+    assert len(ff.to_frame()) == 4  # f_1 and g_1 of A and chi

@@ -24,7 +24,10 @@ import sympy as sp
 
 from vibroimpact.errors import AveragingError
 
-__all__ = ["StandardForm", "eps_sym", "A_sym", "theta_sym", "psi_sym", "chi_sym", "E_sym"]
+from .results import Provenance, Result, frame
+
+__all__ = ["StandardForm", "eps_sym", "A_sym", "theta_sym", "psi_sym", "chi_sym", "E_sym",
+           "safe_lambdify"]
 
 #: the bookkeeping small parameter of every standard form (Eqs. 9, 58)
 eps_sym = sp.Symbol("epsilon", positive=True)
@@ -36,6 +39,26 @@ psi_sym = sp.Symbol("psi", real=True)
 chi_sym = sp.Symbol("chi", real=True)
 #: energy of the unfolded flight (Eqs. 27, 52)
 E_sym = sp.Symbol("E", positive=True)
+
+
+def safe_lambdify(args, expr, modules="numpy"):
+    """``sympy.lambdify(args, expr, modules)`` with every argument renamed first.
+
+    lambdify puts the names of the symbols into the namespace of the generated function, so a
+    parameter called ``sin``, ``cos``, ``exp`` or ``sqrt`` would shadow the function of that name
+    (``dummify=True`` renames the arguments but not that namespace entry).  Here the arguments
+    are replaced by Dummies in the expression itself; ``expr`` may be a list or tuple.
+    """
+    args = tuple(args)
+    dummies = tuple(sp.Dummy(f"x{i}") for i in range(len(args)))
+    rep = dict(zip(args, dummies, strict=True))
+
+    def sub(e):
+        if isinstance(e, (list, tuple)):
+            return type(e)(sub(v) for v in e)
+        return sp.sympify(e).xreplace(rep)
+
+    return sp.lambdify(dummies, sub(expr), modules)
 
 
 def _sympify(e):
@@ -77,7 +100,7 @@ def _component(expr, phi, phi0):
 
 
 @dataclass(frozen=True)
-class StandardForm:
+class StandardForm(Result):
     r"""A standard form with small jumps, Eq. (9) (first order) and Eq. (58) (any order).
 
     Parameters
@@ -115,6 +138,12 @@ class StandardForm:
         phi0, the jumps occur at ``phi0 + j pi`` (default 0; ``pi/2`` for Eq. 29 and 54).
     validate : bool, optional
         Check periodicity and boundedness (default True).
+    status, message : str, optional
+        The result convention (``"ok"``); not part of equality or the hash (a standard form is
+        a cache key of the averaging).
+    provenance : Provenance, optional
+        Where the form came from (:func:`vibroimpact.transform.transform` fills the model, the
+        chain as ``method`` and the order); not part of equality or the hash.
 
     Raises
     ------
@@ -145,6 +174,9 @@ class StandardForm:
     names: tuple = ()
     jump_phase: sp.Expr = sp.S.Zero
     validate: bool = field(default=True, compare=False)
+    status: str = field(default="ok", compare=False)
+    message: str = field(default="", compare=False)
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
 
     def __post_init__(self):
         x = tuple(_sympify(v) for v in _as_tuple(self.x))
@@ -159,8 +191,9 @@ class StandardForm:
         if not isinstance(eps, sp.Symbol) or eps in x or eps == phi:
             raise AveragingError(f"eps must be a sympy Symbol distinct from x and phi, got {eps!r}")
         phi0 = _sympify(self.jump_phase)
-        if phi0.free_symbols:
-            raise AveragingError(f"jump_phase must be a number, got {phi0}")
+        if phi0.free_symbols or phi0.is_real is not True:
+            raise AveragingError(f"jump_phase must be a real number (e.g. 0 or pi/2), got "
+                                 f"{phi0}")
         n = len(x)
 
         def norm(terms, what, allow_phi):
@@ -333,6 +366,35 @@ class StandardForm:
                          f"{self.jump_phase} + j*pi")
         return "\n".join(lines)
 
+    def to_dict(self) -> dict:
+        """Plain JSON: the terms as text, with the state, phi, eps and the jumps' phase."""
+        return {**self._base_dict(),
+                "x": [str(v) for v in self.x], "names": list(self.names), "phi": str(self.phi),
+                "eps": str(self.eps),
+                "f": [[str(e) for e in row] for row in self.f],
+                "g": [[str(e) for e in row] for row in self.g],
+                "jump_phase": str(self.jump_phase),
+                "small": [str(v) for v in self.small],
+                "parameters": [str(v) for v in self.parameters],
+                "domain": {str(k): list(v) for k, v in self.domain}}
+
+    def to_frame(self):
+        """One row per term: order k, kind (``f`` between jumps, ``g`` the jump), variable,
+        expression (text)."""
+        rows = [{"order": k, "kind": kind, "variable": name, "expression": str(e)}
+                for kind, terms in (("f", self.f), ("g", self.g))
+                for k, row in enumerate(terms, start=1)
+                for name, e in zip(self.names, row, strict=True)]
+        return frame(rows)
+
+    def _repr_latex_(self) -> str:
+        rows = []
+        for i, x in enumerate(self.x):
+            terms = " + ".join(f"{sp.latex(self.eps)}^{{{k}}} \\left({sp.latex(self.f_k(k)[i])}"
+                               "\\right)" for k in range(1, len(self.f) + 1)) or "0"
+            rows.append(f"\\frac{{d{sp.latex(x)}}}{{d{sp.latex(self.phi)}}} &= {terms}")
+        return "$\\begin{aligned}" + " \\\\ ".join(rows) + "\\end{aligned}$"
+
     # ------------------------------------------------------------------ pieces
     @cached_property
     def breakpoints(self) -> tuple:
@@ -493,7 +555,7 @@ class StandardForm:
             return None
         syms = sorted(term.free_symbols, key=lambda s: s.name)
         grids = [g[1:-1] if len(g) > 2 else g for g in self._grids(syms, dom, phi_range)]
-        fn = sp.lambdify(syms, term, "numpy")
+        fn = safe_lambdify(syms, term, "numpy")
         mesh = np.meshgrid(*grids, indexing="ij")
         with np.errstate(all="ignore"):
             vals = np.broadcast_to(np.asarray(fn(*mesh), dtype=complex), mesh[0].shape)
@@ -509,7 +571,7 @@ class StandardForm:
         """A point of the domain where ``base`` is (nearly) zero or changes sign, else None."""
         syms = sorted(base.free_symbols, key=lambda s: s.name)
         grids = self._grids(syms, dom, phi_range)
-        fn = sp.lambdify(syms, base, "numpy")
+        fn = safe_lambdify(syms, base, "numpy")
         mesh = np.meshgrid(*grids, indexing="ij")
         with np.errstate(all="ignore"):
             vals = np.broadcast_to(np.asarray(fn(*mesh), dtype=float), mesh[0].shape)

@@ -106,21 +106,23 @@ def _reduce_circle(e):
     return sp.expand(num_r.xreplace(back)) / sp.factor(den_r.xreplace(back))
 
 
-def slow_flow(model: ImpactOscillator, n: int, order: int = 1, *, method: str = "auto") -> tuple:
+def slow_flow(model: ImpactOscillator, n: int, order: int = 1, *, method: str = "auto",
+              allow_long: bool = False) -> tuple:
     """Averaged equations ``((E_A1, E_chi1), (E_A2, E_chi2), ...)`` up to ``order``.
 
     In A, chi and the model's own symbols (eps = 1, nu = n - Omega, r = 1 - R put back): the
     average (:func:`vibroimpact.averaging.average` with ``method``, zero-mean gauge) of the
     (A, chi) standard form :func:`~vibroimpact.transform.forced.forced_standard_form` of that
     order; ``"auto"`` gives the exact structured average (chi enters through cos chi, sin chi),
-    reduced modulo cos**2 chi + sin**2 chi = 1.  Order 3 of ``forced-stop`` takes about 10 s.
+    reduced modulo cos**2 chi + sin**2 chi = 1.  Order 3 of ``forced-stop`` takes about 10 s;
+    above :data:`vibroimpact.averaging.MAX_ORDER` it needs ``allow_long=True``.
     """
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise TransformError(f"order must be an integer >= 1, got {order!r}")
     ff = forced_standard_form(model, n, order=order)
     key = ("slow", ff.standard_form, order, method)
     if key not in _SLOW:
-        sl = average(ff.standard_form, order, method=method)
+        sl = average(ff.standard_form, order, method=method, allow_long=allow_long)
         exact = sl.method == "structured"
         out = []
         for k, row in enumerate(sl.E, start=1):

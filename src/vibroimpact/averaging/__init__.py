@@ -6,8 +6,9 @@
 from __future__ import annotations
 
 from ..forms import StandardForm
-from .core import average, clear_cache
+from .core import MAX_ORDER, average, clear_cache, estimate_seconds
 from .nth_order import GAUGES
 from .slow_flow import SlowFlow, SlowFlowSolution
 
-__all__ = ["GAUGES", "SlowFlow", "SlowFlowSolution", "StandardForm", "average", "clear_cache"]
+__all__ = ["GAUGES", "MAX_ORDER", "SlowFlow", "SlowFlowSolution", "StandardForm", "average",
+           "clear_cache", "estimate_seconds"]

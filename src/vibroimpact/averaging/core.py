@@ -15,13 +15,30 @@ from .numeric import numeric_average, numeric_first_order
 from .piecewise import NotTrigPolynomial, TrigBackend
 from .slow_flow import SlowFlow
 
-__all__ = ["average", "clear_cache"]
+__all__ = ["average", "clear_cache", "MAX_ORDER", "estimate_seconds", "angle_variables"]
 
 METHODS = ("auto", "structured", "generic", "numeric")
 
+#: the highest order averaged without ``allow_long=True``: the cost of the recursion grows
+#: about 2.8x per order (oscillator-stop, structured: order 5 ~ 11 s, 6 ~ 27 s, 7 ~ 80 s;
+#: order 10 would take about half an hour)
+MAX_ORDER = 6
+#: orders from which a progress bar (tqdm, on stderr) is shown while averaging
+PROGRESS_ORDER = 4
+
+
+def estimate_seconds(sf: StandardForm, order: int) -> float:
+    """A rough wall-time estimate of ``average(sf, order)`` with the structured backend.
+
+    Scaled from the measured oscillator-stop (2 states): ~11 s at order 5 and a factor 2.8 per
+    order, times (states/2)**2 for the larger sets of x-derivatives; the number and size of the
+    terms change it by a small factor either way.
+    """
+    return 11.0 * 2.8 ** (order - 5) * max(sf.n / 2, 1.0) ** 2
+
 
 def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
-            gauge: str = "zero-mean") -> SlowFlow:
+            gauge: str = "zero-mean", allow_long: bool = False) -> SlowFlow:
     r"""Average a standard form with small jumps to order N.
 
     Computes the slow flow (Eq. 60) ``dx1/dphi = eps E_1(x1) + ... + eps**N E_N(x1)`` and the
@@ -48,6 +65,10 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
         Convention for the free functions c_k(x1) of Eq. (68); default ``"zero-mean"``: every
         u_k has zero mean over a full period, jumps included.  See
         :data:`vibroimpact.averaging.nth_order.GAUGES`.
+    allow_long : bool, optional
+        Average above :data:`MAX_ORDER` (refused by default: the cost grows about 2.8x per
+        order, see :func:`estimate_seconds`).  From order :data:`PROGRESS_ORDER` a progress
+        bar (tqdm, on stderr) shows the orders done; Ctrl-C interrupts.
 
     Returns
     -------
@@ -75,7 +96,41 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
         raise AveragingError(f"method must be one of {METHODS}, got {method!r}")
     if gauge not in GAUGES:
         raise AveragingError(f"gauge must be one of {GAUGES}, got {gauge!r}")
+    if order > MAX_ORDER and not allow_long:
+        raise AveragingError(
+            f"order {order} is above the maximum order {MAX_ORDER}: it would take about "
+            f"{_duration(estimate_seconds(sf, order))} (the cost grows about 2.8x per order); "
+            "pass allow_long=True (CLI: --force) to go on")
     return _average_cached(sf, order, method, gauge)
+
+
+def _duration(sec: float) -> str:
+    if sec < 120:
+        return f"{sec:.0f} s"
+    if sec < 7200:
+        return f"{sec / 60:.0f} min"
+    return f"{sec / 3600:.0f} h"
+
+
+class _Progress:
+    """A tqdm bar over the orders of the recursion, shown for long averaging only."""
+
+    def __init__(self, sf, order):
+        self.bar = None
+        if order >= PROGRESS_ORDER:
+            from tqdm.auto import tqdm
+
+            est = _duration(estimate_seconds(sf, order))
+            self.bar = tqdm(total=order, unit="order", leave=False,
+                            desc=f"averaging to order {order} (about {est})")
+
+    def __call__(self, k):
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
 
 
 def clear_cache() -> None:
@@ -110,12 +165,24 @@ def angle_variables(sf: StandardForm) -> tuple:
     return tuple(out)
 
 
+def _result(sf, order, E, u, name, gauge, message=""):
+    prov = sf.provenance.replace(method=name, order=order,
+                                 options={"chain": sf.provenance.method, "gauge": gauge})
+    return SlowFlow(standard_form=sf, order=order, E=E, u=u, method=name, gauge=gauge,
+                    status="numeric" if name == "numeric" else "ok", message=message,
+                    provenance=prov)
+
+
 def _run(sf, order, backend, gauge, name):
-    E, u = average_recursion(sf, order, backend, gauge=gauge)
+    bar = _Progress(sf, order)
+    try:
+        E, u = average_recursion(sf, order, backend, gauge=gauge, progress=bar)
+    finally:
+        bar.close()
     E_expr = tuple(tuple(backend.scalar_expr(c) for c in row) for row in E)
     u_expr = tuple(tuple(tuple(backend.piece_expr(pc) for pc in comp) for comp in uk)
                    for uk in u)
-    return SlowFlow(standard_form=sf, order=order, E=E_expr, u=u_expr, method=name, gauge=gauge)
+    return _result(sf, order, E_expr, u_expr, name, gauge)
 
 
 def _not_trig_polynomial_in_phi(sf, order):
@@ -184,5 +251,6 @@ def _average_cached(sf, order, method, gauge):
     except AveragingError as exc:
         raise AveragingError(f"{exc}; tried: {'; '.join(reasons)}") from exc
     u = tuple(tuple(tuple(comp) for comp in uk) for uk in u)
-    return SlowFlow(standard_form=sf, order=order, E=tuple(tuple(r) for r in E), u=u,
-                    method="numeric", gauge=gauge)
+    why = "; ".join(reasons) or "quadrature asked for"
+    return _result(sf, order, tuple(tuple(r) for r in E), u, "numeric", gauge,
+                   message=f"E_k by quadrature at the requested point (no closed form: {why})")

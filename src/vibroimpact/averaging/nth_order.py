@@ -52,16 +52,20 @@ GAUGES = ("zero-mean", "start", "paper")
 """
 
 
-def _multi_indices(n: int, max_total: int):
+def multi_indices(n: int, max_total: int) -> list:
+    """All alpha in N^n with |alpha| <= max_total, by total degree, each degree in reverse
+    lexicographic order: (0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), ..."""
+    out = []
     for total in range(max_total + 1):
         for combo in itertools.combinations_with_replacement(range(n), total):
             alpha = [0] * n
             for i in combo:
                 alpha[i] += 1
-            yield tuple(alpha)
+            out.append(tuple(alpha))
+    return out
 
 
-def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean"):
+def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean", progress=None):
     """Run the order-N recursion on a standard form with a given piece backend.
 
     Parameters
@@ -72,6 +76,8 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean"):
     backend : TrigBackend or GenericBackend
     gauge : str
         One of :data:`GAUGES`.
+    progress : callable, optional
+        Called with k after E_k and u_k are done (a progress bar).
 
     Returns
     -------
@@ -174,7 +180,7 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean"):
         R = [[zero] * npieces for _ in range(n)]
         J = {0: [b.scalar(0)] * n, 1: [b.scalar(0)] * n}
         for m in range(1, k + 1):
-            for alpha in _multi_indices(n, k - m):
+            for alpha in multi_indices(n, k - m):
                 w = b.scalar(sp.Rational(1, sp.prod([factorial(a) for a in alpha])))
                 cf = coef_flow(alpha, k - m)
                 dfa = dF(m, alpha)
@@ -236,4 +242,6 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean"):
             [b.evaluate(uk[i][npieces - 1], intervals[-1][1]) for i in range(n)])
         uleft.setdefault(1, []).append(
             [b.evaluate(uk[i][jp - 1], intervals[jp - 1][1]) for i in range(n)])
+        if progress is not None:
+            progress(k)
     return E, u

@@ -41,6 +41,9 @@ from sympy.utilities.lambdify import implemented_function
 
 from vibroimpact.errors import AveragingError
 
+from ..forms import safe_lambdify
+from .nth_order import average_recursion, multi_indices
+
 __all__ = ["numeric_average", "numeric_first_order"]
 
 
@@ -67,8 +70,8 @@ def numeric_first_order(sf, order: int):
     g1 = sf.g_k(1)
     E = []
     for i, name in enumerate(sf.names):
-        fns = [sp.lambdify((phi, *args), pc[i], "math") for pc in pieces]
-        gfn = sp.lambdify(args, g1[i], "math")
+        fns = [safe_lambdify((phi, *args), pc[i], "math") for pc in pieces]
+        gfn = safe_lambdify(args, g1[i], "math")
 
         def scalar(*vals, _fns=fns, _gfn=gfn):
             tot = 2.0 * float(_gfn(*vals))
@@ -126,24 +129,12 @@ def _chebyshev(q):
 _T, _VINV, _S, _W, _BARY = _chebyshev(_Q)
 
 
-def _multi_indices(n: int, max_total: int):
-    out = [(0,) * n]
-    for total in range(1, max_total + 1):
-        level = set()
-        for alpha in out:
-            if sum(alpha) == total - 1:
-                for i in range(n):
-                    level.add(alpha[:i] + (alpha[i] + 1,) + alpha[i + 1:])
-        out.extend(sorted(level, reverse=True))
-    return out
-
-
 class _JetAlgebra:
     """Truncated multivariate Taylor arithmetic of degree D in n variables."""
 
     def __init__(self, n: int, degree: int):
         self.n = n
-        self.mis = _multi_indices(n, degree)
+        self.mis = multi_indices(n, degree)
         self.C = len(self.mis)
         index = {a: k for k, a in enumerate(self.mis)}
         self.table = []
@@ -381,7 +372,6 @@ class _NumericAverager:
             self.interval_exprs.append(exprs)
         self._cache: OrderedDict = OrderedDict()
         # one symbolic pass of the recursion, recorded; replayed numerically at every point
-        from .nth_order import average_recursion
 
         self.piece_exprs: set = set()
         self.scalar_exprs: set = set()
@@ -417,12 +407,18 @@ class _NumericAverager:
     def piece_jet(self, expr, nodes, args):
         fn = self._piece_fns.get(expr)
         if fn is None:
-            fn = sp.lambdify((self.sf.phi, *self.xs, *self.params), self._jet_exprs(expr),
-                             "numpy")
+            fn = safe_lambdify((self.sf.phi, *self.xs, *self.params), self._jet_exprs(expr),
+                               "numpy")
             self._piece_fns[expr] = fn
-        with np.errstate(all="ignore"):
-            vals = fn(nodes, *args)
         out = np.empty((self.alg.C, nodes.size))
+        with np.errstate(all="ignore"):
+            try:
+                vals = fn(nodes, *args)
+            except (ValueError, ZeroDivisionError, OverflowError):
+                # Python-float parts (functions of x only) out of range: undefined here, as
+                # in scalar_jet
+                out.fill(np.nan)
+                return out
         for k, v in enumerate(vals):
             out[k] = v
         return out
@@ -434,7 +430,7 @@ class _NumericAverager:
                 val = self.alg.constant(float(expr))
                 self._scalar_fns[expr] = val
                 return val
-            fn = sp.lambdify((*self.xs, *self.params), self._jet_exprs(expr), "math")
+            fn = safe_lambdify((*self.xs, *self.params), self._jet_exprs(expr), "math")
             self._scalar_fns[expr] = fn
         if isinstance(fn, np.ndarray):
             return fn

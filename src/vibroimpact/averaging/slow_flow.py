@@ -10,13 +10,14 @@ import sympy as sp
 
 from vibroimpact.errors import AveragingError
 
-from ..forms import StandardForm
+from ..forms import StandardForm, safe_lambdify
+from ..results import Provenance, Result, frame
 
 __all__ = ["SlowFlow", "SlowFlowSolution"]
 
 
 @dataclass(frozen=True)
-class SlowFlowSolution:
+class SlowFlowSolution(Result):
     """Result of :meth:`SlowFlow.integrate`.
 
     Attributes
@@ -30,7 +31,14 @@ class SlowFlowSolution:
         order (``order - 1`` of them); equals ``x1`` at first order.
     success : bool
     message : str
+        The integrator's message.
     nfev : int
+    status : str
+        ``"ok"`` or ``"integration_failed"``.
+    names : tuple of str
+        The state variables' names (columns of :meth:`to_frame`).
+    provenance : Provenance
+        The slow flow's provenance with ``options`` (span, eps, rtol, atol, integrator).
     """
 
     phi: np.ndarray
@@ -39,10 +47,30 @@ class SlowFlowSolution:
     success: bool
     message: str
     nfev: int
+    status: str = field(default="ok", compare=False)
+    names: tuple = ()
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        names = self.names or tuple(f"x{i}" for i in range(len(self.x1)))
+        return {**self._base_dict(), "success": self.success, "nfev": self.nfev,
+                "phi": np.asarray(self.phi).tolist(),
+                "x1": {n: np.asarray(r).tolist() for n, r in zip(names, self.x1, strict=True)},
+                "x": {n: np.asarray(r).tolist() for n, r in zip(names, self.x, strict=True)}}
+
+    def to_frame(self):
+        """Columns phi, ``<name>_1`` (slow variables) and ``<name>`` (with the near-identity
+        terms)."""
+        names = self.names or tuple(f"x{i}" for i in range(len(self.x1)))
+        cols = {"phi": np.asarray(self.phi)}
+        for n, r1, r in zip(names, self.x1, self.x, strict=True):
+            cols[f"{n}_1"] = np.asarray(r1)
+            cols[n] = np.asarray(r)
+        return frame(cols)
 
 
 @dataclass(frozen=True)
-class SlowFlow:
+class SlowFlow(Result):
     r"""The slow flow ``dx1/dphi = eps E_1(x1) + ... + eps**N E_N(x1)`` (Eq. 60) of a standard form.
 
     Attributes
@@ -66,6 +94,11 @@ class SlowFlow:
     gauge : str
         Convention for the free functions c_k(x1) of Eq. (68), see
         :data:`vibroimpact.averaging.nth_order.GAUGES`.
+    status, message : str
+        The result convention; ``"ok"``, or ``"numeric"`` for E_k by quadrature.
+    provenance : Provenance
+        The standard form's provenance with the averaging ``method`` and ``order`` (the chain
+        in ``options["chain"]``, the gauge in ``options["gauge"]``).
     """
 
     standard_form: StandardForm
@@ -74,7 +107,25 @@ class SlowFlow:
     u: tuple = ()
     method: str = "structured"
     gauge: str = "zero-mean"
+    status: str = field(default="ok", compare=False)
+    message: str = field(default="", compare=False)
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
     _cache: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
+
+    def to_dict(self) -> dict:
+        """Plain JSON: the E_k as text (implemented-function calls for the numeric method)."""
+        return {**self._base_dict(), "order": self.order, "method": self.method,
+                "gauge": self.gauge, "x": [str(v) for v in self.x],
+                "names": list(self.standard_form.names), "phi": str(self.phi),
+                "eps": str(self.eps), "parameters": [str(p) for p in self.parameters],
+                "E": [[str(e) for e in row] for row in self.E],
+                "standard_form": self.standard_form.to_dict()}
+
+    def to_frame(self):
+        """One row per E_k and component: order, variable, expression (text)."""
+        return frame([{"order": k, "variable": name, "expression": str(e)}
+                      for k, row in enumerate(self.E, start=1)
+                      for name, e in zip(self.standard_form.names, row, strict=True)])
 
     @property
     def numeric(self) -> bool:
@@ -204,9 +255,9 @@ class SlowFlow:
                 raise AveragingError("a numeric (quadrature) slow flow cannot be numba-compiled")
             import numba
 
-            out = numba.njit(sp.lambdify(syms, tuple(self.rhs), "math"))
+            out = numba.njit(safe_lambdify(syms, tuple(self.rhs), "math"))
         else:
-            raw = sp.lambdify(syms, list(self.rhs), "numpy")
+            raw = safe_lambdify(syms, list(self.rhs), "numpy")
             n = len(self.x)
 
             def out(phi, x, eps, *p, _raw=raw, _n=n):
@@ -219,7 +270,7 @@ class SlowFlow:
         key = ("u", k)
         if key not in self._cache:
             syms = (self.phi, *self.x, *self.parameters)
-            self._cache[key] = [[sp.lambdify(syms, e, "numpy") for e in comp]
+            self._cache[key] = [[safe_lambdify(syms, e, "numpy") for e in comp]
                                 for comp in self.u[k - 1]]
         return self._cache[key]
 
@@ -321,5 +372,10 @@ class SlowFlow:
         sol = solve_ivp(lambda t, y: fn(t, y, eps, *p), span, x0, t_eval=t_eval, method=method,
                         rtol=rtol, atol=atol, **kwargs)
         x = self.to_x(sol.y, sol.t, eps=eps, params=params) if self.order > 1 and self.u else sol.y
+        prov = self.provenance.replace(options={
+            "span": list(span), "eps": float(eps), "rtol": rtol, "atol": atol,
+            "integrator": method})
         return SlowFlowSolution(phi=sol.t, x1=sol.y, x=x, success=bool(sol.success),
-                                message=str(sol.message), nfev=int(sol.nfev))
+                                message=str(sol.message), nfev=int(sol.nfev),
+                                status="ok" if sol.success else "integration_failed",
+                                names=tuple(self.standard_form.names), provenance=prov)

@@ -53,6 +53,9 @@ def add_parser(subparsers) -> None:
                    default="auto", help="averaging method (default auto: exact structured "
                    "averaging; else, above first order and for polynomial-trigonometric "
                    "terms, sympy integration; else quadrature (numeric, any order))")
+    p.add_argument("--force", action="store_true",
+                   help="average above the maximum order 6 (the cost grows about 2.8x per "
+                   "order; an estimate and a progress bar are shown)")
     p.add_argument("--n", type=_order, default=None, metavar="N",
                    help="forced models: the resonance index (Omega ~ N, N <= 12; default: the "
                    "first-order resonance nearest the model's Omega)")
@@ -179,8 +182,9 @@ def _run_forced(m, args) -> int:
                              "'vibroimpact response' for its frequency response")
     n, W = _index(m, args.n)
     tr = transform(m, n=n, order=args.order)
-    sl = average(tr.standard_form, args.order, method=args.method)
-    E = slow_flow(m, n, args.order, method=args.method)  # the same average, model symbols
+    sl = average(tr.standard_form, args.order, method=args.method, allow_long=args.force)
+    # the same average (cached), in the model's symbols
+    E = slow_flow(m, n, args.order, method=args.method, allow_long=args.force)
     W_sym = tr.details["omega"]  # this model's forcing frequency, e.g. Omega
     chi_text = f"chi = {n}*psi - {W_sym}*t"
     if args.json:
@@ -227,7 +231,7 @@ def run(args) -> int:
         raise TransformError(f"--n (resonance index) applies to forced models only; "
                              f"{m.name!r} is autonomous")
     tr = transform(m, small=args.small, chain=args.chain, order=max(args.order, 1))
-    sl = average(tr.standard_form, args.order, method=args.method)
+    sl = average(tr.standard_form, args.order, method=args.method, allow_long=args.force)
     if args.json:
         print(dumps(_data(tr, sl), indent=2))
     elif args.latex:

@@ -17,8 +17,9 @@ import numpy as np
 import sympy as sp
 
 from ..errors import TransformError
-from ..forms import StandardForm, eps_sym
+from ..forms import StandardForm, eps_sym, safe_lambdify
 from ..model import ImpactOscillator, t_sym
+from ..results import Provenance, Result
 from .forced import forced_standard_form
 from .ordering import auto_chain, ordering_of
 from .slow_variables import BUILDERS, SLOW_FORMS, SlowForm, make_standard_form
@@ -44,7 +45,7 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 
 
 @dataclass(frozen=True, eq=False)
-class Transformed:
+class Transformed(Result):
     """A model brought to the standard form (9)/(58), with the maps back to (t, s, s').
 
     Attributes
@@ -74,6 +75,11 @@ class Transformed:
         Number of eps-orders kept in the standard form.
     details : dict
         Intermediate results for display (A', theta', V(z), ...).
+    status, message : str
+        The result convention (``"ok"``).
+    provenance : Provenance
+        The model, the chain as ``method`` (e.g. ``"unfold-lower -> van-der-pol"``), the order,
+        and ``options`` ``small`` (and ``n`` for a forced model).
     """
 
     model: ImpactOscillator
@@ -89,6 +95,9 @@ class Transformed:
     jump_phase: sp.Expr
     order: int
     details: dict = field(default_factory=dict)
+    status: str = "ok"
+    message: str = ""
+    provenance: Provenance = field(default_factory=Provenance, repr=False)
     _form: SlowForm | None = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
 
@@ -107,8 +116,8 @@ class Transformed:
     def _fn(self, key, expr):
         if key not in self._cache:
             e = sp.sympify(expr).xreplace(self._values())
-            self._cache[key] = sp.lambdify((*self.x, self.phi), e,
-                                           modules=[{"sign": _sign_right}, "numpy"])
+            self._cache[key] = safe_lambdify((*self.x, self.phi), e,
+                                             modules=[{"sign": _sign_right}, "numpy"])
         return self._cache[key]
 
     def _eval(self, key, expr, x, phi):
@@ -269,6 +278,26 @@ class Transformed:
         return list(self._form.checks(self._values(), x))
 
     # ------------------------------------------------------------------ display
+    def to_dict(self) -> dict:
+        """Plain JSON: the chain, the unfolded system, the standard form and the inverse maps
+        as text."""
+        u = self.z_system
+        return {**self._base_dict(), "chain": list(self.chain), "small": list(self.small),
+                "order": self.order,
+                "unfolded": {"unfolding": f"s = {u.unfolding.rhs}",
+                             "equation": f"z'' = {u.equation}",
+                             "jump": f"z'+ - z'- = {u.jump}", "at": u.where},
+                "standard_form": self.standard_form.to_dict(),
+                "inverse": {k: str(e) for k, e in self.inverse.items()},
+                "time": {"kind": self.time[0], "expression": str(self.time[1])}}
+
+    def to_frame(self):
+        """The standard form's terms, one row each (:meth:`StandardForm.to_frame`)."""
+        return self.standard_form.to_frame()
+
+    def _repr_latex_(self) -> str:
+        return self.standard_form._repr_latex_()
+
     def text(self) -> str:
         lines = [f"model      {self.model.name}", f"chain      {' -> '.join(self.chain)}",
                  f"small      {', '.join(self.small)}"]
@@ -379,11 +408,13 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
                              + "; ".join(f"{c} ({d})" for c, d in CHAINS.items()))
     u = unfold(model, chain[0])
     form = BUILDERS[chain[1]](u, ordering, order, model)
-    sf = make_standard_form(form, ordering)
+    prov = Provenance.of(model, method=" -> ".join(chain), order=order,
+                         options={"small": list(ordering.names)})
+    sf = make_standard_form(form, ordering, prov)
     return Transformed(model=model, chain=chain, standard_form=sf, eps=eps,
                        small=ordering.names, z_system=u, inverse=form.inverse, time=form.time,
                        rhs=form.rhs, jump=form.jump, jump_phase=form.jump_phase, order=order,
-                       details=form.display, _form=form)
+                       details=form.display, provenance=prov, _form=form)
 
 
 def _transform_forced(model, small, chain, order, n) -> Transformed:
@@ -405,4 +436,4 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
                        small=ordering.names, z_system=ff.z_system, inverse=form.inverse,
                        time=form.time, rhs=form.rhs, jump=form.jump,
                        jump_phase=form.jump_phase, order=order, details=form.display,
-                       _form=form)
+                       provenance=ff.standard_form.provenance, _form=form)

@@ -35,6 +35,7 @@ import sympy as sp
 from ..errors import TransformError
 from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
 from ..model import ImpactOscillator, forcing_frequency, t_sym
+from ..results import Provenance, Result
 from .ordering import auto_chain, ordering_of
 from .slow_variables import SlowForm, van_der_pol
 from .unfold import Unfolded, sigma_sym, unfold, z_sym
@@ -55,7 +56,7 @@ def model_key(model) -> tuple:
 
 
 @dataclass(frozen=True)
-class ForcedForm:
+class ForcedForm(Result):
     """The forced one-stop system in the standard form (58), for resonance index ``n``.
 
     Attributes
@@ -86,6 +87,8 @@ class ForcedForm:
     slow_form : SlowForm
         The last step of the chain (exact right-hand sides, inverse map, time t(A, chi, psi)),
         for :func:`vibroimpact.transform.transform`.
+    status, message, provenance
+        The result convention (the standard form's provenance); outside equality.
     """
 
     model: ImpactOscillator
@@ -102,6 +105,20 @@ class ForcedForm:
     order: int
     z_system: Unfolded | None = field(default=None, compare=False, repr=False)
     slow_form: SlowForm | None = field(default=None, compare=False, repr=False)
+    status: str = field(default="ok", compare=False)
+    message: str = field(default="", compare=False)
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        """Plain JSON: the resonance index, the slow phase and the standard form (text)."""
+        return {**self._base_dict(), "n": self.n, "omega": str(self.omega_factor * self.omega),
+                "slow_phase": self.chi_definition, "side": self.side,
+                "offset": str(self.offset), "h": str(self.h), "order": self.order,
+                "standard_form": self.standard_form.to_dict()}
+
+    def to_frame(self):
+        """The standard form's terms, one row each."""
+        return self.standard_form.to_frame()
 
     @property
     def chi_definition(self) -> str:
@@ -187,11 +204,13 @@ def _build(model, n, order, A_range, small):
             f"model {model.name!r}: with the small parameters {list(ordering.names)} set to 0 "
             f"the unfolded flight is z'' = -({omega**2}) z, not z'' = -z; the slow phase "
             "chi = n psi - Omega t needs a unit natural frequency (rescale time)")
-    return slow_phase(model, u, vdp, ordering, n, order, A_range, P, c)
+    prov = Provenance.of(model, method=" -> ".join(kind), order=order,
+                         options={"small": list(ordering.names), "n": n})
+    return slow_phase(model, u, vdp, ordering, n, order, A_range, P, c, prov)
 
 
 def slow_phase(model, u: Unfolded, vdp: SlowForm, ordering, n: int, order: int,
-               A_range, P: sp.Symbol, c) -> ForcedForm:
+               A_range, P: sp.Symbol, c, provenance=None) -> ForcedForm:
     """The slow-phase step: the van der Pol form (A, theta) of a forced model -> (A, chi).
 
     Takes the exact ``A'``, ``theta'`` of the van der Pol step (in A, psi and t), puts
@@ -227,7 +246,8 @@ def slow_phase(model, u: Unfolded, vdp: SlowForm, ordering, n: int, order: int,
     names = tuple(small) + (r_sym, nu_sym)
     sf = StandardForm.from_series(
         (A_sym, chi_sym), psi_sym, [rhsA, rhsC], [jumpA, 0], eps=eps_sym, order=order,
-        domain={A_sym: A_range}, small=names, names=("A", "chi"))
+        domain={A_sym: A_range}, small=names, names=("A", "chi"),
+        **({} if provenance is None else {"provenance": provenance}))
     # the exact system in the model's symbols, and the maps of the chain's last step
     rhs = (A_dot / (1 + th_dot), n - c_om / (1 + th_dot))
     jump = ((u.rho - 1) * A_sym, sp.Integer(0))
@@ -247,7 +267,8 @@ def slow_phase(model, u: Unfolded, vdp: SlowForm, ordering, n: int, order: int,
     h = sp.expand(u.Z + z_sym)
     return ForcedForm(model=model, n=n, omega=P, omega_factor=c, side=model.stops[0].side,
                       offset=u.offset, h=h, A_dot=A_dot, theta_dot=th_dot, standard_form=sf,
-                      small=names, order=order, z_system=u, slow_form=form)
+                      small=names, order=order, z_system=u, slow_form=form,
+                      provenance=sf.provenance)
 
 
 def chi_to_cs(e, C, S, message):
@@ -281,11 +302,11 @@ def embedded_standard_form(ff: ForcedForm, order: int) -> StandardForm:
     """The standard form (58) in x = (A, C, S) = (A, cos chi, sin chi), psi independent.
 
     ``C' = -S chi'``, ``S' = C chi'``: the right-hand sides are trigonometric polynomials in psi
-    with coefficients rational in (A, C, S), inside the structured engine's class at every
-    order (chi inside ``cos(n psi - chi)`` is not).  ``A'/(1 + theta')`` and
-    ``n - Omega/(1 + theta')`` are expanded in eps by polynomial arithmetic (no ``series``).
-    Averaging commutes with the psi-independent embedding chi -> (cos chi, sin chi) up to the
-    gauge of u_2 (E_1, E_2 are the same as for (A, chi) in the zero-mean gauge).
+    with coefficients rational in (A, C, S).  ``A'/(1 + theta')`` and ``n - Omega/(1 + theta')``
+    are expanded in eps by polynomial arithmetic (no ``series``).  Its E_1, E_2 mapped back
+    (``E_chi = C E_S - S E_C``) equal those of (A, chi) in the zero-mean gauge; from order 3 its
+    averaged flow leaves the circle C**2 + S**2 = 1 and differs: the slow flow of the model is
+    the direct average of the (A, chi) form (chi an angle variable of the engine).
     """
     key = ("embedded", ff.standard_form, order)
     if key in _FORMS:

@@ -32,7 +32,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import TransformError
-from ..forms import A_sym, E_sym, StandardForm, psi_sym, theta_sym
+from ..forms import A_sym, E_sym, StandardForm, psi_sym, safe_lambdify, theta_sym
 from .unfold import Pi_sym, Unfolded, branch_reduce, sigma_sym, z_sym, zdot_sym
 
 #: the velocity z' of the velocity form (Eq. 28); positive by convention (z increases)
@@ -129,7 +129,7 @@ def _numeric(expr, syms, values: Mapping):
         if len(_LAMBDA_CACHE) > 512:
             _LAMBDA_CACHE.clear()
         e = key[0].xreplace(dict(values))
-        fn = _LAMBDA_CACHE[key] = sp.lambdify(syms, e, modules=["numpy"])
+        fn = _LAMBDA_CACHE[key] = safe_lambdify(syms, e, modules=["numpy"])
     return fn
 
 
@@ -417,9 +417,10 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
 BUILDERS = {"van-der-pol": van_der_pol, "velocity": velocity, "energy": energy}
 
 
-def make_standard_form(form: SlowForm, ordering: Ordering) -> StandardForm:
+def make_standard_form(form: SlowForm, ordering: Ordering, provenance=None) -> StandardForm:
     small = tuple(ordering.small)
     if ordering.restitution_small:
         small = small + (1 - ordering.restitution,)
+    extra = {} if provenance is None else {"provenance": provenance}
     return StandardForm(x=form.x, phi=form.phi, f=form.f, g=form.g, eps=ordering.eps,
-                        domain=form.domain, small=small, jump_phase=form.jump_phase)
+                        domain=form.domain, small=small, jump_phase=form.jump_phase, **extra)
