@@ -15,6 +15,7 @@ import pytest
 import sympy as sp
 
 import vibroimpact as vi
+from test_averaging_support import fitted_slope, integrate_with_jumps
 from vibroimpact.analysis.resonance import slow_flow
 from vibroimpact.averaging import average
 from vibroimpact.averaging.core import angle_variables
@@ -82,3 +83,26 @@ def test_slow_flow_third_order_in_the_model_symbols(forced3):
     EA1 = E[0][0].xreplace({sp.Symbol("q", real=True): 0})
     assert float(EA1.xreplace(phys)) == pytest.approx(
         -vals["beta"] * A - (1 - vals["R"]) * A / math.pi, rel=1e-12)
+
+
+def test_forced_slow_flow_error_order_against_the_standard_form(forced3):
+    # the order-N slow flow with its near-identity terms (Eq. 59) against direct integration
+    # of the (A, chi) standard form with its jumps (solve_ivp between them, independent of the
+    # engine): the error over psi in [0, 1/eps] is O(eps**N); measured slopes 0.96, 1.96, 2.95
+    params = dict(zip(forced3.parameters, (0.5, 1.0, 1.0, 1.0, 1.0), strict=True))
+    assert [p.name for p in params] == ["Delta", "beta", "nu", "q", "r"]
+    eps_values = np.array([0.04, 0.02, 0.01])
+    x0 = [1.0, 0.5]
+    truths = []
+    for e in eps_values:
+        ph = np.linspace(0.0137, 1 / e, 300)  # 0.0137: no output point on a jump
+        truths.append((ph, integrate_with_jumps(forced3, x0, 1 / e, e, params, ph)))
+    for order, lo, hi in ((1, 0.8, 1.2), (2, 1.75, 2.25), (3, 2.7, 3.3)):
+        sl = average(forced3, order)
+        errs = []
+        for e, (ph, truth) in zip(eps_values, truths, strict=True):
+            x1_0 = sl.initial_condition(x0, 0.0, eps=e, params=params)
+            sol = sl.integrate(x1_0, (0.0, 1 / e), eps=e, params=params, t_eval=ph)
+            assert sol.success
+            errs.append(np.max(np.abs(sol.x - truth)))
+        assert lo < fitted_slope(eps_values, np.array(errs)) < hi, (order, errs)

@@ -18,14 +18,12 @@ import sympy as sp
 from scipy.integrate import quad
 
 import vibroimpact as vi
+from vibroimpact.analysis.resonance import resonances
 from vibroimpact.errors import TransformError
-from vibroimpact.forced import (
-    forced_standard_form,
-    frequency_response,
-    resonances,
-)
+from vibroimpact.forced import frequency_response
 from vibroimpact.forced.response import ResponseError, slow_flow_equations
-from vibroimpact.forced.transform import A_sym, chi_sym
+from vibroimpact.forms import A_sym, chi_sym
+from vibroimpact.transform.forced import forced_standard_form
 
 
 @pytest.fixture(scope="module")
@@ -252,7 +250,7 @@ def test_errors_name_the_problem(stop):
 # ------------------------------------------------------------------ second order
 def test_embedded_form_reproduces_first_order(stop):
     from vibroimpact.averaging import average
-    from vibroimpact.forced.transform import C_sym, S_sym, embedded_standard_form
+    from vibroimpact.transform.forced import C_sym, S_sym, embedded_standard_form
 
     ff = forced_standard_form(stop, 2)
     EA, EC, ES = average(embedded_standard_form(ff, 1), 1, method="structured").E[0]
@@ -265,7 +263,7 @@ def test_embedded_form_reproduces_first_order(stop):
 
 
 def test_second_order_restitution_and_damping_terms(stop):
-    from vibroimpact.forced.transform import slow_flow
+    from vibroimpact.analysis.resonance import slow_flow
 
     (_, _), (E2A, E2X) = slow_flow(stop, 2, 2)
     b, q, R, D, W = (sp.Symbol(k, real=True) for k in ("beta", "q", "R", "Delta", "Omega"))
