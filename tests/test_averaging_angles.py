@@ -2,8 +2,9 @@
 
 A state variable that enters only through cos and sin (chi of the forced standard form (58),
 ``cos(2 psi - chi)``) is averaged exactly with cos chi, sin chi as coefficients; checked against
-the engine's quadrature path (an independent computation: numeric integration over psi of the
-same recursion, x-derivatives as Taylor jets), at every order up to 3.
+the engine's quadrature path (numeric integration over psi of the recursion, x-derivatives as
+Taylor jets) at every order up to 3, and by the error order of the slow flow against direct
+integration of the standard form.
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ from vibroimpact.transform.forced import forced_standard_form
 
 
 def test_shifted_harmonic_of_negative_frequency():
-    # cos(b - 2 phi) = cos(2 phi) cos b + sin(2 phi) sin b; sin(b - 2 phi) likewise (a sign
-    # slip here once turned cos(2 phi - b) into cos(2 phi + b))
+    # a negative harmonic with a shift: cos(b - 2 phi) = cos(2 phi) cos b + sin(2 phi) sin b
+    # (= cos(2 phi - b), not cos(2 phi + b)), sin(b - 2 phi) = sin b cos 2 phi - cos b sin 2 phi
     phi, b = sp.symbols("phi b", real=True)
     B = TrigBackend(phi, [b], angles=[b])
     for e in (sp.cos(b - 2 * phi), sp.sin(b - 2 * phi), sp.cos(3 * phi + b) * sp.sin(b - phi)):
