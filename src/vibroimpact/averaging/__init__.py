@@ -6,9 +6,9 @@
 from __future__ import annotations
 
 from ..forms import StandardForm
-from .core import MAX_ORDER, average, clear_cache, estimate_seconds
+from .core import MAX_ORDER, average, check_order, clear_cache, estimate_seconds
 from .nth_order import GAUGES
 from .slow_flow import SlowFlow, SlowFlowSolution
 
 __all__ = ["GAUGES", "MAX_ORDER", "SlowFlow", "SlowFlowSolution", "StandardForm", "average",
-           "clear_cache", "estimate_seconds"]
+           "check_order", "clear_cache", "estimate_seconds"]

@@ -15,7 +15,8 @@ from .numeric import numeric_average, numeric_first_order
 from .piecewise import NotTrigPolynomial, TrigBackend
 from .slow_flow import SlowFlow
 
-__all__ = ["average", "clear_cache", "MAX_ORDER", "estimate_seconds", "angle_variables"]
+__all__ = ["average", "clear_cache", "MAX_ORDER", "check_order", "estimate_seconds",
+           "angle_variables"]
 
 METHODS = ("auto", "structured", "generic", "numeric")
 
@@ -27,14 +28,26 @@ MAX_ORDER = 6
 PROGRESS_ORDER = 4
 
 
-def estimate_seconds(sf: StandardForm, order: int) -> float:
+def estimate_seconds(sf, order: int) -> float:
     """A rough wall-time estimate of ``average(sf, order)`` with the structured backend.
 
-    Scaled from the measured oscillator-stop (2 states): ~11 s at order 5 and a factor 2.8 per
-    order, times (states/2)**2 for the larger sets of x-derivatives; the number and size of the
-    terms change it by a small factor either way.
+    ``sf`` is a StandardForm or its number of states.  Scaled from the measured
+    oscillator-stop (2 states): ~11 s at order 5 and a factor 2.8 per order, times
+    (states/2)**2 for the larger sets of x-derivatives; the number and size of the terms change
+    it by a small factor either way.
     """
-    return 11.0 * 2.8 ** (order - 5) * max(sf.n / 2, 1.0) ** 2
+    n = sf if isinstance(sf, int) else sf.n
+    return 11.0 * 2.8 ** (order - 5) * max(n / 2, 1.0) ** 2
+
+
+def check_order(order: int, *, allow_long: bool = False, states=2) -> None:
+    """Refuse ``order > MAX_ORDER`` unless ``allow_long`` (an AveragingError with the estimate
+    for a form of ``states`` states, or that StandardForm); callable before any work."""
+    if order > MAX_ORDER and not allow_long:
+        raise AveragingError(
+            f"order {order} is above the maximum order {MAX_ORDER}: it would take about "
+            f"{_duration(estimate_seconds(states, order))} (the cost grows about 2.8x per "
+            "order); pass allow_long=True (CLI: --force) to go on")
 
 
 def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
@@ -96,11 +109,7 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
         raise AveragingError(f"method must be one of {METHODS}, got {method!r}")
     if gauge not in GAUGES:
         raise AveragingError(f"gauge must be one of {GAUGES}, got {gauge!r}")
-    if order > MAX_ORDER and not allow_long:
-        raise AveragingError(
-            f"order {order} is above the maximum order {MAX_ORDER}: it would take about "
-            f"{_duration(estimate_seconds(sf, order))} (the cost grows about 2.8x per order); "
-            "pass allow_long=True (CLI: --force) to go on")
+    check_order(order, allow_long=allow_long, states=sf)
     return _average_cached(sf, order, method, gauge)
 
 
