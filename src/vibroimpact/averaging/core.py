@@ -15,13 +15,43 @@ from .numeric import numeric_average, numeric_first_order
 from .piecewise import NotTrigPolynomial, TrigBackend
 from .slow_flow import SlowFlow
 
-__all__ = ["average", "clear_cache"]
+__all__ = ["average", "clear_cache", "MAX_ORDER", "check_order", "estimate_seconds",
+           "angle_variables"]
 
 METHODS = ("auto", "structured", "generic", "numeric")
 
+#: the highest order averaged without ``allow_long=True``: the cost of the recursion grows
+#: about 2.8x per order (oscillator-stop, structured: order 5 ~ 11 s, 6 ~ 27 s, 7 ~ 80 s;
+#: order 10 would take about half an hour)
+MAX_ORDER = 6
+#: orders from which a progress bar (tqdm, on stderr) is shown while averaging
+PROGRESS_ORDER = 4
+
+
+def estimate_seconds(sf, order: int) -> float:
+    """A rough wall-time estimate of ``average(sf, order)`` with the structured backend.
+
+    ``sf`` is a StandardForm or its number of states.  Scaled from the measured
+    oscillator-stop (2 states): ~11 s at order 5 and a factor 2.8 per order, times
+    (states/2)**2 for the larger sets of x-derivatives; the number and size of the terms change
+    it by a small factor either way.
+    """
+    n = sf if isinstance(sf, int) else sf.n
+    return 11.0 * 2.8 ** (order - 5) * max(n / 2, 1.0) ** 2
+
+
+def check_order(order: int, *, allow_long: bool = False, states=2) -> None:
+    """Refuse ``order > MAX_ORDER`` unless ``allow_long`` (an AveragingError with the estimate
+    for a form of ``states`` states, or that StandardForm); callable before any work."""
+    if order > MAX_ORDER and not allow_long:
+        raise AveragingError(
+            f"order {order} is above the maximum order {MAX_ORDER}: it would take about "
+            f"{_duration(estimate_seconds(states, order))} (the cost grows about 2.8x per "
+            "order); pass allow_long=True (CLI: --force) to go on")
+
 
 def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
-            gauge: str = "zero-mean") -> SlowFlow:
+            gauge: str = "zero-mean", allow_long: bool = False) -> SlowFlow:
     r"""Average a standard form with small jumps to order N.
 
     Computes the slow flow (Eq. 60) ``dx1/dphi = eps E_1(x1) + ... + eps**N E_N(x1)`` and the
@@ -48,6 +78,10 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
         Convention for the free functions c_k(x1) of Eq. (68); default ``"zero-mean"``: every
         u_k has zero mean over a full period, jumps included.  See
         :data:`vibroimpact.averaging.nth_order.GAUGES`.
+    allow_long : bool, optional
+        Average above :data:`MAX_ORDER` (refused by default: the cost grows about 2.8x per
+        order, see :func:`estimate_seconds`).  From order :data:`PROGRESS_ORDER` a progress
+        bar (tqdm, on stderr) shows the orders done; Ctrl-C interrupts.
 
     Returns
     -------
@@ -75,7 +109,37 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
         raise AveragingError(f"method must be one of {METHODS}, got {method!r}")
     if gauge not in GAUGES:
         raise AveragingError(f"gauge must be one of {GAUGES}, got {gauge!r}")
+    check_order(order, allow_long=allow_long, states=sf)
     return _average_cached(sf, order, method, gauge)
+
+
+def _duration(sec: float) -> str:
+    if sec < 120:
+        return f"{sec:.0f} s"
+    if sec < 7200:
+        return f"{sec / 60:.0f} min"
+    return f"{sec / 3600:.0f} h"
+
+
+class _Progress:
+    """A tqdm bar over the orders of the recursion, shown for long averaging only."""
+
+    def __init__(self, sf, order):
+        self.bar = None
+        if order >= PROGRESS_ORDER:
+            from tqdm.auto import tqdm
+
+            est = _duration(estimate_seconds(sf, order))
+            self.bar = tqdm(total=order, unit="order", leave=False,
+                            desc=f"averaging to order {order} (about {est})")
+
+    def __call__(self, k):
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
 
 
 def clear_cache() -> None:
@@ -87,12 +151,47 @@ def _symbols(sf):
     return set(sf.x) | set(sf.parameters)
 
 
+def angle_variables(sf: StandardForm) -> tuple:
+    """The state variables that enter f and g only through cos and sin of integer multiples
+    (e.g. the slow phase chi of a forced form): the structured backend averages them exactly
+    with cos and sin as coefficients (their zero-mean gauge is the one of x itself)."""
+    out = []
+    terms = [sp.sympify(e) for row in sf.f + sf.g for e in row]
+    for x in sf.x:
+        seen = False
+        for e in terms:
+            if not e.has(x):
+                continue
+            trig = [t for t in e.atoms(sp.sin, sp.cos) if t.has(x)]
+            if any(not sp.diff(t.args[0], x).is_Integer for t in trig):
+                break
+            if e.xreplace({t: sp.Dummy() for t in trig}).has(x):
+                break
+            seen = seen or bool(trig)
+        else:
+            if seen:
+                out.append(x)
+    return tuple(out)
+
+
+def _result(sf, order, E, u, name, gauge, message=""):
+    prov = sf.provenance.replace(method=name, order=order,
+                                 options={"chain": sf.provenance.method, "gauge": gauge})
+    return SlowFlow(standard_form=sf, order=order, E=E, u=u, method=name, gauge=gauge,
+                    status="numeric" if name == "numeric" else "ok", message=message,
+                    provenance=prov)
+
+
 def _run(sf, order, backend, gauge, name):
-    E, u = average_recursion(sf, order, backend, gauge=gauge)
+    bar = _Progress(sf, order)
+    try:
+        E, u = average_recursion(sf, order, backend, gauge=gauge, progress=bar)
+    finally:
+        bar.close()
     E_expr = tuple(tuple(backend.scalar_expr(c) for c in row) for row in E)
     u_expr = tuple(tuple(tuple(backend.piece_expr(pc) for pc in comp) for comp in uk)
                    for uk in u)
-    return SlowFlow(standard_form=sf, order=order, E=E_expr, u=u_expr, method=name, gauge=gauge)
+    return _result(sf, order, E_expr, u_expr, name, gauge)
 
 
 def _not_trig_polynomial_in_phi(sf, order):
@@ -132,7 +231,8 @@ def _average_cached(sf, order, method, gauge):
     reasons = []
     if method in ("auto", "structured"):
         try:
-            return _run(sf, order, TrigBackend(sf.phi, _symbols(sf)), gauge, "structured")
+            backend = TrigBackend(sf.phi, _symbols(sf), angles=angle_variables(sf))
+            return _run(sf, order, backend, gauge, "structured")
         except NotTrigPolynomial as exc:
             if method == "structured":
                 raise AveragingError(f"structured averaging impossible: {exc}") from exc
@@ -160,5 +260,6 @@ def _average_cached(sf, order, method, gauge):
     except AveragingError as exc:
         raise AveragingError(f"{exc}; tried: {'; '.join(reasons)}") from exc
     u = tuple(tuple(tuple(comp) for comp in uk) for uk in u)
-    return SlowFlow(standard_form=sf, order=order, E=tuple(tuple(r) for r in E), u=u,
-                    method="numeric", gauge=gauge)
+    why = "; ".join(reasons) or "quadrature asked for"
+    return _result(sf, order, tuple(tuple(r) for r in E), u, "numeric", gauge,
+                   message=f"E_k by quadrature at the requested point (no closed form: {why})")
