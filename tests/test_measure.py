@@ -172,7 +172,8 @@ def test_measurement_is_frozen_and_validates():
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.0)
     tr = vi.simulate(m, 0.0, 1.0, 20.0)
     me = measure(tr, window=4)
-    assert isinstance(me, Measurement) and me.to_dict()["window"] == 4
+    assert isinstance(me, Measurement) and me.window == 4
+    assert me.to_dict()["provenance"]["options"]["window"] == 4
     with pytest.raises(dataclasses.FrozenInstanceError):
         me.impact_speed = 0.0
     with pytest.raises(vi.SimulationError, match="window"):

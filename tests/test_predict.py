@@ -27,7 +27,7 @@ def _errors(name, params_of, s0_of, v0, horizon_of):
         sim = vi.simulate(m, s0, v0, T)
         t = np.linspace(0.0, T, 3001)
         for order in (1, 2):
-            out[order].append(compare(predict(m, s0, v0, t, order=order), sim).s_err_max)
+            out[order].append(compare(predict(m, s0, v0, t, order=order), sim).s_max_error)
     return out
 
 
@@ -218,8 +218,8 @@ def test_energy_form_second_order_prediction_error_is_smaller():
     m = vi.model("friction-clearance", h1=-0.01, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
     t = np.linspace(0.0, 40.0, 801)
     sim = vi.simulate(m, 0.0, 2.0, 40.0)
-    e1 = compare(predict(m, 0.0, 2.0, t, order=1), sim).s_err_max
-    e2 = compare(predict(m, 0.0, 2.0, t, order=2), sim).s_err_max
+    e1 = compare(predict(m, 0.0, 2.0, t, order=1), sim).s_max_error
+    e2 = compare(predict(m, 0.0, 2.0, t, order=2), sim).s_max_error
     # eps = 1 - R^2 + |h1| ~ 0.03: first order O(eps) per unit energy, second order O(eps^2)
     assert e2 < e1 / 10
 

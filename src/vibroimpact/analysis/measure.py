@@ -33,12 +33,13 @@ theory (Thomsen & Fidlin 2008):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from ..errors import SimulationError, check_range
+from ..results import Provenance, Result, frame
 from ..simulate import Impacts, Trajectory, simulate
 
 #: trajectory statuses that end the motion (no further measurement makes sense after them)
@@ -49,7 +50,7 @@ _CEASED_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
-class Measurement:
+class Measurement(Result):
     """The measured stationary (or not yet stationary) motion of a :class:`Trajectory`.
 
     Attributes
@@ -77,8 +78,9 @@ class Measurement:
         ``"slip_limit"``, ``"max_steps"``, ``"step_too_small"``, ``"nonfinite"``).
     message : str
         What was measured, or why the motion is not (yet) stationary, in words.
-    window, tol : int, float
-        The settings used.
+    provenance : Provenance
+        The trajectory's (model, parameters, its options), with ``method="measure"`` and the
+        options ``window``, ``tol`` and ``simulation_method``.
     t_first, t_last : float
         Times of the first and last impact of the window (``nan`` without impacts).
     t_end : float
@@ -93,15 +95,32 @@ class Measurement:
     n_impacts: int
     status: str
     message: str
-    window: int = 50
-    tol: float = 1e-4
+    provenance: Provenance
     t_first: float = math.nan
     t_last: float = math.nan
     t_end: float = math.nan
 
+    @property
+    def window(self) -> int:
+        return self.provenance.options["window"]
+
+    @property
+    def tol(self) -> float:
+        return self.provenance.options["tol"]
+
+    def _numbers(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("impact_speed", "frequency", "peak_distance",
+                                              "drift", "stationary", "n_impacts", "t_first",
+                                              "t_last", "t_end")}
+
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a plain dict (JSON- and CSV-friendly)."""
-        return asdict(self)
+        """Status, message, provenance and the measured numbers (JSON- and CSV-friendly)."""
+        return {**self._base_dict(), **self._numbers()}
+
+    def to_frame(self):
+        """One row: the measured numbers, the window and the tolerance."""
+        return frame([{**self._numbers(), "window": self.window, "tol": self.tol,
+                       "status": self.status}])
 
 
 def measure(traj: Trajectory, *, window: int = 50, tol: float = 1e-4) -> Measurement:
@@ -130,12 +149,16 @@ def measure(traj: Trajectory, *, window: int = 50, tol: float = 1e-4) -> Measure
     imp = traj.impacts
     n_all = len(imp)
     t_end = float(traj.t[-1])
-    base = {"window": window, "tol": tol, "t_end": t_end}
+    prov = traj.provenance.replace(method="measure",
+                                   options={"window": window, "tol": tol,
+                                            "simulation_method": traj.provenance.method})
+    base = {"provenance": prov, "t_end": t_end}
     if n_all == 0:
         status = traj.status if traj.status in _TERMINAL else "no_impacts"
         msg = (traj.message if status != "no_impacts" else
                f"no impacts until t = {t_end:g}: the motion does not reach a stop")
-        return Measurement(math.nan, math.nan, math.nan, math.nan, False, 0, status, msg, **base)
+        return Measurement(math.nan, math.nan, math.nan, math.nan, False, 0, status, msg,
+                           **base)
 
     n = min(window, n_all)
     t_imp = imp.t[n_all - n:]
@@ -223,7 +246,7 @@ def simulate_to_stationarity(model, s0: float, v0: float, *, t_chunk: float, t_m
         s, v = float(tr.s[-1]), float(tr.v[-1])
     full = _join(chunks)
     if not m.stationary and m.status not in _TERMINAL and t >= t_max:
-        m = Measurement(**(m.to_dict() | {"message": m.message + f" (reached t_max = {t_max:g})"}))
+        m = replace(m, message=m.message + f" (reached t_max = {t_max:g})")
     return full, m
 
 

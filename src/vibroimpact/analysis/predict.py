@@ -19,12 +19,14 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import sympy as sp
 from scipy.integrate import IntegrationWarning
 
 from ..errors import SimulationError, VibroImpactError, check_range
+from ..results import Provenance, Result, frame
 from .validity import check_model, small_parameter_conditions
 
 __all__ = ["Prediction", "predict", "predict_stationary", "transformed"]
@@ -72,33 +74,33 @@ def kind_of(tr) -> str:
 
 # ---------------------------------------------------------------------------- prediction
 @dataclass(frozen=True)
-class Prediction:
+class Prediction(Result):
     """An approximate time history s(t), s'(t) from the slow flow of a given order.
 
     Attributes
     ----------
     t, s, v : ndarray
         The requested times and the predicted displacement and velocity.
-    x1 : ndarray, shape (n, m)
+    x1 : ndarray, shape (m, n)
         Slow variables at t (A1, theta1 or E1).
-    x : ndarray, shape (n, m)
+    x : ndarray, shape (m, n)
         x1 + eps x2 + ... (Eq. 59) with ``order - 1`` near-identity terms.
     phi : ndarray
         The independent variable of the standard form at t (psi or z).
-    order : int
-    model : str
-    params : dict
     t_star : float
         Horizon of validity O(1/eps): 1/max(|small parameters|, 1 - R) (and, for the van der Pol
         models, the time where A1 reaches |Delta|, Eq. 22).
     validity : tuple of str
         Conditions that fail or are marginal (empty when all hold).
     status : str
-        ``"ok"`` or ``"warning"``.
+        ``"ok"`` or ``"warning"`` (a validity condition fails).
     message : str
-    s0, v0, t0 : float
-        The initial state the prediction starts from (``compare`` checks it against the
-        trajectory's).
+    provenance : Provenance
+        Model, parameters, ``method="averaging"``, ``order``, and the options ``s0``, ``v0``,
+        ``t0`` (the initial state, which ``compare`` checks against the trajectory's), ``t_end``,
+        ``rtol``, ``form`` (``"vdp"``, ``"speed"`` or ``"energy"``).
+    variables : tuple of str
+        Names of the slow variables (the rows of ``x1`` and ``x``).
     """
 
     t: np.ndarray
@@ -107,16 +109,58 @@ class Prediction:
     x1: np.ndarray
     x: np.ndarray
     phi: np.ndarray
-    order: int
-    model: str
-    params: dict
     t_star: float
     validity: tuple
     status: str
     message: str
-    s0: float = 0.0
-    v0: float = 0.0
-    t0: float = 0.0
+    provenance: Provenance
+    variables: tuple = ()
+
+    @property
+    def model(self) -> str | None:
+        return self.provenance.model
+
+    @property
+    def parameters(self) -> dict:
+        return self.provenance.parameters
+
+    @property
+    def order(self) -> int:
+        return self.provenance.order
+
+    @property
+    def s0(self) -> float:
+        return self.provenance.options["s0"]
+
+    @property
+    def v0(self) -> float:
+        return self.provenance.options["v0"]
+
+    @property
+    def t0(self) -> float:
+        return self.provenance.options["t0"]
+
+    @property
+    def t_end(self) -> float:
+        return float(self.t[-1])
+
+    def to_dict(self) -> dict[str, Any]:
+        """Status, message, provenance, the horizon of validity and the final state (no
+        arrays: those are in :meth:`to_frame`)."""
+        return {**self._base_dict(), "t_end": self.t_end, "t_star": self.t_star,
+                "n_points": int(self.t.size), "validity": list(self.validity),
+                "variables": list(self.variables),
+                "final_state": {"s": float(self.s[-1]), "v": float(self.v[-1])}}
+
+    def to_frame(self):
+        """Columns t, s, v, phi, then ``x1_<name>`` and ``x_<name>`` per slow variable."""
+        cols = {"t": self.t, "s": self.s, "v": self.v, "phi": self.phi}
+        names = self.variables or tuple(f"x{i}" for i in range(np.shape(self.x1)[0]))
+        for i, name in enumerate(names):
+            cols[f"x1_{name}"] = np.atleast_2d(self.x1)[i]
+        for i, name in enumerate(names):
+            cols[f"x_{name}"] = np.atleast_2d(self.x)[i]
+        return frame(cols)
 
 
 def _t_star(model, x1_path, t_path, kind) -> float:
@@ -334,11 +378,12 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                  "exceed O(eps)"]
     status = "warning" if valid else "ok"
     msg = "; ".join(valid) if valid else "all validity conditions hold"
-    return Prediction(t=t, s=s, v=v,
-                      x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi), order=order,
-                      model=model.name, params=dict(model.values), t_star=ts,
-                      validity=tuple(valid), status=status, message=msg, s0=s0, v0=v0,
-                      t0=t0)
+    prov = Provenance.of(model, method="averaging", order=order,
+                         options={"s0": s0, "v0": v0, "t0": t0, "t_end": float(t[-1]),
+                                  "rtol": rtol, "form": kind_of(tr)})
+    return Prediction(t=t, s=s, v=v, x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi),
+                      t_star=ts, validity=tuple(valid), status=status, message=msg,
+                      provenance=prov, variables=tuple(sf.names))
 
 
 def _no_motion_conditions(model, tr, s0: float, v0: float) -> list[str]:
