@@ -27,7 +27,12 @@ from scipy.integrate import IntegrationWarning
 
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..results import Provenance, Result, frame
-from .validity import check_model, small_parameter_conditions
+from .validity import (
+    check_model,
+    horizon_of_validity,
+    no_impact_conditions,
+    small_parameter_conditions,
+)
 
 __all__ = ["Prediction", "predict", "predict_stationary", "transformed"]
 
@@ -164,13 +169,10 @@ class Prediction(Result):
 
 
 def _t_star(model, x1_path, t_path, kind) -> float:
-    """t* = 1/max(small sizes) (``kind="apriori"``: that only), and for the van der Pol form
-    the first time A1 reaches |Delta| on the slow path."""
+    """t* = 1/max(small sizes) (:func:`horizon_of_validity`), and for the van der Pol form the
+    first time A1 reaches |Delta| on the slow path."""
+    ts = horizon_of_validity(model)
     pv = model.values
-    sizes = [abs(pv[p.name]) for p in model.parameters if p.small and pv[p.name] != 0]
-    sizes += [1 - model.numeric_R(i) for i in range(len(model.stops))]
-    sizes = [x for x in sizes if x > 0]
-    ts = 1.0 / max(sizes) if sizes else math.inf
     if kind == "vdp" and "Delta" in pv and pv["Delta"] != 0:
         below = np.nonzero(x1_path[0] <= abs(pv["Delta"]))[0]
         if below.size:
@@ -219,7 +221,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
         model.check_state(s0, v0)
     except VibroImpactError as exc:
         raise SimulationError(str(exc)) from None
-    ts0 = _t_star(model, None, None, "apriori")
+    ts0 = horizon_of_validity(model)
     if float(t[-1]) - t0 > MAX_HORIZON_T_STAR * ts0:
         raise SimulationError(
             f"t[-1] - t0 = {float(t[-1]) - t0:g} is far beyond the horizon of validity "
@@ -360,8 +362,8 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             psi = zq
             ts = _t_star(model, yy[:-1], tt, "energy")
             valid = tr.validity(x1)
-    valid = [*valid, *_no_motion_conditions(model, tr, s0, v0),
-             *small_parameter_conditions(model)]
+    no_impacts = no_impact_conditions(model, s0, v0) if kind_of(tr) == "vdp" else []
+    valid = [*valid, *no_impacts, *small_parameter_conditions(model)]
     s = np.asarray(s, dtype=float)
     v = np.asarray(v, dtype=float)
     bad = ~(np.isfinite(s) & np.isfinite(v))
@@ -384,24 +386,6 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     return Prediction(t=t, s=s, v=v, x1=np.asarray(x1), x=np.asarray(x), phi=np.asarray(psi),
                       t_star=ts, validity=tuple(valid), status=status, message=msg,
                       provenance=prov, variables=tuple(sf.names))
-
-
-def _no_motion_conditions(model, tr, s0: float, v0: float) -> list[str]:
-    """Van der Pol form (one stop): the unperturbed motion s = r cos(t - t1) about s = 0 with
-    r = sqrt(s0^2 + v0^2) reaches the stop only if r >= the distance to it; otherwise there are
-    no impacts and the averaging theorem (which needs an amplitude >> |Delta|) does not apply."""
-    if kind_of(tr) != "vdp" or len(model.stops) != 1:
-        return []
-    r = math.hypot(s0, v0)
-    d = model.stop_position(0)
-    reach = -model.stops[0].sign * d  # lower stop at d: needs -r <= d; upper: r >= d
-    if r >= reach and r > 0:
-        return []
-    what = ("the initial state (s0, v0) = (0, 0) is at rest: no motion" if r == 0 else
-            f"the initial amplitude sqrt(s0^2 + v0^2) = {r:.4g} is below the distance "
-            f"{reach:.4g} to the stop")
-    return [f"{what}, no impacts: the averaging theorem does not apply (it needs an "
-            "amplitude >> |Delta| and impacts)"]
 
 
 def predict_stationary(model, result, t, *, t_impact: float = 0.0, which: int = -1):

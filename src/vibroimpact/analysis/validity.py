@@ -7,9 +7,12 @@ only when the declared small parameters and 1 - R are << 1; these helpers say so
 
 from __future__ import annotations
 
+import math
+
 from ..errors import SimulationError
 
-__all__ = ["SMALL_THRESHOLD", "check_model", "small_parameter_conditions"]
+__all__ = ["SMALL_THRESHOLD", "check_model", "small_parameter_conditions", "horizon_of_validity",
+           "no_impact_conditions"]
 
 #: a declared small parameter (Parameter.small, and 1 - R) above this is reported as not small
 SMALL_THRESHOLD = 0.2
@@ -54,3 +57,31 @@ def small_parameter_conditions(model, threshold: float = SMALL_THRESHOLD) -> lis
     return [f"{item} is not small (> {threshold:g}): the averaging theorem assumes "
             f"{', '.join(assumed)} << 1, so its O(eps) error bounds do not hold"
             for item in big]
+
+
+def horizon_of_validity(model) -> float:
+    """The a-priori horizon t* = 1 / max(|small parameters|, 1 - R) of the averaged theory
+    (times O(1/eps), Sec. 3.3); infinite when every small size vanishes (the elastic case)."""
+    vals = model.values
+    sizes = [abs(vals[p.name]) for p in model.parameters if p.small and vals[p.name] != 0]
+    sizes += [1 - model.numeric_R(i) for i in range(len(model.stops))]
+    sizes = [x for x in sizes if x > 0]
+    return 1.0 / max(sizes) if sizes else math.inf
+
+
+def no_impact_conditions(model, s0: float, v0: float) -> list[str]:
+    """One stop, van der Pol form: the unperturbed motion s = r cos(t - t1) about s = 0 with
+    r = sqrt(s0^2 + v0^2) reaches the stop only if r >= the distance to it; otherwise there are
+    no impacts and the averaging theorem (which needs an amplitude >> |Delta|) does not apply."""
+    if len(model.stops) != 1:
+        return []
+    r = math.hypot(s0, v0)
+    d = model.stop_position(0)
+    reach = -model.stops[0].sign * d  # lower stop at d: needs -r <= d; upper: r >= d
+    if r >= reach and r > 0:
+        return []
+    what = ("the initial state (s0, v0) = (0, 0) is at rest: no motion" if r == 0 else
+            f"the initial amplitude sqrt(s0^2 + v0^2) = {r:.4g} is below the distance "
+            f"{reach:.4g} to the stop")
+    return [f"{what}, no impacts: the averaging theorem does not apply (it needs an "
+            "amplitude >> |Delta| and impacts)"]
