@@ -235,3 +235,74 @@ def test_energy_form_from_below_the_grazing_energy_is_refused_at_once():
                                                  r"energy V\(stop\) = 1.2337"):
         predict(m, 0.5, 0.5, np.linspace(0.0, 10.0, 11))
     assert time.perf_counter() - t0 < 10
+
+
+# ---------------------------------------------------------------- the energy form at order 2
+@pytest.mark.parametrize("params, v0", [
+    (dict(h1=-0.15), 5.0),   # E = 30.84, above the loose box [1.345, 22.34] of the standard form
+    ({}, 1.02),              # E = 1.28, just above the grazing energy pi^2/8 = 1.2337
+])
+def test_energy_form_order_two_predicts_every_impacting_state(params, v0):
+    # (was: "outside the domain" refused these states; only the grazing energy bounds the form)
+    m = vi.model("friction-clearance", **params)
+    t = np.linspace(0.0, 20.0, 401)
+    sim = vi.simulate(m, 0.0, v0, 20.0)
+    p2 = predict(m, 0.0, v0, t, order=2)
+    assert np.all(np.isfinite(p2.s)) and np.all(np.isfinite(p2.v))
+    e1 = compare(predict(m, 0.0, v0, t, order=1), sim).s_max_error
+    e2 = compare(p2, sim).s_max_error
+    # simulation reference; measured ratios ~ 9 and 13: the second order is an improvement
+    assert e2 < e1 / 5
+
+
+def test_energy_form_order_two_leaving_its_domain_ends_at_once():
+    import time
+
+    # damping wins: the energy decays to the grazing energy (as in the order-1 test above);
+    # the numeric order-2 flow is NaN below it (was: solve_ivp shrank its step against NaN
+    # for minutes, each evaluation a quadrature near grazing)
+    m = vi.model("friction-clearance", h1=0.02, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
+    t = np.linspace(0.0, 100.0, 2001)
+    start = time.perf_counter()
+    p = predict(m, 0.0, 1.6, t, order=2)
+    assert time.perf_counter() - start < 120
+    assert any("energy fell to the grazing energy" in c for c in p.validity)
+    sim = vi.simulate(m, 0.0, 1.6, 100.0)
+    t_nan = t[np.argmax(np.isnan(p.s))]
+    assert abs(t_nan - sim.impacts.t[-1]) < np.pi / 2
+    assert np.all(np.isfinite(p.s[t < sim.impacts.t[-1] - np.pi]))
+
+
+def test_energy_form_time_integral_against_adaptive_quadrature():
+    # t(z) = t0 + int rate(x(z), z) dz of the order-2 prediction (Chebyshev interpolant between
+    # impacts) against scipy.integrate.quad of the same integrand, x(z) = to_x(x1(z), z) with
+    # x1 from an independent tight solve_ivp. The interpolant's end nodes sit on the jumps: taken
+    # on the far side they gave 1.4e-5 .. 2.7e-5 per half period (4e-4 at t = 20).
+    from scipy.integrate import quad, solve_ivp
+
+    from vibroimpact.analysis import transformed
+    from vibroimpact.averaging import average
+
+    m = vi.model("friction-clearance")
+    t = np.linspace(0.0, 20.0, 11)
+    p = predict(m, 0.0, 2.0, t, order=2)
+    tr = transformed(m, 2)
+    sl = average(tr.standard_form, 2)
+    vals = {s.name: float(m.values[s.name]) for s in sl.parameters}
+    pv = [vals[s.name] for s in sl.parameters]
+    fn = sl.lambdify()
+    x0, z0 = tr.from_original(0.0, 0.0, 2.0)
+    x10 = sl.initial_condition(x0, z0, params=vals)
+    sol = solve_ivp(lambda z, y: fn(z, y, 1.0, *pv), (z0, p.phi[-1]), x10, method="DOP853",
+                    rtol=1e-13, atol=1e-14, dense_output=True)
+
+    def rate(z):
+        x = sl.to_x(sol.sol(z).reshape(-1, 1), np.array([z]), params=vals)
+        return float(np.ravel(tr.rate(x, np.array([z])))[0])
+
+    jumps = -np.pi / 2 + np.pi * np.arange(1, 64)
+    pts = np.unique(np.concatenate([[z0], jumps[(jumps > z0) & (jumps < p.phi[-1])], p.phi]))
+    pieces = [quad(rate, a, b, epsabs=1e-14, epsrel=1e-13, limit=200)[0]
+              for a, b in zip(pts[:-1], pts[1:], strict=True)]
+    t_ref = np.concatenate([[0.0], np.cumsum(pieces)])[np.searchsorted(pts, p.phi)]
+    assert np.max(np.abs(t_ref - p.t)) < 1e-10

@@ -78,6 +78,10 @@ def kind_of(tr) -> str:
 
 
 # ---------------------------------------------------------------------------- prediction
+class _LeftDomain(Exception):
+    """The slow flow was evaluated outside its domain (below the grazing energy)."""
+
+
 @dataclass(frozen=True)
 class Prediction(Result):
     """An approximate time history s(t), s'(t) from the slow flow of a given order.
@@ -243,19 +247,6 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                 f"{float(np.ravel(x0)[0]):.6g}, not above the grazing energy V(stop) = "
                 f"{v_stop:.6g}: the motion does not reach the stops (no impacts), where the "
                 "energy slow flow (Eq. 54) does not apply; use vibroimpact.simulate")
-    if order > 1 and sl.numeric:
-        # the quadratures of a numeric slow flow are defined on the declared domain only
-        bounds = {str(k): r for k, r in sf.domain}
-        for name, xv in zip(sf.names, np.ravel(x0), strict=True):
-            lo, hi = bounds.get(name, (None, None))
-            if (lo is not None and xv < lo) or (hi is not None and xv > hi):
-                rng = (f"[{-math.inf if lo is None else lo:.6g}, "
-                       f"{math.inf if hi is None else hi:.6g}]")
-                raise SimulationError(
-                    f"the initial state (s0, v0) = ({s0:g}, {v0:g}) gives {name} = {xv:.6g}, "
-                    f"outside the domain {rng} of the order-{order} slow flow "
-                    "(near grazing or no impacts: the averaged theory does not hold there); "
-                    "use order=1 or vibroimpact.simulate")
     x10 = sl.initial_condition(x0, phi0, params=params) if order > 1 and sl.u else x0
     fn = sl.lambdify()
     pvec = sl._param_args(params)
@@ -304,19 +295,36 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             y, tc, z = np.asarray(x10, dtype=float), t0, phi0
             edge = -np.pi / 2 + np.pi * (np.floor((z + np.pi / 2) / np.pi) + 1)
             def slow(zz, yy):
+                # below the grazing energy the slow flow is undefined (NaN, or an error from a
+                # closed form); a step that reaches there ends the prediction at once, instead
+                # of solve_ivp shrinking its step against NaN (each evaluation of a numeric
+                # flow near grazing is a costly quadrature)
                 try:
-                    return fn(zz, yy, 1.0, *pvec)
-                except (ValueError, ZeroDivisionError):  # below the impacting energy
-                    return np.full(len(yy), np.nan)
+                    out = fn(zz, yy, 1.0, *pvec)
+                except (ValueError, ZeroDivisionError):
+                    raise _LeftDomain from None
+                if not np.all(np.isfinite(out)):
+                    raise _LeftDomain
+                return out
 
             left_domain = False
             while tc < t[-1]:
-                sol = solve_ivp(slow, (z, edge), y, method="DOP853", rtol=rtol, atol=1e-12,
-                                dense_output=True)
-                if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+                try:
+                    slow(z, y)  # finite at the start of the segment, else solve_ivp stalls
+                    sol = solve_ivp(slow, (z, edge), y, method="DOP853", rtol=rtol,
+                                    atol=1e-12, dense_output=True)
+                except _LeftDomain:
+                    sol = None
+                if sol is None or not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
                     left_domain = True  # the slow flow left its domain: NaN from here on
                     break
+                # the end nodes sit on the jumps, where to_x takes u on the far side of the
+                # rounded jump phase (phi reduced modulo 2 pi): evaluate the rate a few ulps
+                # inside, the one-sided limits of this segment (the shift changes the rate by
+                # O(1e-14), far below the accuracy of the interpolant)
                 zn = z + (edge - z) * nodes
+                inside = 64 * np.spacing(max(abs(edge), 2 * np.pi))
+                zn[0], zn[-1] = z + inside, edge - inside
                 x1n = sol.sol(zn)
                 xn = sl.to_x(x1n, zn, params=params) if order > 1 and sl.u else x1n
                 rn = np.asarray(tr.rate(xn, zn), dtype=float).reshape(-1)
