@@ -306,3 +306,28 @@ def test_energy_form_time_integral_against_adaptive_quadrature():
               for a, b in zip(pts[:-1], pts[1:], strict=True)]
     t_ref = np.concatenate([[0.0], np.cumsum(pieces)])[np.searchsorted(pts, p.phi)]
     assert np.max(np.abs(t_ref - p.t)) < 1e-10
+    # the slow variable and the near-identity map (interpolated in E) against the flow itself
+    np.testing.assert_allclose(p.x1, sol.sol(p.phi), rtol=1e-9)
+    np.testing.assert_allclose(p.x, sl.to_x(p.x1, p.phi, params=vals), rtol=1e-12)
+
+
+@pytest.mark.parametrize("params, v0, T", [
+    (dict(h1=-0.15), 5.0, 20.0),                                   # E grows 30.8 -> 43.7
+    (dict(h1=0.02, R=0.99, h2=0.0, h3=0.0, Delta=1.0), 1.6, 40.0),  # decays to grazing
+])
+def test_energy_form_interpolated_flow_equals_the_flow_itself(monkeypatch, params, v0, T):
+    import importlib
+
+    # the numeric order-2 flow of one slow variable is interpolated in E (Chebyshev, rebuilt
+    # as E leaves its interval); without it every evaluation is a quadrature
+    mod = importlib.import_module("vibroimpact.analysis.predict")
+    m = vi.model("friction-clearance", **params)
+    t = np.linspace(0.0, T, 201)
+    fast = predict(m, 0.0, v0, t, order=2)
+    monkeypatch.setattr(mod, "CHEB_DEGREES", ())  # no interpolant: the flow itself
+    slow = predict(m, 0.0, v0, t, order=2)
+    assert abs(fast.x1[0, -1] - fast.x1[0, 0]) > 0.3 * fast.x1[0, 0] or np.isnan(slow.s[-1])
+    np.testing.assert_array_equal(np.isnan(fast.s), np.isnan(slow.s))
+    np.testing.assert_allclose(fast.x, slow.x, rtol=1e-11)
+    np.testing.assert_allclose(fast.s, slow.s, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fast.v, slow.v, rtol=0, atol=1e-10)

@@ -82,6 +82,116 @@ class _LeftDomain(Exception):
     """The slow flow was evaluated outside its domain (below the grazing energy)."""
 
 
+class _OutOfRange(Exception):
+    """The slow variable left the interval of a :class:`_ScalarFlow`."""
+
+
+#: trailing Chebyshev coefficients of a :class:`_ScalarFlow` below this (relative) are round-off
+CHEB_TOL = 1e-13
+
+#: degrees tried for a :class:`_ScalarFlow` (Lobatto nodes of one are among the next one's)
+CHEB_DEGREES = (8, 16, 32, 64, 128)
+
+
+class _ScalarFlow:
+    """A numeric slow flow of one slow variable (the energy form) as Chebyshev interpolants
+    in that variable on ``[lo, hi]``: the rate E' = sum_k E_k(E) and the near-identity part
+    u(E, z) of the map x = x1 + u (Eq. 59), from Lobatto nodes in E.
+
+    Each value of E costs the numeric backend a quadrature over the whole period; both E' and
+    u (at every z) are analytic in E above the grazing energy, so a few nodes, the degree
+    doubled until the trailing coefficients are round-off, replace one quadrature per
+    evaluation (thousands per prediction) by one per node. ``ok`` is False when no degree up
+    to the last of :data:`CHEB_DEGREES` reaches :data:`CHEB_TOL` (near grazing, where E' has
+    a square-root singularity) or a node is outside the domain (NaN): use the flow directly.
+    """
+
+    def __init__(self, sl, fn, pvec, params, lo: float, hi: float, order: int):
+        self.sl, self.params, self.lo, self.hi = sl, params, float(lo), float(hi)
+        self.near = order > 1 and bool(sl.u)
+        probe = np.linspace(-np.pi / 2, 3 * np.pi / 2, 41)[:-1]  # z over one period
+        self.ok = False
+        self._rows: dict = {}
+        for n in CHEB_DEGREES:
+            y = np.cos(np.pi * (np.arange(n + 1) / n))  # Lobatto nodes in [-1, 1], nested
+            e = 0.5 * (self.lo + self.hi) + 0.5 * (self.hi - self.lo) * y
+            f = np.array([np.ravel(fn(0.0, np.array([ej]), 1.0, *pvec))[0] for ej in e])
+            cols = [f]
+            if self.near:
+                cols += list(self._u_rows(e, probe).T)
+            vals = np.array(cols).T  # (n + 1, columns)
+            if not np.all(np.isfinite(vals)):
+                return
+            c = np.polynomial.chebyshev.chebfit(y, vals, n)
+            scale = np.maximum(np.max(np.abs(vals), axis=0), abs(self.hi))
+            scale[0] = max(np.max(np.abs(f)), 1e-300)
+            if np.all(np.max(np.abs(c[-4:]), axis=0) <= CHEB_TOL * scale):
+                break
+        else:
+            return
+        self.ok = True
+        self.nodes, self.f = e, f
+        w = np.ones(n + 1)
+        w[1::2] = -1.0
+        w[0] *= 0.5
+        w[-1] *= 0.5
+        self.w = w
+
+    def _u_rows(self, e, z):
+        """u(e_j, z) for every node e_j: shape (len(e), len(z))."""
+        z = np.asarray(z, dtype=float)
+        x1 = np.repeat(e, z.size)[None, :]  # one to_x call: its fixed cost once
+        x = self.sl.to_x(x1, np.tile(z, len(e)), params=self.params)
+        return (x - x1).reshape(len(e), z.size)
+
+    def _weights(self, x):
+        """Barycentric weights (rows: points x) of the interpolant in E (Berrut & Trefethen)."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        if not np.all(np.isfinite(x)):
+            raise _LeftDomain
+        slack = 1e-12 * abs(self.hi)
+        if np.any(x < self.lo - slack) or np.any(x > self.hi + slack):
+            raise _OutOfRange(float(np.min(x)), float(np.max(x)))
+        d = x[:, None] - self.nodes[None, :]
+        hit = d == 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            W = self.w[None, :] / d
+        rows = hit.any(axis=1)
+        W[rows] = hit[rows].astype(float)
+        return W / W.sum(axis=1, keepdims=True)
+
+    def rate(self, y):
+        """dE/dz at E = y[0] (shape (1,), as the slow flow's right-hand side)."""
+        e = float(y[0])
+        if not math.isfinite(e):
+            raise _LeftDomain
+        if not self.lo - 1e-12 * abs(self.hi) <= e <= self.hi + 1e-12 * abs(self.hi):
+            raise _OutOfRange(e, e)
+        d = e - self.nodes
+        hit = np.flatnonzero(d == 0.0)
+        if hit.size:
+            return self.f[hit[:1]]
+        q = self.w / d
+        return np.array([q @ self.f / q.sum()])
+
+    def to_x(self, x1, z, key=None):
+        """x = x1 + u(x1, z) at the points (x1[0, k], z[k]).
+
+        u is 2 pi-periodic in z: points z that are the same modulo 2 pi as at an earlier call
+        with the same ``key`` reuse its values u(e_j, z) at the nodes (the Lobatto nodes of
+        the half periods between impacts)."""
+        x1 = np.asarray(x1, dtype=float)
+        if not self.near:
+            return x1
+        W = self._weights(x1[0])  # (points, nodes)
+        U = self._rows.get(key) if key is not None else None
+        if U is None:
+            U = self._u_rows(self.nodes, z)  # (nodes, points)
+            if key is not None:
+                self._rows[key] = U
+        return x1 + np.einsum("pj,jp->p", W, U)[None, :]
+
+
 @dataclass(frozen=True)
 class Prediction(Result):
     """An approximate time history s(t), s'(t) from the slow flow of a given order.
@@ -172,6 +282,34 @@ class Prediction(Result):
         return frame(cols)
 
 
+def _flow_around(sl, fn, pvec, params, e, direction, width, floor, order):
+    """A :class:`_ScalarFlow` from ``e`` over ``width`` in the ``direction`` the energy
+    drifts (a margin of 5 % behind), kept above halfway from ``floor`` (the grazing energy,
+    where the flow has a square-root singularity: the degree stays moderate); None where it
+    cannot be built."""
+    if direction >= 0:
+        lo, hi = e - 0.05 * width, e + width
+    else:
+        lo, hi = e - width, e + 0.05 * width
+    lo = max(lo, 0.5 * (e + floor))
+    flow = _ScalarFlow(sl, fn, pvec, params, lo, hi, order)
+    return flow if flow.ok else None
+
+
+def _initial_flow(sl, fn, pvec, params, tr, x0, phi0, e0, floor, horizon, order):
+    """The :func:`_flow_around` the initial energy ``e0``, as wide as the first-order drift
+    over ``horizon`` (dE/dz at e0 times the phase span horizon / (dt/dz))."""
+    try:
+        f0 = float(np.ravel(fn(phi0, np.array([e0]), 1.0, *pvec))[0])
+        dz = horizon / float(np.ravel(tr.rate(np.reshape(x0, (-1, 1)), np.array([phi0])))[0])
+    except (ValueError, ZeroDivisionError):
+        return None
+    if not (math.isfinite(f0) and math.isfinite(dz)):
+        return None
+    width = max(abs(f0 * dz), 1e-6 * abs(e0))
+    return _flow_around(sl, fn, pvec, params, e0, f0, width, floor, order)
+
+
 def _t_star(model, x1_path, t_path, kind) -> float:
     """t* = 1/max(small sizes) (:func:`horizon_of_validity`), and for the van der Pol form the
     first time A1 reaches |Delta| on the slow path."""
@@ -238,6 +376,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
     sl = average(sf, order)
     params = {s.name: float(model.values[s.name]) for s in sl.parameters}
     x0, phi0 = tr.from_original(t0, s0, v0)
+    v_stop = -math.inf
     if kind_of(tr) == "energy":
         v_stop = float(sp.sympify(tr.details["V_stop"]).xreplace(
             {p.symbol: float(model.values[p.name]) for p in model.parameters}))
@@ -294,11 +433,20 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             zs, ys = [], []
             y, tc, z = np.asarray(x10, dtype=float), t0, phi0
             edge = -np.pi / 2 + np.pi * (np.floor((z + np.pi / 2) / np.pi) + 1)
+            # a numeric flow of one slow variable: Chebyshev interpolants in E (one
+            # quadrature per node), else every evaluation a quadrature
+            flow = None
+            if order > 1 and sl.numeric and kind_of(tr) == "energy" and len(x10) == 1:
+                flow = _initial_flow(sl, fn, pvec, params, tr, x0, phi0, x10[0], v_stop,
+                                     float(t[-1]) - t0, order)
+
             def slow(zz, yy):
                 # below the grazing energy the slow flow is undefined (NaN, or an error from a
                 # closed form); a step that reaches there ends the prediction at once, instead
                 # of solve_ivp shrinking its step against NaN (each evaluation of a numeric
                 # flow near grazing is a costly quadrature)
+                if flow is not None:
+                    return flow.rate(yy)
                 try:
                     out = fn(zz, yy, 1.0, *pvec)
                 except (ValueError, ZeroDivisionError):
@@ -307,31 +455,54 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                     raise _LeftDomain
                 return out
 
+            def to_x(x1, zz, key=None):
+                if flow is not None:
+                    return flow.to_x(x1, zz, key)
+                return sl.to_x(x1, zz, params=params) if order > 1 and sl.u else x1
+
             left_domain = False
             while tc < t[-1]:
                 try:
                     slow(z, y)  # finite at the start of the segment, else solve_ivp stalls
                     sol = solve_ivp(slow, (z, edge), y, method="DOP853", rtol=rtol,
                                     atol=1e-12, dense_output=True)
+                    if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+                        raise _LeftDomain
+                    # the end nodes sit on the jumps, where to_x takes u on the far side of
+                    # the rounded jump phase (phi reduced modulo 2 pi): evaluate the rate a
+                    # few ulps inside, the one-sided limits of this segment (the shift changes
+                    # the rate by O(1e-14), far below the accuracy of the interpolant)
+                    zn = z + (edge - z) * nodes
+                    inside = 64 * np.spacing(max(abs(edge), 2 * np.pi))
+                    zn[0], zn[-1] = z + inside, edge - inside
+                    x1n = sol.sol(zn)
+                    # a whole half period: the nodes are those of the one before the last
+                    # (modulo 2 pi), key the parity of the impact at its start
+                    full = abs(edge - z - np.pi) < 1e-9
+                    xn = to_x(x1n, zn, round((z + np.pi / 2) / np.pi) % 2 if full else None)
+                except _OutOfRange as out:
+                    # a new interpolant from this segment's start, towards the value that left
+                    # the old one and twice as wide; where it cannot reach that value (near
+                    # grazing) the flow itself from here on
+                    e = float(y[0])
+                    far = out.args[1] if out.args[1] > flow.hi else out.args[0]
+                    width = max(2 * (flow.hi - flow.lo), 2 * abs(far - e))
+                    flow = _flow_around(sl, fn, pvec, params, e, far - e, width, v_stop, order)
+                    if flow is not None and not flow.lo <= far <= flow.hi:
+                        flow = None
+                    continue  # the segment again
                 except _LeftDomain:
-                    sol = None
-                if sol is None or not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
                     left_domain = True  # the slow flow left its domain: NaN from here on
                     break
-                # the end nodes sit on the jumps, where to_x takes u on the far side of the
-                # rounded jump phase (phi reduced modulo 2 pi): evaluate the rate a few ulps
-                # inside, the one-sided limits of this segment (the shift changes the rate by
-                # O(1e-14), far below the accuracy of the interpolant)
-                zn = z + (edge - z) * nodes
-                inside = 64 * np.spacing(max(abs(edge), 2 * np.pi))
-                zn[0], zn[-1] = z + inside, edge - inside
-                x1n = sol.sol(zn)
-                xn = sl.to_x(x1n, zn, params=params) if order > 1 and sl.u else x1n
                 rn = np.asarray(tr.rate(xn, zn), dtype=float).reshape(-1)
                 rate_c = np.polynomial.Chebyshev.fit(zn, rn, N_CHEB - 1, domain=[z, edge])
                 T_c = rate_c.integ(lbnd=z)
                 t_hi = tc + float(T_c(edge))
-                pieces.append((z, edge, tc, t_hi, sol.sol, T_c, rate_c))
+                # with the interpolated flow, x(z) between impacts is as smooth as the rate:
+                # its interpolant at the same nodes gives x at the output times
+                x_c = ([np.polynomial.Chebyshev.fit(zn, xi, N_CHEB - 1, domain=[z, edge])
+                        for xi in xn] if flow is not None and flow.near else None)
+                pieces.append((z, edge, tc, t_hi, sol.sol, T_c, rate_c, x_c))
                 zz = np.linspace(z, edge, 65)
                 zs.append(zz)
                 ys.append(np.vstack([sol.sol(zz), tc + T_c(zz)]))
@@ -350,18 +521,23 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
             tt = yy[-1]
             # invert t(z) on each piece by Newton (dt/dz = rate), from linear interpolation
             t_his = np.array([pc[3] for pc in pieces])
-            which = np.minimum(np.searchsorted(t_his, t), len(pieces) - 1)
+            # (an output time on an impact: the piece after it, right-continuous as to_x)
+            which = np.minimum(np.searchsorted(t_his, t, side="right"), len(pieces) - 1)
             zq = np.interp(t, tt, zz)
             x1 = np.empty((len(x10), len(t)))
+            x = np.empty_like(x1) if all(pc[7] is not None for pc in pieces) else None
             for k in np.unique(which):
-                z_lo, z_hi, t_lo, _, dense, T_c, rate_c = pieces[k]
+                z_lo, z_hi, t_lo, _, dense, T_c, rate_c, x_c = pieces[k]
                 sel = which == k
                 zk = np.clip(zq[sel], z_lo, z_hi)
                 for _ in range(8):
                     zk = np.clip(zk - (t_lo + T_c(zk) - t[sel]) / rate_c(zk), z_lo, z_hi)
                 zq[sel] = zk
                 x1[:, sel] = dense(zk)
-            x = sl.to_x(x1, zq, params=params) if order > 1 and sl.u else x1
+                if x is not None:
+                    x[:, sel] = np.array([xc(zk) for xc in x_c])
+            if x is None:
+                x = sl.to_x(x1, zq, params=params) if order > 1 and sl.u else x1
             _, s, v = tr.to_original(x, zq)
             if left_domain:
                 beyond = t > tc
