@@ -3,7 +3,7 @@
 ``compare(prediction, trajectory)`` evaluates the simulated motion at the prediction's times and
 returns the error norms of the displacement (max and RMS over ``[t0, horizon]``) and of the
 velocity. The velocity jumps at every impact and a prediction places the impacts with an O(eps)
-timing error, so its max-norm is O(1) near the impacts by construction; ``v_err_max_away`` is
+timing error, so its max-norm is O(1) near the impacts by construction; ``v_away_max_error`` is
 the max over the times farther than ``guard`` from every simulated impact (the comparison the
 paper makes by eye in Fig. 6).
 

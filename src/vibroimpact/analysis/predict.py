@@ -297,8 +297,8 @@ def _flow_around(sl, fn, pvec, params, e, direction, width, floor, order):
 
 
 def _initial_flow(sl, fn, pvec, params, tr, x0, phi0, e0, floor, horizon, order):
-    """The :func:`_flow_around` the initial energy ``e0``, as wide as the first-order drift
-    over ``horizon`` (dE/dz at e0 times the phase span horizon / (dt/dz))."""
+    """The flow (:func:`_flow_around`) from the initial energy ``e0``, as wide as the drift
+    over ``horizon`` at the initial rates (dE/dz at e0 times the phase span horizon / dt/dz)."""
     try:
         f0 = float(np.ravel(fn(phi0, np.array([e0]), 1.0, *pvec))[0])
         dz = horizon / float(np.ravel(tr.rate(np.reshape(x0, (-1, 1)), np.array([phi0])))[0])
@@ -476,8 +476,8 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                     inside = 64 * np.spacing(max(abs(edge), 2 * np.pi))
                     zn[0], zn[-1] = z + inside, edge - inside
                     x1n = sol.sol(zn)
-                    # a whole half period: the nodes are those of the one before the last
-                    # (modulo 2 pi), key the parity of the impact at its start
+                    # a whole half period has the nodes of the one two before it, modulo 2 pi:
+                    # key the parity of the impact at its start
                     full = abs(edge - z - np.pi) < 1e-9
                     xn = to_x(x1n, zn, round((z + np.pi / 2) / np.pi) % 2 if full else None)
                 except _OutOfRange as out:
