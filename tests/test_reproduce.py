@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
 
+from vibroimpact.cli import main
 from vibroimpact.errors import VibroImpactError
-from vibroimpact.figures import keys, reproduce
+from vibroimpact.figures import ReproduceResult, keys, reproduce
 
 
 def test_reproduce_two_figures(tmp_path):
-    files = reproduce(tmp_path, ["8", "fig1"], progress=False)
+    res = reproduce(tmp_path, ["8", "fig1"], progress=False)
+    assert isinstance(res, ReproduceResult) and res.status == "ok"
+    files = res.files
     names = [p.name for p in files]
     assert names == ["fig1.csv", "fig1.png", "fig1.svg", "fig8.csv", "fig8.png", "fig8.svg",
                      "report.md"]
@@ -23,6 +27,20 @@ def test_reproduce_two_figures(tmp_path):
     assert "Errata" in rep and "Eq. (79)" in rep
     header = (tmp_path / "fig8.csv").read_text().splitlines()[0]
     assert header == "t,s,v,z,zdot"
+    assert [r.key for r in res.figures] == ["fig1", "fig8"]
+    assert list(res.to_frame().key) == ["fig1", "fig8"]
+    assert set(res.timings["fig8"]) == {"compute", "plot"}
+
+
+def test_reproduce_json_is_to_dict(tmp_path, capsys):
+    assert main(["reproduce", "fig1", "--out", str(tmp_path), "--no-progress", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert list(d)[:4] == ["type", "status", "message", "provenance"]
+    assert d["type"] == "ReproduceResult"
+    assert [f["key"] for f in d["figures"]] == ["fig1"]
+    assert d["figures"][0]["numbers"]["max_err"] < 1e-10
+    assert sorted(d["files"]) == sorted(str(tmp_path / n) for n in
+                                        ("fig1.csv", "fig1.png", "fig1.svg", "report.md"))
 
 
 def test_unknown_figure(tmp_path):
@@ -34,7 +52,7 @@ def test_unknown_figure(tmp_path):
 @pytest.mark.ci
 def test_reproduce_everything_within_two_minutes(tmp_path):
     t0 = time.perf_counter()
-    files = reproduce(tmp_path, progress=False)
+    files = reproduce(tmp_path, progress=False).files
     elapsed = time.perf_counter() - t0
     assert elapsed < 120, elapsed
     for k in keys():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._json import dumps
 from .common import EXIT_OK
 
 
@@ -19,6 +20,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--only", action="append", metavar="FIG",
                    help="same as the positional FIG (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true",
+                   help="print the result (files, per-figure status, times, tables) as JSON")
 
 
 def run(args) -> int:
@@ -26,7 +29,10 @@ def run(args) -> int:
 
     figs = [*args.figures, *(args.only or [])]
     command = "vibroimpact reproduce " + " ".join([*figs, "--out", args.out])
-    files = reproduce(args.out, figs or None, progress=not args.no_progress, command=command)
-    for f in files:
-        print(f)
+    res = reproduce(args.out, figs or None, progress=not args.no_progress, command=command)
+    if args.json:
+        print(dumps(res.to_dict(), indent=2))
+    else:
+        for f in res.files:
+            print(f)
     return EXIT_OK

@@ -6,11 +6,60 @@ import math
 import sys
 import time
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from ..results import Provenance, Result, frame
 from .registry import FigureResult, get, keys
 
-__all__ = ["reproduce", "render_report"]
+__all__ = ["ReproduceResult", "reproduce", "render_report"]
+
+
+@dataclass(frozen=True, eq=False)
+class ReproduceResult(Result):
+    """What :func:`reproduce` wrote, and the figures' results.
+
+    Attributes
+    ----------
+    out_dir : Path
+    files : list of Path
+        Every file written, in order (per figure: its CSV files, PNG, SVG; last report.md).
+    figures : list of FigureResult
+    timings : dict
+        Figure key -> ``{"compute": seconds, "plot": seconds}``.
+    status : str
+        ``"ok"``, or ``"warning"`` when a figure's status is not ``"ok"``.
+    message : str
+    provenance : Provenance
+    """
+
+    out_dir: Path
+    files: list
+    figures: list
+    timings: dict
+    status: str = "ok"
+    message: str = ""
+    provenance: Provenance = field(default_factory=Provenance)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON: the files written and, per figure, its status, times, report table and
+        headline numbers (the data tables are the CSV files)."""
+        from .._json import jsonable
+
+        return {**self._base_dict(), "out_dir": str(self.out_dir),
+                "files": [str(p) for p in self.files],
+                "figures": [{"key": r.key, "title": r.title, "status": r.status,
+                             "message": r.message, "seconds": self.timings[r.key],
+                             "table": jsonable(r.table), "numbers": jsonable(r.numbers)}
+                            for r in self.figures]}
+
+    def to_frame(self):
+        """One row per figure: key, title, status, compute and plot seconds, message."""
+        return frame([{"key": r.key, "title": r.title, "status": r.status,
+                       "compute_seconds": self.timings[r.key]["compute"],
+                       "plot_seconds": self.timings[r.key]["plot"], "message": r.message}
+                      for r in self.figures])
 
 
 def _fmt(v) -> str:
@@ -41,9 +90,12 @@ def _errata_titles() -> list[str]:
             for line in text.splitlines() if line.startswith("## ")]
 
 
-def render_report(results: list[FigureResult], timings: dict[str, float],
+def render_report(results: list[FigureResult], timings: dict[str, dict],
                   command: str) -> str:
-    """The Markdown report: a section per figure, then the errata."""
+    """The Markdown report: a section per figure, then the errata.
+
+    ``timings`` maps a figure key to ``{"compute": seconds, "plot": seconds}``.
+    """
     from .._version import __version__
 
     lines = ["# Thomsen & Fidlin (2008) reproduced", "",
@@ -55,11 +107,14 @@ def render_report(results: list[FigureResult], timings: dict[str, float],
         spec = get(r.key)
         lines += [f"## {r.key.replace('fig', 'Fig. ')}: {spec.title}", "",
                   f"![{r.key}]({r.key}.png)  ", f"Files: `{r.key}.png`, `{r.key}.svg`, "
-                  + ", ".join(f"`{n}.csv`" for n in r.data) + f" ({timings[r.key]:.1f} s)", ""]
+                  + ", ".join(f"`{n}.csv`" for n in r.data)
+                  + f" (compute {timings[r.key]['compute']:.1f} s, plot "
+                  f"{timings[r.key]['plot']:.1f} s)", "",
+                  f"Status: `{r.status}`: {r.message}", ""]
         lines += ["Parameters: " + "; ".join(
             f"{k}: {v}" if not isinstance(v, dict) else
             f"{k} " + ", ".join(f"{a} = {_fmt(b)}" for a, b in v.items())
-            for k, v in r.params.items()), ""]
+            for k, v in r.parameters.items()), ""]
         lines += _table(r.table) + [""]
         if r.conventions:
             lines += ["Conventions:", ""] + [f"- {c}" for c in r.conventions] + [""]
@@ -73,7 +128,7 @@ def render_report(results: list[FigureResult], timings: dict[str, float],
 
 
 def reproduce(out_dir, figures: Iterable[str] | None = None, *, progress: bool = True,
-              command: str = "vibroimpact reproduce") -> list[Path]:
+              command: str = "vibroimpact reproduce") -> ReproduceResult:
     """Regenerate the paper's figures into ``out_dir``.
 
     Writes ``<key>.png``, ``<key>.svg``, the CSV data of each figure and ``report.md``.
@@ -85,11 +140,12 @@ def reproduce(out_dir, figures: Iterable[str] | None = None, *, progress: bool =
         Keys (``"fig3"`` or ``"3"``); default all registered figures.
     progress : bool
         tqdm progress bar on stderr.
+    command : str
+        The command line quoted in the report.
 
     Returns
     -------
-    list of Path
-        The files written.
+    ReproduceResult
     """
     from tqdm import tqdm
 
@@ -103,24 +159,34 @@ def reproduce(out_dir, figures: Iterable[str] | None = None, *, progress: bool =
               disable=not progress) as bar:
         for key in wanted:
             bar.set_postfix_str(key)
+            spec = get(key)
             t0 = time.perf_counter()
 
             def tick(text, _bar=bar):
                 _bar.set_postfix_str(text)
 
-            res = get(key).func(progress=tick)
+            res = spec.compute(progress=tick)
+            t1 = time.perf_counter()
             for name, df in res.data.items():
                 p = out / f"{name}.csv"
                 df.to_csv(p, index=False)
                 written.append(p)
+            fig = spec.plot(res)
             for ext in ("png", "svg"):
                 p = out / f"{key}.{ext}"
-                res.figure.savefig(p, dpi=120)
+                fig.savefig(p, dpi=120)
                 written.append(p)
-            timings[key] = time.perf_counter() - t0
+            timings[key] = {"compute": t1 - t0, "plot": time.perf_counter() - t1}
             results.append(res)
             bar.update(1)
     rep = out / "report.md"
     rep.write_text(render_report(results, timings, command))
     written.append(rep)
-    return written
+    bad = [r.key for r in results if r.status != "ok"]
+    total = sum(sum(t.values()) for t in timings.values())
+    msg = (f"{len(results)} figure(s) and report.md written to {out} in {total:.1f} s"
+           + (f"; warnings in {', '.join(bad)} (see their messages)" if bad else ""))
+    return ReproduceResult(out, written, results, timings, status="warning" if bad else "ok",
+                           message=msg,
+                           provenance=Provenance.of(None, method="reproduce",
+                                                    options={"figures": wanted}))
