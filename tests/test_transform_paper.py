@@ -1,8 +1,8 @@
 """The transformed systems derived from the catalogue models equal the paper's.
 
 References (Thomsen & Fidlin, JSV 311, 2008), typed in below with their equation numbers and
-read after /work/shared/paper/READING-NOTES.md (OCR "A/A" is Delta/A in Eq. 17, 37, 71; the line
-"theta' = -(1 - R)A-" of Eq. 37 is the jump A+ - A- = -(1 - R)A-).  The derivation in
+read through the artefacts of the paper's OCR text (OCR "A/A" is Delta/A in Eq. 17, 37, 71; the
+line "theta' = -(1 - R)A-" of Eq. 37 is the jump A+ - A- = -(1 - R)A-).  The derivation in
 vibroimpact.transform starts from the model's F and stops only; nothing below is fed into it.
 """
 
