@@ -33,10 +33,17 @@ def tick(progress, text):
         progress(text)
 
 
-def worst_status(*statuses) -> str:
-    """``"ok"`` if every status is ``"ok"`` (a prediction) or ``"done"`` (a simulation that
-    reached its end), else ``"warning"``."""
-    return "ok" if all(s in ("ok", "done") for s in statuses) else "warning"
+def checked(message: str, **results) -> tuple[str, str]:
+    """(status, message) of a figure from its predictions and simulations, by label.
+
+    ``"ok"`` if every result's status is ``"ok"`` (a prediction) or ``"done"`` (a simulation
+    that reached its end), else ``"warning"`` with the results' own messages appended.
+    """
+    bad = {k: r for k, r in results.items() if r.status not in ("ok", "done")}
+    if not bad:
+        return "ok", message
+    return "warning", message + "; " + "; ".join(f"{k.replace('_', ' ')}: {r.message}"
+                                                 for k, r in bad.items())
 
 
 # ------------------------------------------------------------------------------------- Fig. 1
@@ -59,8 +66,8 @@ def fig1(progress=None) -> FigureResult:
         [f"transformation chain: {'; '.join(tr.chain)}", "(A, θ) = (1, 0): s(0) = 0, s'(0) = 1"],
         ["R = 1, β = Δ = 0: the transformed system is exactly z'' + z = 0, so the prediction is "
          "exact (error at round-off level)"],
-        {"max_err": err}, status=worst_status(pr.status, sim.status),
-        message=f"elastic case: max |s_pred - s_sim| = {err:.2g} (exact up to round-off)",
+        {"max_err": err}, *checked(f"elastic case: max |s_pred - s_sim| = {err:.2g} (exact up "
+                                   "to round-off)", prediction=pr, simulation=sim),
         provenance=Provenance.of(m, method="averaging+simulation", order=1,
                                  options={"s0": 0.0, "v0": 1.0, "t_end": float(t[-1]),
                                           "rtol": RTOL}))
@@ -136,7 +143,7 @@ def fig3_eq22(m, x0, t):
 @register("fig3", "Damped oscillator with a near-elastic offset stop: Eq. (22) and the psi form "
                   "vs simulation")
 def fig3(progress=None, eps: float = 0.01) -> FigureResult:
-    rows, data, params, numbers, statuses = [], {}, {}, {}, []
+    rows, data, params, numbers, checks = [], {}, {}, {}, {}
     for lab, D, r, b in fig3_cases(eps):
         m = catalog_model("oscillator-stop", Delta=D, R=1 - r, beta=b)
         s0, v0, th0, bt, ts = fig3_initial_state(m)
@@ -151,7 +158,8 @@ def fig3(progress=None, eps: float = 0.01) -> FigureResult:
         e22 = float(np.max(d22))
         e22_end = float(d22[-1])
         size = max(abs(D), r, b)
-        statuses += [sim.status, p1.status, p2.status]
+        checks.update({f"{lab} simulation": sim, f"{lab} first order": p1,
+                       f"{lab} second order": p2})
         rows.append({"panel": lab, "Δ": D, "1-R": r, "β": b, "t*": round(ts, 3),
                      "max|s22-s| Eq. (22)": e22, "max|s22-s| / ε": e22 / size,
                      "|s22-s| at t*": e22_end,
@@ -188,11 +196,11 @@ def fig3(progress=None, eps: float = 0.01) -> FigureResult:
              + (f"the ψ form is the more accurate on panels {', '.join(worse)}" if worse else "")
              + "; both errors are O(ε)"]
     return FigureResult(
-        "fig3", data, rows, params, conv, notes, numbers, status=worst_status(*statuses),
-        message="max |s22 − s| / ε = " + ", ".join(
+        "fig3", data, rows, params, conv, notes, numbers,
+        *checked("max |s22 − s| / ε = " + ", ".join(
             f"{lab} {n['err22'] / n['eps']:.2g}" for lab, n in numbers.items())
-        + "; ψ form: " + ", ".join(f"{lab} {n['err1'] / n['eps']:.2g}"
-                                    for lab, n in numbers.items()),
+            + "; ψ form: " + ", ".join(f"{lab} {n['err1'] / n['eps']:.2g}"
+                                        for lab, n in numbers.items()), **checks),
         provenance=Provenance.of(None, method="averaging+simulation", order=1,
                                  options={"model": "oscillator-stop", "eps": eps,
                                           "panels": params, "points": 4001, "rtol": RTOL}))
@@ -242,8 +250,8 @@ def fig5(progress=None) -> FigureResult:
         ["z(t) of the simulation is a polygon with small kinks (its slope drops by the factor "
          "R at each impact) where s(t) reverses (slope ratio −R)"],
         {"z_err": zerr, "max_slope": float(slopes.max()), "kink": kink},
-        status=worst_status(p.status, sim.status),
-        message=f"max |z1 - z_sim| = {zerr:.3g} on [0, 20]; kink of z = {kink:.6g} (R = {R})",
+        *checked(f"max |z1 - z_sim| = {zerr:.3g} on [0, 20]; kink of z = {kink:.6g} (R = {R})",
+                 prediction=p, simulation=sim),
         provenance=Provenance.of(m, method="averaging+simulation", order=1,
                                  options={"s0": 0.0, "v0": 1.0, "t_end": 20.0, "rtol": RTOL}))
 
@@ -283,9 +291,8 @@ def fig6(progress=None) -> FigureResult:
          "error smaller"],
         {"err1_tstar": c1s.s_err_max, "err1": c1.s_err_max, "err2": c2.s_err_max,
          "verr1": c1s.v_err_max_away},
-        status=worst_status(sim.status),
-        message=f"max |s1 - s| = {c1s.s_err_max:.3g} on [0, t*], {c1.s_err_max:.3g} on "
-                f"[0, 2t*] (second order {c2.s_err_max:.3g})",
+        *checked(f"max |s1 - s| = {c1s.s_err_max:.3g} on [0, t*], {c1.s_err_max:.3g} on "
+                 f"[0, 2t*] (second order {c2.s_err_max:.3g})", prediction=p1, simulation=sim),
         provenance=Provenance.of(m, method="averaging+simulation", order=1,
                                  options={"s0": 0.0, "v0": 1.0, "t_end": T, "rtol": RTOL}))
 
@@ -329,7 +336,8 @@ def fig8(progress=None) -> FigureResult:
         dict(FIG9, s0=0.0, v0=0.6),
         ["initial state (0, 0.6) chosen (near the stationary amplitude)"],
         [f"the velocity jump is reduced by the factor (1 − R)/(1 + R) = {ratio:.4f}"],
-        {"js": js, "jz": jz}, status=worst_status(sim.status),
-        message=f"jump of dz/dt / jump of ds/dt = {jz / js:.6g} ((1 − R)/(1 + R) = {ratio:.6g})",
+        {"js": js, "jz": jz},
+        *checked(f"jump of dz/dt / jump of ds/dt = {jz / js:.6g} ((1 − R)/(1 + R) = "
+                 f"{ratio:.6g})", simulation=sim),
         provenance=Provenance.of(m, method="simulation",
                                  options={"s0": 0.0, "v0": 0.6, "t_end": T, "rtol": RTOL}))
