@@ -163,8 +163,8 @@ def fig3(progress=None, eps: float = 0.01) -> FigureResult:
         rows.append({"panel": lab, "Δ": D, "1-R": r, "β": b, "t*": round(ts, 3),
                      "max|s22-s| Eq. (22)": e22, "max|s22-s| / ε": e22 / size,
                      "|s22-s| at t*": e22_end,
-                     "max|s1-s| on [0,t*]": c1.s_err_max, "max|s1-s| / ε": c1.s_err_max / size,
-                     "|s1-s| near t*": c1.s_err_at_horizon,
+                     "max|sψ-s| ψ form": c1.s_err_max, "max|sψ-s| / ε": c1.s_err_max / size,
+                     "|sψ-s| near t*": c1.s_err_at_horizon,
                      "max|s2-s| (2nd order)": c2.s_err_max})
         numbers[lab] = {"err1": c1.s_err_max, "err2": c2.s_err_max, "err22": e22,
                         "err22_end": e22_end, "eps": size, "t_star": ts, "beta_t": bt,
@@ -184,7 +184,8 @@ def fig3(progress=None, eps: float = 0.01) -> FigureResult:
             "integrated in ψ, t = ψ − θ(ψ); column s_pred1); they differ by O(ε) terms "
             "(Eq. 18), visibly on panel (c)",
             "ε of a panel = the largest of |Δ|, 1 − R, β",
-            "error = max over [0, t*] of |s_pred(t) − s_sim(t)| on 4001 points"]
+            "error = max over [0, t*] of |s_pred(t) − s_sim(t)| on 4001 points; s22: Eq. (22) "
+            "as printed, sψ: the ψ form, s2: second order (ψ form with x2)"]
     better = [lab for lab, n in numbers.items() if n["err22"] < n["err1"]]
     worse = [lab for lab in numbers if lab not in better]
     notes = ["the averaging theorem bounds the error by C ε on t ≤ t*: the ratio max error / ε "

@@ -61,7 +61,9 @@ class FigureResult(Result):
 
     @property
     def title(self) -> str:
-        return FIGURES[self.key].title
+        """The registered title of the figure (the key itself if not registered)."""
+        spec = FIGURES.get(self.key)
+        return spec.title if spec else self.key
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON: the report table, the headline numbers, the parameters, the conventions
@@ -87,7 +89,10 @@ class FigureResult(Result):
     def plot(self, ax=None):
         """The figure (matplotlib), drawn into ``ax`` when given (an Axes, or an array of as
         many Axes as the figure has panels); returns the matplotlib Figure."""
-        return get(self.key).plot(self, ax=ax)
+        spec = get(self.key)
+        if spec.plot is None:
+            raise VibroImpactError(f"{self.key} has no registered plot function")
+        return spec.plot(self, ax=ax)
 
 
 @dataclass(frozen=True)
