@@ -163,10 +163,10 @@ def fig3(progress=None, eps: float = 0.01) -> FigureResult:
         rows.append({"panel": lab, "Δ": D, "1-R": r, "β": b, "t*": round(ts, 3),
                      "max|s22-s| Eq. (22)": e22, "max|s22-s| / ε": e22 / size,
                      "|s22-s| at t*": e22_end,
-                     "max|sψ-s| ψ form": c1.s_err_max, "max|sψ-s| / ε": c1.s_err_max / size,
-                     "|sψ-s| near t*": c1.s_err_at_horizon,
-                     "max|s2-s| (2nd order)": c2.s_err_max})
-        numbers[lab] = {"err1": c1.s_err_max, "err2": c2.s_err_max, "err22": e22,
+                     "max|sψ-s| ψ form": c1.s_max_error, "max|sψ-s| / ε": c1.s_max_error / size,
+                     "|sψ-s| near t*": c1.s_horizon_error,
+                     "max|s2-s| (2nd order)": c2.s_max_error})
+        numbers[lab] = {"err1": c1.s_max_error, "err2": c2.s_max_error, "err22": e22,
                         "err22_end": e22_end, "eps": size, "t_star": ts, "beta_t": bt,
                         "Delta": D}
         params[lab] = {"Delta": D, "R": 1 - r, "beta": b, "s0": s0, "v0": v0, "theta1(0)": th0}
@@ -272,12 +272,12 @@ def fig6(progress=None) -> FigureResult:
     c1, c1s = compare(p1, sim), compare(p1, sim, horizon=ts)
     c2 = compare(p2, sim)
     tick(progress, "fig6")
-    rows = [{"horizon": f"t* = {ts:g}", "max|s1-s|": c1s.s_err_max,
-             "max|v1-v| away from impacts": c1s.v_err_max_away},
-            {"horizon": f"2t* = {T:g}", "max|s1-s|": c1.s_err_max,
-             "max|v1-v| away from impacts": c1.v_err_max_away},
-            {"horizon": f"2t* = {T:g} (second order)", "max|s1-s|": c2.s_err_max,
-             "max|v1-v| away from impacts": c2.v_err_max_away}]
+    rows = [{"horizon": f"t* = {ts:g}", "max|s1-s|": c1s.s_max_error,
+             "max|v1-v| away from impacts": c1s.v_away_max_error},
+            {"horizon": f"2t* = {T:g}", "max|s1-s|": c1.s_max_error,
+             "max|v1-v| away from impacts": c1.v_away_max_error},
+            {"horizon": f"2t* = {T:g} (second order)", "max|s1-s|": c2.s_max_error,
+             "max|v1-v| away from impacts": c2.v_away_max_error}]
     data = {"fig6": pd.DataFrame({"t": t, "s_pred": p1.s, "v_pred": p1.v, "s_sim": s_sim,
                                   "v_sim": v_sim, "s_pred2": p2.s, "v_pred2": p2.v})}
     return FigureResult(
@@ -290,10 +290,10 @@ def fig6(progress=None) -> FigureResult:
         ["as in the paper, the predicted speed decays smoothly between impacts while the "
          "simulated one is piecewise constant: the velocity error is O(1 − R), the position "
          "error smaller"],
-        {"err1_tstar": c1s.s_err_max, "err1": c1.s_err_max, "err2": c2.s_err_max,
-         "verr1": c1s.v_err_max_away},
-        *checked(f"max |s1 - s| = {c1s.s_err_max:.3g} on [0, t*], {c1.s_err_max:.3g} on "
-                 f"[0, 2t*] (second order {c2.s_err_max:.3g})", prediction=p1, simulation=sim),
+        {"err1_tstar": c1s.s_max_error, "err1": c1.s_max_error, "err2": c2.s_max_error,
+         "verr1": c1s.v_away_max_error},
+        *checked(f"max |s1 - s| = {c1s.s_max_error:.3g} on [0, t*], {c1.s_max_error:.3g} on "
+                 f"[0, 2t*] (second order {c2.s_max_error:.3g})", prediction=p1, simulation=sim),
         provenance=Provenance.of(m, method="averaging+simulation", order=1,
                                  options={"s0": 0.0, "v0": 1.0, "t_end": T, "rtol": RTOL}))
 
