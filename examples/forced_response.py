@@ -1,4 +1,4 @@
-"""Frequency responses of a harmonically forced oscillator with a stop (issue 7).
+"""Frequency responses of a harmonically forced oscillator with a stop.
 
     python examples/forced_response.py [out.png]
 
@@ -23,7 +23,8 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
 import vibroimpact as vi
-from vibroimpact.forced import exact_errors, frequency_response
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.analysis.validation import exact_errors
 
 
 def error_scaling(order, eps_values=(0.02, 0.01, 0.005, 0.0025), kappa=6.0):

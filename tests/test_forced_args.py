@@ -1,4 +1,4 @@
-"""Issue 7 review: argument validation, resonance-index window (no hang), small-parameter
+"""Forced responses: argument validation, resonance-index window (no hang), small-parameter
 warnings, CLI help -- all fast (no exact orbits, no simulation)."""
 
 from __future__ import annotations
@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import vibroimpact as vi
+from vibroimpact.analysis.orbits import periodic_orbits
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.analysis.response_args import MAX_INDEX, candidate_indices
 from vibroimpact.cli import main
 from vibroimpact.errors import VibroImpactError
-from vibroimpact.forced import frequency_response, periodic_orbits
-from vibroimpact.forced.response import MAX_INDEX, _candidate_indices
 
 STOP = vi.model("forced-stop")
 
@@ -42,7 +43,8 @@ STOP = vi.model("forced-stop")
     ({"max_index": 0}, ["max_index", "1..12"]),
     ({"max_index": 13}, ["max_index", "1..12"]),
     ({"sim_time": -1.0}, ["sim_time"]),
-    ({"order": 3}, ["order"]),
+    ({"order": 4}, ["order"]),
+    ({"order": True}, ["order"]),
 ])
 def test_frequency_response_rejects_bad_arguments(kw, words):
     args = {"omega": (1.8, 2.2), **kw}
@@ -61,7 +63,7 @@ def test_model_must_be_an_impact_oscillator(model):
     for f in (frequency_response, periodic_orbits):
         with pytest.raises(VibroImpactError,
                            match=r"model must be an ImpactOscillator \(see vibroimpact.model\), "
-                           f"got {type(model).__name__}$"):
+                           f"got {type(model).__name__}"):
             f(model)
 
 
@@ -75,17 +77,17 @@ def test_periodic_orbits_rejects_bad_arguments(kw, words):
 
 
 def test_candidate_indices_window():
-    assert _candidate_indices(1.8, 2.2, 0.15, 12) == ([2], False)
-    cand, beyond = _candidate_indices(9.5, 10.5, 0.15, 12)
+    assert candidate_indices(1.8, 2.2, 0.15, 12) == ([2], False)
+    cand, beyond = candidate_indices(9.5, 10.5, 0.15, 12)
     assert cand[0] == 10 and max(cand) <= 12 and not beyond
-    assert _candidate_indices(100, 101, 0.15, 12) == ([], True)
+    assert candidate_indices(100, 101, 0.15, 12) == ([], True)
 
 
 def test_far_range_is_fast_and_says_beyond_the_resonances():
     t = time.perf_counter()
     r = frequency_response(STOP, (100, 101))
     assert time.perf_counter() - t < 10
-    assert r.status == "non-resonant"
+    assert r.status == "non_resonant"
     assert "Omega range beyond the resonances computed (n <= 12)" in r.message
     assert MAX_INDEX == 12
 
@@ -150,20 +152,36 @@ def test_clearance_small_warning_and_validation():
 
 
 def test_shared_helpers_replace_the_copies():
-    """One branch/fold split, one stationary-point predictor, one chi -> (C, S) rewrite."""
+    """One branch/fold split, one stationary-point classifier, one Newton, one continuation,
+    one chi -> (C, S) rewrite."""
     import inspect
 
     import sympy as sp
 
-    from vibroimpact.forced import clearance, response
-    from vibroimpact.forced._common import stationary_points
-    from vibroimpact.forced.response import _split_curve
+    from vibroimpact.analysis import (
+        clearance_flow,
+        forced_flow,
+        orbits,
+        response,
+        response_curves,
+        validation,
+    )
+    from vibroimpact.analysis.response_curves import split_curve
+    from vibroimpact.analysis.stationary import stability, stationary_points
     from vibroimpact.transform import forced as transform
 
-    src = inspect.getsource(response)
-    assert src.count("stab[i] != stab[start]") == 1 and src.count("_branches_of(") == 4
-    assert "stationary_points(self" in inspect.getsource(clearance.ClearanceFlow.predict)
-    assert "stationary_points(self" in inspect.getsource(response._Flow.predict)
+    sources = {m.__name__: inspect.getsource(m) for m in
+               (clearance_flow, forced_flow, orbits, response, response_curves, validation)}
+    every = "".join(sources.values())
+    assert every.count("stab[i] != stab[start]") == 1
+    # slow-flow stability only through stationary.stability (eigvals: the exact multipliers)
+    assert all("linalg.eigvals" not in src for name, src in sources.items()
+               if name != orbits.__name__)
+    assert every.count("linalg.solve(") == 1       # LinearForcedFlight.ab (2x2, not Newton)
+    assert "np.cross(" not in every                # the tangent lives in continuation.py
+    assert not any(hasattr(c, "predict") for c in (forced_flow.ForcedSlowFlow,
+                                                   forced_flow.ForcedSlowFlowN,
+                                                   clearance_flow.ClearanceSlowFlow))
     assert inspect.getsource(transform).count("sp.expand_trig(sp.expand(e))") == 1
     C, S = sp.symbols("C S")
     chi = transform.chi_sym
@@ -172,24 +190,24 @@ def test_shared_helpers_replace_the_copies():
         transform.chi_to_cs(sp.exp(chi), C, S, "bad {}")
 
     class Flow:
-        def roots(self, W, lo, hi):
-            return [1.0, 2.0]
+        def points(self, W, lo, hi):
+            return [(1.0, 0.5), (2.0, 0.5)]
 
-        def point(self, a, W):
-            return 0.5, np.array([-1.0, -a + 1.5]), a - 1.5, -1.0
+        def jacobian(self, a, chi, W):
+            return np.diag([-1.0, -a + 1.5])
 
     assert stationary_points(Flow(), 2.0, 0, 3) == [(1.0, 0.5, False), (2.0, 0.5, True)]
     pts = np.array([[1.0, 1.0], [1.1, 1.2], [1.2, 1.6], [1.3, 2.0]])
-    info = [Flow().point(a, w) for w, a in pts]
+    info = [stability(Flow().jacobian(a, 0.5, w)) for w, a in pts]
     branches, folds = [], []
-    _split_curve(0, pts, info, np.zeros(4), lambda i, det: ("fold", i), lambda w, a: "",
-                 branches, folds)
+    split_curve(0, pts, info, np.zeros(4), lambda i, det: ("fold", i), lambda w, a: "",
+                branches, folds)
     assert [b.stable for b in branches] == [False, True] and folds == [("fold", 1)]
     assert len(branches[0].omega) == 3 and len(branches[1].omega) == 2
 
 
 def test_exact_errors_validates_its_arguments():
-    from vibroimpact.forced import exact_errors
+    from vibroimpact.analysis.validation import exact_errors
 
     with pytest.raises(VibroImpactError, match="got NoneType"):
         exact_errors(None, [1.9])

@@ -16,9 +16,11 @@ import pytest
 from scipy.integrate import quad
 
 import vibroimpact as vi
-from vibroimpact.forced import frequency_response
-from vibroimpact.forced.clearance import ClearanceFlow, clearance_orbits, clearance_resonances
-from vibroimpact.forced.response import _match_clearance
+from vibroimpact.analysis.clearance_flow import ClearanceSlowFlow, clearance_resonances
+from vibroimpact.analysis.orbits import clearance_orbits
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.analysis.stationary import stationary_points
+from vibroimpact.analysis.validation import match_clearance
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +59,7 @@ def _direct_averages(m, a, chi, W, D=1.0):
 
 
 def test_averages_against_time_quadrature(clr):
-    fl = ClearanceFlow(clr, 1)
+    fl = ClearanceSlowFlow(clr, 1)
     for a, chi, W in ((1.1, 0.7, 1.4), (1.3, -2.0, 1.6), (2.0, 2.5, 2.1)):
         assert fl.E(a, chi, W) == pytest.approx(_direct_averages(clr, a, chi, W), abs=1e-9)
 
@@ -80,8 +82,8 @@ def test_errors_against_exact_orbits(W):
     eA, eP = [], []
     for e in eps_values:
         m = vi.model("forced-clearance", beta=0.2 * e, q=e, R=1 - e, Omega=W)
-        fl = ClearanceFlow(m, 1)
-        rows = _match_clearance(W, fl.predict(W, 1.0001, 50), clearance_orbits(m, 1))
+        fl = ClearanceSlowFlow(m, 1)
+        rows = match_clearance(W, stationary_points(fl, W, 1.0001, 50), clearance_orbits(m, 1))
         rows = [r for r in rows if np.isfinite(r["error_A"])]
         assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
         rows.sort(key=lambda r: r["stable_pred"])
@@ -95,7 +97,7 @@ def test_errors_against_exact_orbits(W):
 
 def test_clearance_response_fold_and_sweep(clr):
     r = frequency_response(clr, (1.2, 1.8), exact=4, simulate=9)
-    assert r.status == "ok" and r.n == 1 and r.provenance["kind"] == "clearance"
+    assert r.status == "ok" and r.n == 1 and r.kind == "clearance"
     (fold,) = r.folds
     valid = [b for b in r.branches if not all("near-grazing" in f for f in b.flags)]
     assert {b.stable for b in valid} == {True, False}

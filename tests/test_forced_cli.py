@@ -23,13 +23,13 @@ def test_response_json(capsys):
     rc = main(["response", "forced-stop", "--omega", "1.85:2.0:30", "--exact", "2", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["status"] == "ok" and d["n"] == 2
-    assert d["parameters"]["q"] == 0.01 and len(d["exact"]) >= 2
+    assert d["provenance"]["parameters"]["q"] == 0.01 and len(d["exact"]) >= 2
     assert {b["stable"] for b in d["branches"]} == {True, False}
 
 
 def test_response_non_resonant_exit_code(capsys):
     rc = main(["response", "forced-stop", "--omega", "0.9:1.1:10", "--exact", "0"])
-    assert rc == 1 and "non-resonant" in capsys.readouterr().out
+    assert rc == 1 and "non_resonant" in capsys.readouterr().out
 
 
 def test_response_errors(capsys):

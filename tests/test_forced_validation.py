@@ -1,7 +1,7 @@
 """Forced stop: first-order response against exact periodic orbits and simulated sweeps.
 
 Two routes that must agree: (i) the closed-form flight + Newton/brentq on the period-1 impact map
-(vibroimpact.forced.periodic), itself checked against the event-driven simulator; (ii) the
+(vibroimpact.analysis.orbits), itself checked against the event-driven simulator; (ii) the
 first-order averaged response.  Errors must shrink like eps when beta, q, 1 - R, Delta and the
 detuning 2 - Omega are all scaled by eps (the averaging theorem, Sec. 3.3).
 """
@@ -14,9 +14,11 @@ import numpy as np
 import pytest
 
 import vibroimpact as vi
-from vibroimpact.forced import frequency_response, periodic_orbits, sweep
-from vibroimpact.forced.periodic import LinearForcedFlight
-from vibroimpact.forced.response import _Flow, _match, _predicted_at
+from vibroimpact.analysis.forced_flow import ForcedSlowFlow, ForcedSlowFlowN
+from vibroimpact.analysis.orbits import LinearForcedFlight, periodic_orbits
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.analysis.stationary import stationary_points
+from vibroimpact.analysis.validation import match_orbits, simulated_frequency_sweep
 
 EPS = (0.02, 0.01, 0.005)
 
@@ -63,8 +65,8 @@ def test_errors_against_exact_orbits_scale_with_eps(kappa):
     for eps in EPS:
         m = _scaled(eps)
         w = 2 - kappa * eps
-        pred = _predicted_at(_Flow(m, 2), w, 1e-6, 10.0)
-        rows = _match(w, 2, pred, periodic_orbits(m.with_params(Omega=w), 2))
+        pred = stationary_points(ForcedSlowFlow(m, 2), w, 1e-6, 10.0)
+        rows = match_orbits(w, pred, periodic_orbits(m.with_params(Omega=w), 2))
         assert len(rows) == 2 and all(r["note"] == "" for r in rows)
         assert sorted(r["stable_pred"] for r in rows) == [False, True]
         assert all(r["stable_pred"] == r["stable_exact"] for r in rows)
@@ -127,8 +129,8 @@ def test_sweep_up_and_down_shows_the_jump_at_the_fold():
 
 def test_sweep_keeps_the_forcing_phase_continuous():
     m = vi.model("forced-stop")
-    a = sweep(m, [1.9, 1.9], s0=-0.01, v0=0.3, t_settle=2000.0)
-    b = sweep(m, [1.9], s0=-0.01, v0=0.3, t_settle=4000.0)
+    a = simulated_frequency_sweep(m, [1.9, 1.9], s0=-0.01, v0=0.3, t_settle=2000.0)
+    b = simulated_frequency_sweep(m, [1.9], s0=-0.01, v0=0.3, t_settle=4000.0)
     assert a[-1]["A"] == pytest.approx(b[0]["A"], rel=1e-6)
 
 
@@ -159,16 +161,14 @@ def test_full_response_with_exact_and_simulation():
 
 @pytest.mark.parametrize("kappa", [5.0, 8.0])
 def test_second_order_errors_scale_with_eps_squared(kappa):
-    from vibroimpact.forced.response import _FlowN
-
     eps_values = (0.01, 0.005, 0.0025)
     errs = []
     for eps in eps_values:
         m = _scaled(eps)
         w = 2 - kappa * eps
-        flow = _FlowN(m, 2, 2, _Flow(m, 2))
-        rows = _match(w, 2, flow.predict(w, 1e-6, 10.0),
-                      periodic_orbits(m.with_params(Omega=w), 2))
+        flow = ForcedSlowFlowN(m, 2, 2, ForcedSlowFlow(m, 2))
+        rows = match_orbits(w, stationary_points(flow, w, 1e-6, 10.0),
+                            periodic_orbits(m.with_params(Omega=w), 2))
         assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
         rows.sort(key=lambda r: r["stable_pred"])
         errs.append([(r["error_A"], r["error_phase"]) for r in rows])

@@ -75,6 +75,7 @@ __all__ += ["stationary", "Stationary", "StationarySolution", "predict", "Predic
             "predict_stationary", "compare", "Comparison", "fit_order", "compare_stationary"]
 
 # forced oscillators with stops: frequency responses, exact periodic orbits (appended, issue 7)
-from .forced import FrequencyResponse, frequency_response, periodic_orbits  # noqa: E402
+from .analysis.orbits import periodic_orbits  # noqa: E402
+from .analysis.response import FrequencyResponse, frequency_response  # noqa: E402
 
 __all__ += ["frequency_response", "FrequencyResponse", "periodic_orbits"]

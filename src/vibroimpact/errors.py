@@ -60,3 +60,7 @@ def format_interval(low: float | None, high: float | None, low_open: bool = Fals
     left = "(" if low_open or low is None else "["
     right = ")" if high_open or high is None else "]"
     return f"{left}{lo}, {hi}{right}"
+
+
+class ResponseError(VibroImpactError, ValueError):
+    """Bad arguments of :func:`frequency_response`, :func:`periodic_orbits` and friends."""

@@ -32,7 +32,29 @@ import sympy as sp
 
 from ..errors import VibroImpactError
 
-__all__ = ["StationarySolution", "Stationary", "stationary"]
+__all__ = ["StationarySolution", "Stationary", "stationary", "stability", "stationary_points"]
+
+
+def stability(J) -> tuple[np.ndarray, bool, float, float]:
+    """``(eigenvalues, stable, det, trace)`` of the slow-flow Jacobian ``J`` at a stationary
+    point: stable when every eigenvalue has a negative real part (Eq. 40's dA1dot/dA1 < 0 in
+    one dimension).  The one stability test of every slow flow, autonomous or forced."""
+    J = np.atleast_2d(np.asarray(J, dtype=float))
+    eig = np.linalg.eigvals(J)
+    return eig, bool(np.max(eig.real) < 0), float(np.linalg.det(J)), float(np.trace(J))
+
+
+def stationary_points(flow, omega: float, lo: float, hi: float) -> list:
+    """``[(A, chi, stable)]``: every stationary point of a forced slow flow at Omega = omega
+    with lo < A < hi.
+
+    ``flow`` gives the points, ``flow.points(omega, lo, hi) -> [(A, chi)]``, and the Jacobian
+    ``flow.jacobian(A, chi, omega)`` = d(E_A, E_chi)/d(A, chi) (e.g.
+    :class:`vibroimpact.analysis.forced_flow.ForcedSlowFlow`); the stability is
+    :func:`stability` of that Jacobian.
+    """
+    return [(a, chi, stability(flow.jacobian(a, chi, omega))[1])
+            for a, chi in flow.points(omega, lo, hi)]
 
 
 @dataclass(frozen=True)
@@ -347,7 +369,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             conds = (_trivial_note(oscillator, lam),)
             sols.append(StationarySolution(
                 kind="trivial", x={str(xs[ia]): 0.0}, x_first={str(xs[ia]): 0.0},
-                eigenvalues=(lam,), stable=lam < 0, frequency=math.nan, impact_speed=0.0,
+                eigenvalues=(lam,), stable=stability([[lam]])[1], frequency=math.nan,
+                impact_speed=0.0,
                 valid=False, conditions=conds))
     name = str(xs[ia])
     for a11 in first_roots:
@@ -394,8 +417,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(
             kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
-            stable=bool(lam < 0), frequency=float(omega), impact_speed=float(imp), valid=valid,
-            conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
+            stable=stability([[lam]])[1], frequency=float(omega), impact_speed=float(imp),
+            valid=valid, conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
     msgs = [c for s in sols for c in s.conditions if s.kind == "nontrivial"]
     status = "ok" if not msgs else "warning"
     if not any(s.kind == "nontrivial" for s in sols):

@@ -1,4 +1,4 @@
-"""Harmonically forced oscillators with stops (the paper's refs. [2, 3]; issue 7)::
+"""Harmonically forced oscillators with stops (the paper's refs. [2, 3])::
 
     s'' + 2 beta s' + s = q cos(Omega t)      between impacts,
     s'+ = -R s'-                              at an impact,

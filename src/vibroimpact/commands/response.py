@@ -1,10 +1,12 @@
 """``vibroimpact response MODEL --omega LO:HI:NUM``: frequency response of a forced stop.
 
-A thin layer over :func:`vibroimpact.forced.frequency_response`: the averaged equations, the
-implicit closed form, the branches with their stability, folds, peak, validity warnings, and a
-table of the errors against exact periodic orbits (``--exact``, default 15 frequencies) and
-simulated sweeps up and down in Omega (``--simulate``).  ``--json`` prints the whole result,
-``--plot`` writes the figure, ``--csv`` the curve points.
+A thin layer over :func:`vibroimpact.analysis.response.frequency_response`: the averaged
+equations, the implicit closed form, the branches with their stability, folds, peak, validity
+warnings, and a table of the errors against exact periodic orbits (``--exact``, default 15
+frequencies) and simulated sweeps up and down in Omega (``--simulate``).  ``--json`` prints the
+result's ``to_dict()``, ``--plot`` writes the figure, ``--csv`` the curve points (both paths
+checked before the run).  NUM in ``--omega`` and the counts K are at most
+:data:`MAX_FREQUENCIES` (the same limit as the library's).
 """
 
 from __future__ import annotations
@@ -15,7 +17,11 @@ import math
 import numpy as np
 
 from .._json import dumps
-from .common import EXIT_ERROR, EXIT_OK, add_model_arguments
+from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, check_output
+
+#: most frequencies of --omega and of --exact / --simulate; the library's
+#: vibroimpact.analysis.response_args.MAX_FREQUENCIES (kept equal by a test)
+MAX_FREQUENCIES = 20_000
 
 
 def _omega(text: str) -> np.ndarray:
@@ -24,14 +30,19 @@ def _omega(text: str) -> np.ndarray:
         if len(parts) in (2, 3):
             a, b = float(parts[0]), float(parts[1])
             n = int(parts[2]) if len(parts) == 3 else 121
+            if n > MAX_FREQUENCIES:
+                raise argparse.ArgumentTypeError(
+                    f"NUM = {n} frequencies is above the limit {MAX_FREQUENCIES} (the curve is "
+                    f"continued between LO and HI: a few hundred are plenty), got {text!r}")
             if n < 2 or not (math.isfinite(a) and math.isfinite(b) and 0 < a < b):
                 raise ValueError
             return np.linspace(a, b, n)
     except ValueError:
         pass
     raise argparse.ArgumentTypeError(
-        f"expected LO:HI:NUM with finite 0 < LO < HI and NUM >= 2 (e.g. 1.8:2.2:200; a bound "
-        f"starting with '-' must be given as --omega=LO:HI:NUM), got {text!r}")
+        f"expected LO:HI:NUM with finite 0 < LO < HI and 2 <= NUM <= {MAX_FREQUENCIES} (e.g. "
+        f"1.8:2.2:200; a bound starting with '-' must be given as --omega=LO:HI:NUM), got "
+        f"{text!r}")
 
 
 def _count(text: str) -> int:
@@ -39,8 +50,8 @@ def _count(text: str) -> int:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}")
+    if not 0 <= n <= MAX_FREQUENCIES:
+        raise argparse.ArgumentTypeError(f"must be an integer 0..{MAX_FREQUENCIES}, got {text!r}")
     return n
 
 
@@ -53,13 +64,15 @@ def add_parser(subparsers) -> None:
         "on the impact map) and, with --simulate, simulated sweeps up and down in Omega.")
     add_model_arguments(p, example="q=0.02")
     p.add_argument("--omega", type=_omega, required=True, metavar="LO:HI:NUM",
-                   help="forcing frequencies, finite 0 < LO < HI, NUM >= 2, e.g. 1.8:2.2:200; "
+                   help=f"forcing frequencies, finite 0 < LO < HI, 2 <= NUM <= "
+                   f"{MAX_FREQUENCIES}, e.g. 1.8:2.2:200; "
                    "a value starting with '-' (negative or lower bound) must be given as "
                    "--omega=LO:HI:NUM")
     p.add_argument("--n", type=int, default=None,
                    help="resonance index, 1..12 (default: the resonance nearest the range)")
-    p.add_argument("--order", type=int, choices=(1, 2), default=1,
-                   help="averaging order (1: implicit closed form; 2: E1 + E2, continuation)")
+    p.add_argument("--order", type=int, choices=(1, 2, 3), default=1,
+                   help="averaging order (1: implicit closed form; 2, 3: E1 + ... + EN, "
+                   "continuation)")
     p.add_argument("--exact", type=_count, default=15, metavar="K",
                    help="compare with exact periodic orbits at K frequencies (default 15, 0: "
                    "off)")
@@ -82,9 +95,13 @@ def _fmt(x, spec=".5g"):
 
 
 def run(args) -> int:
-    from ..forced import frequency_response
+    import sys
+
+    from ..analysis.response import frequency_response
     from ..model_file import resolve_model
 
+    check_output(args.plot, "--plot", plot=True)
+    check_output(args.csv, "--csv")
     model = resolve_model(args.model, dict(args.params))
     r = frequency_response(model, args.omega, n=args.n, exact=args.exact,
                            simulate=args.simulate, sim_time=args.sim_time, order=args.order)
@@ -102,12 +119,12 @@ def run(args) -> int:
         r.to_csv(args.csv)
         files.append(args.csv)
     if args.json:
-        d = r.to_dict()
-        d["files"] = files
-        print(dumps(d, indent=1))
+        print(dumps(r.to_dict(), indent=1))
+        for f in files:
+            print(f"wrote {f}", file=sys.stderr)
         return EXIT_OK if r.status == "ok" else EXIT_ERROR
-    ordname = {1: "first", 2: "second"}[r.order]
-    near = (f"{r.n} omega(a)" if r.provenance.get("kind") == "clearance" else f"{r.n}")
+    ordname = {1: "first", 2: "second", 3: "third"}[r.order]
+    near = (f"{r.n} omega(a)" if r.kind == "clearance" else f"{r.n}")
     near = f"Omega ~ {near}" if r.n else "none"
     print(f"{r.model}: {ordname}-order frequency response, resonance {near} "
           f"(first-order resonances found: n = {list(r.resonant_indices)})")

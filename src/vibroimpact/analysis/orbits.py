@@ -1,4 +1,8 @@
-"""Exact periodic impacting orbits of a harmonically forced linear oscillator with one stop.
+"""Exact periodic impacting orbits of harmonically forced linear oscillators with stops.
+
+One stop (:func:`periodic_orbits`, :class:`PeriodicOrbit`) and a symmetric clearance
+(:func:`clearance_orbits`, :class:`ClearanceOrbit`): the references against which the averaged
+frequency responses are validated (:mod:`vibroimpact.analysis.validation`).
 
 Between impacts the flight is linear (closed form, written here)::
 
@@ -22,17 +26,23 @@ differences with the next impact located by Newton on the closed form.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
 from scipy.optimize import brentq
 
+from .._json import jsonable
 from ..errors import TransformError
-from ..model import ImpactOscillator, s_sym, t_sym, v_sym
-from ._common import check_int, check_model
+from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
+from ..results import Provenance, Result, frame
+from .newton import newton
+from .response_args import check_int
+from .validity import check_model
 
-__all__ = ["LinearForcedFlight", "PeriodicOrbit", "periodic_orbits"]
+__all__ = ["LinearForcedFlight", "PeriodicOrbit", "periodic_orbits", "ClearanceOrbit",
+           "clearance_orbits", "clearance_data", "first_return"]
+
 
 
 @dataclass(frozen=True)
@@ -49,8 +59,6 @@ class LinearForcedFlight:
     @classmethod
     def from_model(cls, model: ImpactOscillator) -> LinearForcedFlight:
         """Coefficients of a model that is linear between impacts with harmonic forcing."""
-        from ..model import forcing_frequency
-
         P, fac = forcing_frequency(model)
         vals = {p.symbol: model.values[p.name] for p in model.parameters}
         W = float((fac * P).xreplace(vals))
@@ -116,8 +124,21 @@ class LinearForcedFlight:
                 + self.qs * np.sin(W * t))
 
 
+def first_return(fl, t0, s0, V, s_stop, guess) -> float:
+    """Time of the return of the flight ``fl`` from (s0, V) at t0 to ``s = s_stop``, by
+    Newton on the closed form from ``guess`` (s' is its derivative in t)."""
+    def F(t):
+        return fl.state(t0, s0, V, t[0])[0] - s_stop
+
+    def J(t):
+        return [[fl.state(t0, s0, V, t[0])[1]]]
+
+    t, _ = newton(lambda t: [F(t)], [guess], J, tol=1e-15, maxit=50, floor=None)
+    return float(t[0])
+
+
 @dataclass(frozen=True)
-class PeriodicOrbit:
+class PeriodicOrbit(Result):
     """A period-1 impacting orbit (one impact every ``period``).
 
     Attributes
@@ -146,6 +167,10 @@ class PeriodicOrbit:
         All multipliers inside the unit circle.
     admissible : bool
         No earlier crossing of the stop, velocities point the right way.
+    status, message : str
+        ``"ok"``; the message says which orbit it is.
+    provenance : Provenance
+        The model, its parameters, the method (``"shooting"``) and ``options["n"]``.
     """
 
     t0: float
@@ -160,6 +185,23 @@ class PeriodicOrbit:
     multipliers: np.ndarray
     stable: bool
     admissible: bool
+    status: str = "ok"
+    message: str = ""
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        return {**self._base_dict(),
+                **{k: jsonable(getattr(self, k)) for k in _ORBIT_KEYS}}
+
+    def to_frame(self):
+        """One row: the orbit's numbers (multipliers as their moduli)."""
+        row = {k: getattr(self, k) for k in _ORBIT_KEYS if k != "multipliers"}
+        row["max_multiplier"] = float(np.max(np.abs(self.multipliers)))
+        return frame([row])
+
+
+_ORBIT_KEYS = ("t0", "phase", "v_plus", "v_minus", "period", "amplitude", "s_max", "A_psi",
+               "chi_psi", "multipliers", "stable", "admissible")
 
 
 class _Shooter:
@@ -177,6 +219,7 @@ class _Shooter:
         self.n = n
         self.T = n * math.pi / self.fl.W
         self.Tf = 2 * math.pi / self.fl.W
+        self.provenance = Provenance.of(model, method="shooting", options={"n": n})
 
     def V_of(self, t0):
         """V+ such that s(t0 + T) = d (s is affine in V+)."""
@@ -196,14 +239,8 @@ class _Shooter:
 
     def next_impact(self, t0, V, guess):
         """First return to the stop after t0 (Newton from ``guess``)."""
-        t = guess
-        for _ in range(50):
-            s, v = self.fl.state(t0, self.d, V, t)
-            dt = -(s - self.d) / v
-            t += dt
-            if abs(dt) < 1e-15 * max(1.0, abs(t)):
-                break
-        s, v = self.fl.state(t0, self.d, V, t)
+        t = first_return(self.fl, t0, self.d, V, self.d, guess)
+        _, v = self.fl.state(t0, self.d, V, t)
         return t, -self.R * v
 
     def jacobian(self, t0, V):
@@ -247,11 +284,15 @@ class _Shooter:
         chi_psi = (chi_psi + math.pi) % (2 * math.pi) - math.pi
         J = self.jacobian(t0, V)
         mu = np.linalg.eigvals(J)
+        stable = bool(np.max(np.abs(mu)) < 1.0)
         return PeriodicOrbit(
             t0=float(t0), phase=float((fl.W * t0) % (2 * math.pi)), v_plus=float(V),
             v_minus=float(v1), period=self.T, amplitude=amp,
             s_max=float(np.max(np.abs(s - d))), A_psi=A_psi, chi_psi=chi_psi, multipliers=mu,
-            stable=bool(np.max(np.abs(mu)) < 1.0), admissible=admissible)
+            stable=stable, admissible=admissible,
+            message=f"{'stable' if stable else 'unstable'} period-1 orbit of index {self.n}, "
+            f"impact speed {abs(v1):.6g}" + ("" if admissible else " (not admissible)"),
+            provenance=self.provenance)
 
 
 def periodic_orbits(model: ImpactOscillator, n: int = 2, *, samples: int = 720,
@@ -294,4 +335,121 @@ def periodic_orbits(model: ImpactOscillator, n: int = 2, *, samples: int = 720,
         orb = sh.orbit(root)
         if orb.admissible or not admissible_only:
             out.append(orb)
+    return tuple(sorted(out, key=lambda o: o.amplitude))
+
+
+def clearance_data(model: ImpactOscillator):
+    """``(Delta, R, flight)`` of a symmetric clearance |s| <= Delta with s'' = -s + f."""
+    if len(model.stops) != 2:
+        raise TransformError(f"model {model.name!r}: the clearance form needs two stops")
+    lo = next(i for i, st in enumerate(model.stops) if st.side == "lower")
+    hi = next(i for i, st in enumerate(model.stops) if st.side == "upper")
+    d_lo, d_hi = model.stop_position(lo), model.stop_position(hi)
+    if abs(d_lo + d_hi) > 1e-12 * max(1.0, abs(d_hi)):
+        raise TransformError(f"model {model.name!r}: the clearance must be symmetric about "
+                             f"s = 0, stops at {d_lo:g} and {d_hi:g}")
+    R = model.numeric_R(lo)
+    if abs(model.numeric_R(hi) - R) > 1e-15:
+        raise TransformError(f"model {model.name!r}: both stops need the same R")
+    fl = LinearForcedFlight.from_model(model)
+    if abs(fl.k - 1.0) > 1e-12 or abs(fl.f0) > 1e-15:
+        raise TransformError(f"model {model.name!r}: the clearance form needs s'' = -s + small "
+                             f"terms (unit stiffness, no static force); got k = {fl.k:g}, "
+                             f"f0 = {fl.f0:g}")
+    return d_hi, R, fl
+
+
+# ---------------------------------------------------------------------------------- clearance
+@dataclass(frozen=True)
+class ClearanceOrbit(Result):
+    """A symmetric impacting orbit: lower stop at t0, upper stop at t0 + n pi/Omega, mirrored.
+
+    ``amplitude``: time mean of sqrt(s^2 + s'^2) over a flight (the a of the averaged theory);
+    ``phase``: Omega t0 mod 2 pi (chi = -Omega t0 at phi = 0); ``multipliers`` of the full
+    period map (squares of the half-map eigenvalues)."""
+
+    t0: float
+    phase: float
+    v_plus: float
+    amplitude: float
+    multipliers: np.ndarray
+    stable: bool
+    admissible: bool
+    status: str = "ok"
+    message: str = ""
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        return {**self._base_dict(),
+                **{k: jsonable(getattr(self, k)) for k in _CLEARANCE_KEYS}}
+
+    def to_frame(self):
+        """One row: the orbit's numbers (multipliers as their moduli)."""
+        row = {k: getattr(self, k) for k in _CLEARANCE_KEYS if k != "multipliers"}
+        row["max_multiplier"] = float(np.max(np.abs(self.multipliers)))
+        return frame([row])
+
+
+_CLEARANCE_KEYS = ("t0", "phase", "v_plus", "amplitude", "multipliers", "stable", "admissible")
+
+
+def clearance_orbits(model: ImpactOscillator, n: int = 1, *, samples: int = 720):
+    """All symmetric period-1 orbits of index n (odd) of a forced linear clearance oscillator."""
+    check_model(model)
+    n = check_int("n", n, 1)
+    samples = check_int("samples", samples, 2)
+    if n % 2 == 0:
+        raise TransformError(f"symmetric clearance orbits need an odd index n, got {n}")
+    D, R, _ = clearance_data(model)
+    fl = LinearForcedFlight.from_model(model)
+    Th = n * math.pi / fl.W
+    Tf = 2 * math.pi / fl.W
+
+    def V_of(t0):
+        s_a, _ = fl.state(t0, -D, 0.0, t0 + Th)
+        s_b, _ = fl.state(t0, -D, 1.0, t0 + Th)
+        return (D - s_a) / (s_b - s_a)
+
+    def res(t0):
+        V = V_of(t0)
+        _, v1 = fl.state(t0, -D, V, t0 + Th)
+        return R * v1 - V
+
+    def half_map(t0, V, guess):
+        t = first_return(fl, t0, -D, V, D, guess)
+        _, v = fl.state(t0, -D, V, t)
+        return t - Th, R * v          # mirrored: shift back by the half period
+
+    grid = np.linspace(0.0, Tf, samples + 1)
+    r = np.array([res(t) for t in grid])
+    prov = Provenance.of(model, method="shooting", options={"n": n})
+    out = []
+    for i in range(samples):
+        if not (np.isfinite(r[i]) and np.isfinite(r[i + 1])) or r[i] * r[i + 1] > 0:
+            continue
+        t0 = brentq(res, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-14)
+        V = V_of(t0)
+        if abs(res(t0)) > 1e-8 * (1 + abs(V)):
+            continue
+        tt = t0 + Th * np.linspace(0, 1, 2001)[1:-1]
+        s, v = fl.state(t0, -D, V, tt)
+        _, v1 = fl.state(t0, -D, V, t0 + Th)
+        adm = bool(V > 0 and v1 > 0 and np.all(np.abs(s) < D))
+        if not adm:
+            continue
+        h = 1e-6 * max(1.0, V)
+        J = np.zeros((2, 2))
+        for j, (dt, dv) in enumerate(((h, 0.0), (0.0, h))):
+            p = half_map(t0 + dt, V + dv, t0 + dt + Th)
+            m = half_map(t0 - dt, V - dv, t0 - dt + Th)
+            J[:, j] = [(p[0] - m[0]) / (2 * h), (p[1] - m[1]) / (2 * h)]
+        mu = np.linalg.eigvals(J) ** 2
+        xg, wg = np.polynomial.legendre.leggauss(160)
+        tq = t0 + 0.5 * Th * (xg + 1)
+        sq, vq = fl.state(t0, -D, V, tq)
+        amp = float(0.5 * np.sum(wg * np.hypot(sq, vq)))
+        stable = bool(np.max(np.abs(mu)) < 1)
+        out.append(ClearanceOrbit(float(t0), float((fl.W * t0) % (2 * math.pi)), float(V), amp,
+                                  mu, stable, adm, message=f"{'stable' if stable else 'unstable'}"
+                                  f" symmetric orbit of index {n}", provenance=prov))
     return tuple(sorted(out, key=lambda o: o.amplitude))

@@ -20,7 +20,7 @@ The detuning n - Omega/omega(a) is O(1) away from the backbone Omega = n omega(a
 averages are those of a strongly nonlinear resonance, valid in an O(eps) band around the
 backbone (which is where the stationary motions lie).  The averages over phi are computed by
 Gauss-Legendre quadrature on the two arcs (the terms contain arcsin, tan: outside the symbolic
-class; this is the engine's numeric path, written here for the 2-stop angle).  The resonances
+class).  The resonances
 (odd n: v changes sign with the arc, so v f has only odd harmonics of phi) are found by
 evaluating the averaged forcing, not assumed.
 """
@@ -28,56 +28,35 @@ evaluating the averaged forcing, not assumed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import TransformError
-from ..model import ImpactOscillator
-from ._common import check_int, check_model, stationary_points
-from .periodic import LinearForcedFlight
+from ..model import ImpactOscillator, forcing_frequency
+from .orbits import clearance_data
 
-__all__ = ["ClearanceFlow", "clearance_orbits", "clearance_resonances", "ClearanceOrbit"]
+__all__ = ["ClearanceSlowFlow", "clearance_resonances"]
 
 _XG, _WG = np.polynomial.legendre.leggauss(48)
 
 
-def _clearance_data(model: ImpactOscillator):
-    if len(model.stops) != 2:
-        raise TransformError(f"model {model.name!r}: the clearance form needs two stops")
-    lo = next(i for i, st in enumerate(model.stops) if st.side == "lower")
-    hi = next(i for i, st in enumerate(model.stops) if st.side == "upper")
-    d_lo, d_hi = model.stop_position(lo), model.stop_position(hi)
-    if abs(d_lo + d_hi) > 1e-12 * max(1.0, abs(d_hi)):
-        raise TransformError(f"model {model.name!r}: the clearance must be symmetric about "
-                             f"s = 0, stops at {d_lo:g} and {d_hi:g}")
-    R = model.numeric_R(lo)
-    if abs(model.numeric_R(hi) - R) > 1e-15:
-        raise TransformError(f"model {model.name!r}: both stops need the same R")
-    fl = LinearForcedFlight.from_model(model)
-    if abs(fl.k - 1.0) > 1e-12 or abs(fl.f0) > 1e-15:
-        raise TransformError(f"model {model.name!r}: the clearance form needs s'' = -s + small "
-                             f"terms (unit stiffness, no static force); got k = {fl.k:g}, "
-                             f"f0 = {fl.f0:g}")
-    return d_hi, R, fl
-
-
-class ClearanceFlow:
+class ClearanceSlowFlow:
     """First-order averaged slow flow (a, chi) of a forced clearance oscillator, numerically.
 
-    Duck-types the closed-form flow of the one-stop case for the continuation in
-    :mod:`vibroimpact.forced.response`: ``N(a, W) = 0`` is the eliminated stationary condition
-    ``Sn^2 + Cn^2 - det^2`` (sin chi = Sn/det, cos chi = Cn/det).
+    The same interface as the closed-form flow of the one stop
+    (:class:`vibroimpact.analysis.forced_flow.ForcedSlowFlow`): ``N(a, W) = 0`` is the
+    eliminated stationary condition ``Sn^2 + Cn^2 - det^2`` (sin chi = Sn/det,
+    cos chi = Cn/det), ``points``, ``phase`` and ``jacobian`` give the stationary points.
     """
 
+    order = 1
+
     def __init__(self, model: ImpactOscillator, n: int):
-        self.Delta, self.R, fl = _clearance_data(model)
+        self.model = model
+        self.Delta, self.R, fl = clearance_data(model)
         self.c, self.qc, self.qs = fl.c, fl.qc, fl.qs
         self.n = int(n)
         self.r = 1.0 - self.R
-        from ..model import forcing_frequency
-
         self.Wsym = forcing_frequency(model)[0]
         self.rate_expr = None
         self.closed_form = ("(numeric) [S_n(a,Omega)^2 + C_n(a,Omega)^2 - det^2] = 0 with "
@@ -150,7 +129,7 @@ class ClearanceFlow:
         det = a1 * b2 - a2 * b1
         return (-a0 * b2 + a2 * b0), (-a1 * b0 + a0 * b1), det
 
-    # ------------------------------------------------------------------ duck-typed API
+    # ------------------------------------------------------------------ the flow interface
     def N(self, a, W):
         a, W = float(a), float(W)
         if a <= self.Delta:
@@ -187,7 +166,8 @@ class ClearanceFlow:
         _, Cn, det = self._SCd(a, W)
         return Cn / det
 
-    def jacobian(self, a, chi, W):
+    def jacobian(self, a, chi, W) -> np.ndarray:
+        """d(E_a, E_chi)/d(a, chi): the a-column by central differences."""
         h = 1e-6 * a
         Ja = (self.E(a + h, chi, W) - self.E(a - h, chi, W)) / (2 * h)
         (_, a1, a2), (_, b1, b2) = self.parts(a, W)
@@ -195,11 +175,10 @@ class ClearanceFlow:
         Jc = np.array([a1 * c - a2 * s, b1 * c - b2 * s])
         return np.column_stack([Ja, Jc])
 
-    def point(self, a, W):
-        Sn, Cn, _ = self._SCd(a, W)
-        chi = math.atan2(Sn, Cn) if self._SCd(a, W)[2] > 0 else math.atan2(-Sn, -Cn)
-        J = self.jacobian(a, chi, W)
-        return chi, np.linalg.eigvals(J), float(np.linalg.det(J)), float(np.trace(J))
+    def phase(self, a, W) -> float:
+        """chi of the stationary point with amplitude a (on N(a, W) = 0)."""
+        Sn, Cn, det = self._SCd(a, W)
+        return math.atan2(Sn, Cn) if det > 0 else math.atan2(-Sn, -Cn)
 
     def roots(self, W, lo, hi):
         lo = max(lo, self.Delta * (1 + 1e-6))
@@ -221,9 +200,9 @@ class ClearanceFlow:
             out.append(brentq(lambda a: self.N(a, W), g[i], g[i + 1], xtol=1e-14))
         return np.array(out)
 
-    def predict(self, W, lo, hi):
-        """[(a, chi, stable)] of every stationary point at one Omega."""
-        return stationary_points(self, W, lo, hi)
+    def points(self, W, lo, hi) -> list:
+        """[(a, chi)] of every stationary point at Omega = W with lo < a < hi."""
+        return [(float(a), self.phase(a, W)) for a in self.roots(W, lo, hi)]
 
     def forcing_strength(self, a=None):
         """|averaged forcing| in E_a at amplitude a (default 2 Delta)."""
@@ -236,90 +215,7 @@ def clearance_resonances(model: ImpactOscillator, *, max_index: int = 7,
     """Indices n (Omega ~ n omega(a)) whose averaged forcing does not vanish (odd n)."""
     out = []
     for n in range(1, max_index + 1):
-        fl = ClearanceFlow(model, n)
+        fl = ClearanceSlowFlow(model, n)
         if fl.forcing_strength() > tol * max(1.0, math.hypot(fl.qc, fl.qs)):
             out.append(n)
     return tuple(out)
-
-
-# ---------------------------------------------------------------------------------- exact
-@dataclass(frozen=True)
-class ClearanceOrbit:
-    """A symmetric impacting orbit: lower stop at t0, upper stop at t0 + n pi/Omega, mirrored.
-
-    ``amplitude``: time mean of sqrt(s^2 + s'^2) over a flight (the a of the averaged theory);
-    ``phase``: Omega t0 mod 2 pi (chi = -Omega t0 at phi = 0); ``multipliers`` of the full
-    period map (squares of the half-map eigenvalues)."""
-
-    t0: float
-    phase: float
-    v_plus: float
-    amplitude: float
-    multipliers: np.ndarray
-    stable: bool
-    admissible: bool
-
-
-def clearance_orbits(model: ImpactOscillator, n: int = 1, *, samples: int = 720):
-    """All symmetric period-1 orbits of index n (odd) of a forced linear clearance oscillator."""
-    check_model(model)
-    n = check_int("n", n, 1)
-    samples = check_int("samples", samples, 2)
-    if n % 2 == 0:
-        raise TransformError(f"symmetric clearance orbits need an odd index n, got {n}")
-    D, R, _ = _clearance_data(model)
-    fl = LinearForcedFlight.from_model(model)
-    Th = n * math.pi / fl.W
-    Tf = 2 * math.pi / fl.W
-
-    def V_of(t0):
-        s_a, _ = fl.state(t0, -D, 0.0, t0 + Th)
-        s_b, _ = fl.state(t0, -D, 1.0, t0 + Th)
-        return (D - s_a) / (s_b - s_a)
-
-    def res(t0):
-        V = V_of(t0)
-        _, v1 = fl.state(t0, -D, V, t0 + Th)
-        return R * v1 - V
-
-    def half_map(t0, V, guess):
-        t = guess
-        for _ in range(50):
-            s, v = fl.state(t0, -D, V, t)
-            dt = -(s - D) / v
-            t += dt
-            if abs(dt) < 1e-15 * max(1.0, abs(t)):
-                break
-        _, v = fl.state(t0, -D, V, t)
-        return t - Th, R * v          # mirrored: shift back by the half period
-
-    grid = np.linspace(0.0, Tf, samples + 1)
-    r = np.array([res(t) for t in grid])
-    out = []
-    for i in range(samples):
-        if not (np.isfinite(r[i]) and np.isfinite(r[i + 1])) or r[i] * r[i + 1] > 0:
-            continue
-        t0 = brentq(res, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-14)
-        V = V_of(t0)
-        if abs(res(t0)) > 1e-8 * (1 + abs(V)):
-            continue
-        tt = t0 + Th * np.linspace(0, 1, 2001)[1:-1]
-        s, v = fl.state(t0, -D, V, tt)
-        _, v1 = fl.state(t0, -D, V, t0 + Th)
-        adm = bool(V > 0 and v1 > 0 and np.all(np.abs(s) < D))
-        if not adm:
-            continue
-        h = 1e-6 * max(1.0, V)
-        J = np.zeros((2, 2))
-        for j, (dt, dv) in enumerate(((h, 0.0), (0.0, h))):
-            p = half_map(t0 + dt, V + dv, t0 + dt + Th)
-            m = half_map(t0 - dt, V - dv, t0 - dt + Th)
-            J[:, j] = [(p[0] - m[0]) / (2 * h), (p[1] - m[1]) / (2 * h)]
-        mu = np.linalg.eigvals(J) ** 2
-        xg, wg = np.polynomial.legendre.leggauss(160)
-        tq = t0 + 0.5 * Th * (xg + 1)
-        sq, vq = fl.state(t0, -D, V, tq)
-        amp = float(0.5 * np.sum(wg * np.hypot(sq, vq)))
-        out.append(ClearanceOrbit(float(t0), float((fl.W * t0) % (2 * math.pi)), float(V), amp,
-                                  mu, bool(np.max(np.abs(mu)) < 1), adm))
-    return tuple(sorted(out, key=lambda o: o.amplitude))
