@@ -12,6 +12,7 @@ error by C eps^2 on the slow time scale; eps is the largest small parameter.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -130,6 +131,11 @@ def test_results_are_immutable_and_serialisable(fig9_orders):
     d = st1.to_dict()
     assert d["solutions"][1]["kind"] == "nontrivial"
     assert np.isfinite(d["solutions"][1]["frequency"])
+    assert d["provenance"]["parameters"]["h1"] == FIG9["h1"] and d["provenance"]["order"] == 1
+    assert d["solutions"][1]["provenance"]["model"] == "friction-stop"
+    json.loads(st1.to_json())
+    df = st1.to_frame()
+    assert list(df["kind"]) == ["trivial", "nontrivial"] and df["A"][1] == st1.nontrivial[0].x["A"]
 
 
 def test_slow_flow_input_agrees_with_the_model_route(fig9_orders):
@@ -155,12 +161,20 @@ def test_cli_stationary_json_and_simulate(capsys):
 
     assert main(["stationary", "friction-stop", "--order", "1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    (nt,) = [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"]
+    assert data["type"] == "Stationary" and data["provenance"]["model"] == "friction-stop"
+    (nt,) = [s for s in data["solutions"] if s["kind"] == "nontrivial"]
     beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38), (40)
     assert nt["x"]["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])))
     assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate"]) == 0
     out = capsys.readouterr().out
     assert "simulation  stationary" in out and "omega pred" in out
+    assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # one to_dict() per result: Stationary (orders 1, 2), the Measurement, two comparisons
+    assert [d.get("type") for d in data[:2]] == ["Stationary", "Stationary"]
+    assert [d["order"] for d in data[:2]] == [1, 2] and len(data) == 5
+    assert data[3]["impact_speed_pred"] == pytest.approx(
+        [s for s in data[0]["solutions"] if s["kind"] == "nontrivial"][0]["impact_speed"])
     assert main(["stationary", "friction-stop", "--order", "3"]) == 2
     assert "orders must be 1 and/or 2" in capsys.readouterr().err
 
@@ -192,8 +206,9 @@ def test_wrong_model_types():
     with pytest.raises(vi.VibroImpactError, match="model must be an ImpactOscillator.*NoneType"):
         stationary(None)
     by_name = stationary("friction-stop")  # a catalogue name is resolved
-    assert by_name.model == "friction-stop" and len(by_name.nontrivial) == 1
-    assert stationary("oscillator-stop", params={"beta": 0.02}).params["beta"] == 0.02
+    assert by_name.provenance.model == "friction-stop" and len(by_name.nontrivial) == 1
+    assert stationary("oscillator-stop",
+                      params={"beta": 0.02}).provenance.parameters["beta"] == 0.02
 
 
 @pytest.mark.parametrize("domain", [(1, 0), (-1, 0.5), (0, 1), (0.1, math.inf), (1,), None])

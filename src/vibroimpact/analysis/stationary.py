@@ -25,12 +25,14 @@ order and x1 at first order.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sympy as sp
 
+from .._json import jsonable
 from ..errors import VibroImpactError
+from ..results import Provenance, Result, frame
 
 __all__ = ["StationarySolution", "Stationary", "stationary", "stability", "stationary_points"]
 
@@ -58,7 +60,7 @@ def stationary_points(flow, omega: float, lo: float, hi: float) -> list:
 
 
 @dataclass(frozen=True)
-class StationarySolution:
+class StationarySolution(Result):
     """One stationary point of the slow flow.
 
     Attributes
@@ -85,6 +87,13 @@ class StationarySolution:
     valid : bool
     conditions : tuple of str
         Validity conditions that fail or are marginal.
+    status : str
+        ``"ok"``, ``"warning"`` (a condition is marginal) or ``"invalid"`` (outside the domain
+        of the theory).
+    message : str
+        The conditions, or "ok".
+    provenance : Provenance
+        That of the :class:`Stationary` result it belongs to.
     """
 
     kind: str
@@ -98,43 +107,72 @@ class StationarySolution:
     conditions: tuple = ()
     x_root: dict | None = None
     x_perturbative: dict | None = None
+    status: str = "ok"
+    message: str = "ok"
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        return {**self._base_dict(),
+                **{k: jsonable(getattr(self, k)) for k in _SOLUTION_KEYS}}
+
+    def to_frame(self):
+        """One row: kind, the x components, eigenvalues, stability, frequency, impact speed."""
+        return frame([_solution_row(self)])
+
+
+_SOLUTION_KEYS = ("kind", "x", "x_first", "x_root", "x_perturbative", "eigenvalues", "stable",
+                  "frequency", "impact_speed", "valid", "conditions")
+
+
+def _solution_row(s: StationarySolution) -> dict:
+    row = {"kind": s.kind, **s.x}
+    row.update({f"eig{i + 1}": complex(e) if np.iscomplexobj(e) else float(e)
+                for i, e in enumerate(s.eigenvalues)})
+    row.update({"stable": s.stable, "frequency": s.frequency, "impact_speed": s.impact_speed,
+                "valid": s.valid})
+    return row
 
 
 @dataclass(frozen=True)
-class Stationary:
+class Stationary(Result):
     """All stationary solutions of a model's slow flow at one order.
 
     Attributes
     ----------
-    model : str
-    params : dict
     order : int
     second_order : str
         ``"perturbative"`` or ``"root"`` (which value ``solutions[i].x`` holds at order 2).
     solutions : tuple of StationarySolution
     slow_flow : SlowFlow
-    status, message : str
+        Not serialised.
+    status : str
+        ``"ok"``, ``"warning"`` (a validity condition is marginal) or ``"none"`` (no
+        nontrivial solution on the domain).
+    message : str
+    provenance : Provenance
+        Model (None for a bare slow flow), parameter values, method, order, options
+        (``second_order``, ``domain``).
     """
 
-    model: str
-    params: dict
     order: int
     second_order: str
     solutions: tuple
     slow_flow: object = field(repr=False, compare=False)
     status: str = "ok"
     message: str = ""
+    provenance: Provenance = field(default_factory=Provenance, compare=False)
 
     @property
     def nontrivial(self) -> tuple:
         return tuple(s for s in self.solutions if s.kind == "nontrivial")
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "params": self.params, "order": self.order,
-                "second_order": self.second_order, "status": self.status,
-                "message": self.message,
-                "solutions": [{k: getattr(s, k) for k in StationarySolution.__dataclass_fields__}
-                              for s in self.solutions]}
+        return {**self._base_dict(), "order": self.order, "second_order": self.second_order,
+                "solutions": [s.to_dict() for s in self.solutions]}
+
+    def to_frame(self):
+        """One row per solution (:meth:`StationarySolution.to_frame`)."""
+        return frame([_solution_row(s) for s in self.solutions])
 
 
 def _roots_1d(fun, lo, hi, n=400, logscale=True):
@@ -256,7 +294,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         missing = [s.name for s in sl.parameters if s.name not in values]
         if missing:
             raise VibroImpactError(f"stationary(slow_flow) needs params for {missing}")
-        model_name = tr.model.name if tr is not None else "slow flow"
         oscillator = tr.model if tr is not None else None
     elif isinstance(model, ImpactOscillator):
         order = 1 if order is None else order
@@ -269,7 +306,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             model = model.with_params(**dict(params))
         tr = None
         values = dict(model.values)
-        model_name = model.name
         oscillator = model
     else:
         raise VibroImpactError(
@@ -370,8 +406,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             sols.append(StationarySolution(
                 kind="trivial", x={str(xs[ia]): 0.0}, x_first={str(xs[ia]): 0.0},
                 eigenvalues=(lam,), stable=stability([[lam]])[1], frequency=math.nan,
-                impact_speed=0.0,
-                valid=False, conditions=conds))
+                impact_speed=0.0, valid=False, conditions=conds))
     name = str(xs[ia])
     for a11 in first_roots:
         x_first = {name: a11}
@@ -424,6 +459,17 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     if not any(s.kind == "nontrivial" for s in sols):
         status, msgs = "none", ["no nontrivial stationary solution on the domain "
                                 f"[{lo:.3g}, {hi:.3g}]", *not_small]
-    return Stationary(model=model_name, params=dict(values), order=order,
-                      second_order=second_order, solutions=tuple(sols), slow_flow=sl,
-                      status=status, message="; ".join(dict.fromkeys(msgs)) or "ok")
+    prov = Provenance.of(oscillator, method="averaging", order=order,
+                         options={"second_order": second_order, "domain": [lo, hi]},
+                         parameters=dict(values))
+    sols = [replace(s, provenance=prov, status=_solution_status(s),
+                    message="; ".join(s.conditions) or "ok") for s in sols]
+    return Stationary(order=order, second_order=second_order, solutions=tuple(sols),
+                      slow_flow=sl, status=status,
+                      message="; ".join(dict.fromkeys(msgs)) or "ok", provenance=prov)
+
+
+def _solution_status(s: StationarySolution) -> str:
+    if not s.valid:
+        return "invalid"
+    return "warning" if s.conditions else "ok"

@@ -4,7 +4,9 @@ Stationary solutions of the model's slow flow (amplitude or energy, stability, f
 impact speed they predict) at each requested order; with ``--simulate`` the simulated stationary
 motion (impact speed |v-| and frequency pi/<impact interval>, measured over the last impacts)
 and the errors, side by side. A thin layer over :func:`vibroimpact.stationary` and
-:func:`vibroimpact.simulate_to_stationarity`.
+:func:`vibroimpact.simulate_to_stationarity`. ``--json`` prints the ``to_dict()`` of the result
+(one order) or a list of them: one ``Stationary`` per order, then with ``--simulate`` the
+``Measurement`` and one ``StationaryComparison`` per order.
 """
 
 from __future__ import annotations
@@ -67,11 +69,13 @@ def _simulate(m, results):
 
 
 def run(args) -> int:
+    import sys
+
     from ..analysis.stationary import stationary
+    from ..errors import VibroImpactError
     from ..model_file import resolve_model
 
     m = resolve_model(args.model, dict(args.params))
-    from ..errors import VibroImpactError
 
     results, skipped = [], {}
     for o in args.order:
@@ -91,20 +95,18 @@ def run(args) -> int:
     # a simulation that did not settle (or has no impacts) measures nothing to compare with
     unsettled = meas is not None and not (meas.stationary and meas.n_impacts > 0)
     if args.json:
-        data = {"model": m.name, "parameters": dict(m.values),
-                "orders": [r.to_dict() for r in results],
-                "unavailable": {str(k): v for k, v in skipped.items()}}
+        # one to_dict() per result: a Stationary per order, then the Measurement and one
+        # StationaryComparison per order (a single result is printed as itself)
+        out = [r.to_dict() for r in results]
         if meas is not None:
-            data["simulation"] = meas.to_dict()
-        if unsettled:
-            data["simulation_error"] = f"not stationary: {meas.message}"
-        elif meas is not None:
-            for od in data["orders"]:
-                for sol in od["solutions"]:
-                    if sol["kind"] == "nontrivial":
-                        sol["impact_speed_error"] = sol["impact_speed"] - meas.impact_speed
-                        sol["frequency_error"] = sol["frequency"] - meas.frequency
-        print(dumps(data, indent=2))
+            out.append(meas.to_dict())
+            if not unsettled:
+                from ..analysis.compare import compare_stationary
+
+                out += [compare_stationary(r, meas).to_dict() for r in results if r.nontrivial]
+        print(dumps(out[0] if len(out) == 1 else out, indent=2))
+        for o, msg in skipped.items():
+            print(f"order {o}: not available - {msg}", file=sys.stderr)
         return EXIT_ERROR if unsettled else EXIT_OK
     params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
     print(f"model      {m.name}  ({params})")
