@@ -298,3 +298,45 @@ def test_cli_flags_parameters_that_are_not_small(capsys):
                  "--set", "R=0.1"]) == 0
     out = capsys.readouterr().out
     assert "beta = 0.5 is not small" in out
+
+
+# ---------------------------------------------------------------- forced models
+def test_forced_stationary_points_against_the_hand_closed_form():
+    """forced-stop at Omega = 1.9: E_A = -bh A + Q sin chi, E_chi = nu - D/A + Q cos chi / A
+    (bh = beta + (1 - R)/pi, Q = 4q/(3 pi), D = 4 Delta/pi, nu = 2 - Omega; derived by hand in
+    docs/forced.md), so A solves (bh^2 + nu^2) A^2 - 2 nu D A + D^2 - Q^2 = 0 and the
+    Jacobian is [[-bh, Q cos chi], [(D - Q cos chi)/A^2, -Q sin chi / A]]."""
+    m = vi.model("forced-stop", Omega=1.9)
+    p = m.values
+    bh, Q, D, nu = p["beta"] + (1 - p["R"]) / math.pi, 4 * p["q"] / (3 * math.pi), \
+        4 * p["Delta"] / math.pi, 2 - 1.9
+    roots = np.sort(np.roots([bh**2 + nu**2, -2 * nu * D, D**2 - Q**2]).real)
+    st = stationary(m)
+    assert st.provenance.options["n"] == 2
+    # the linear forced motion clears the stop here (docs/forced.md): reported, as by the response
+    assert st.status == "warning" and "non-impacting forced motion coexists" in st.message
+    sols = sorted(st.solutions, key=lambda s: s.x["A"])
+    assert [s.x["A"] for s in sols] == pytest.approx(roots, rel=1e-10)
+    for s in sols:
+        A, chi = s.x["A"], s.x["chi"]
+        assert math.sin(chi) == pytest.approx(bh * A / Q, rel=1e-9)
+        J = np.array([[-bh, Q * math.cos(chi)], [(D - Q * math.cos(chi)) / A**2,
+                                                  -Q * math.sin(chi) / A]])
+        ev = np.sort_complex(np.linalg.eigvals(J))
+        assert np.sort_complex(np.array(s.eigenvalues, complex)) == pytest.approx(ev, abs=1e-12)
+        assert s.stable == bool(np.max(ev.real) < 0)
+        assert s.frequency == pytest.approx(1.9 / 2)  # one impact every n pi / Omega
+    assert [s.stable for s in sols] == [False, True]  # the upper branch is the stable one
+    # the same points as the frequency response at this Omega (the same code)
+    r = vi.frequency_response(m, (1.85, 1.95))
+    for s in sols:
+        b = next(b for b in r.branches if b.stable == s.stable)
+        i = np.argsort(b.omega)
+        assert np.interp(1.9, b.omega[i], b.A[i]) == pytest.approx(s.x["A"], rel=1e-4)
+
+
+def test_forced_stationary_refuses_a_non_resonant_omega():
+    with pytest.raises(vi.VibroImpactError, match="not near a first-order resonance"):
+        stationary(vi.model("forced-stop", Omega=1.0))
+    with pytest.raises(vi.VibroImpactError, match="not a first-order resonance"):
+        stationary(vi.model("forced-stop", Omega=3.0), n=3)

@@ -32,7 +32,14 @@ import sympy as sp
 
 from .._json import jsonable
 from ..errors import VibroImpactError
+from ..model import forcing_frequency, t_sym
 from ..results import Provenance, Result, frame
+from .clearance_flow import ClearanceSlowFlow, clearance_resonances
+from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN
+from .resonance import resonances_at
+from .response_args import MAX_INDEX, candidate_indices, check_int
+from .response_flags import linear_data, point_flags
+from .validity import small_parameter_conditions
 
 __all__ = ["StationarySolution", "Stationary", "stationary", "stability", "stationary_points"]
 
@@ -237,7 +244,7 @@ def _trivial_note(model, lam: float) -> str:
 
 def stationary(model, order: int | None = None, *, second_order: str = "perturbative",
                domain: tuple[float, float] | None = None, params=None,
-               transformation=None) -> Stationary:
+               transformation=None, n: int | None = None) -> Stationary:
     """Every stationary solution of the model's slow flow of ``order`` on the valid domain.
 
     Parameters
@@ -261,6 +268,11 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         which validates names and ranges (an unknown name or a value out of range raises).
     transformation : Transformed, optional
         The transformation the slow flow came from (slow-flow input only).
+    n : int, optional
+        Forced models only: the resonance index (Omega ~ n; default: the first-order resonance
+        nearest to the model's Omega).  The solutions are then the stationary points (A, chi)
+        of the forced slow flow at the model's Omega (see :func:`stationary_points`), with
+        ``frequency`` Omega / n (one impact every n pi / Omega) and ``impact_speed`` A.
 
     Returns
     -------
@@ -272,7 +284,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     from ..averaging import SlowFlow, average
     from ..model import ImpactOscillator
     from .predict import kind_of, transformed
-    from .validity import small_parameter_conditions
 
     if isinstance(model, str):
         # a catalogue name or a TOML model file; params (if any) are its parameter values
@@ -304,6 +315,11 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if params:
             # applied (and validated against the parameter ranges) through with_params
             model = model.with_params(**dict(params))
+        if model.F.has(t_sym):
+            # a forced model: the stationary points of its slow flow in (A, chi) at its Omega
+            if domain is not None:
+                domain = _check_domain(domain)
+            return _forced(model, order, n, domain)
         tr = None
         values = dict(model.values)
         oscillator = model
@@ -473,3 +489,82 @@ def _solution_status(s: StationarySolution) -> str:
     if not s.valid:
         return "invalid"
     return "warning" if s.conditions else "ok"
+
+
+_FLAG_TEXT = {
+    "near-grazing": "near-grazing: the stop distance is not small against the amplitude (the "
+                    "averaging needs |d| << A; the exact orbit may not exist)",
+    "non-resonant": "non-resonant: |Omega - n|/n > 0.15, outside the O(eps) detuning",
+    "coexists-nonimpacting": "a non-impacting forced motion coexists (the linear response "
+                             "stays clear of the stop)",
+}
+
+
+def _forced(model, order, n, domain) -> Stationary:
+    """Stationary solutions of a forced model's slow flow at the model's Omega: the points of
+    :func:`stationary_points`, each classified by :func:`stability` (the same test as the
+    autonomous solutions above)."""
+    P, _ = forcing_frequency(model)
+    W = float(model.values[P.name])
+    conds = small_parameter_conditions(model)
+    if len(model.stops) == 2:
+        if order != 1:
+            raise VibroImpactError("the forced clearance slow flow is first order only (order=1)")
+        found = clearance_resonances(model, max_index=7)
+        n = found[0] if n is None else check_int("n", n, 1, MAX_INDEX)
+        if n not in found:
+            raise VibroImpactError(f"n = {n} is not a first-order resonance of {model.name!r} "
+                                   f"(odd n only: {list(found)})")
+        flow = ClearanceSlowFlow(model, n)
+        lo, hi = domain or (flow.Delta * (1 + 1e-4), 50 * flow.Delta)
+        first = flow
+
+        def flags(a):
+            D = flow.Delta
+            return "near-grazing" if math.sqrt(max(a * a - D * D, 0.0)) / a < 0.25 else ""
+    else:
+        if n is None:
+            cand, _ = candidate_indices(W, W, 0.15, MAX_INDEX)
+            n = next((k for k in cand if resonances_at(model, k)), None)
+            if n is None:
+                raise VibroImpactError(f"Omega = {W:g} of {model.name!r} is not near a first-order "
+                                       f"resonance Omega ~ n (n <= {MAX_INDEX}, |Omega - n|/n <= "
+                                       "0.15); give n= or set Omega near a resonance")
+        n = check_int("n", n, 1, MAX_INDEX)
+        if not resonances_at(model, n):
+            raise VibroImpactError(f"Omega ~ {n} is not a first-order resonance of "
+                                   f"{model.name!r} (the averaged forcing vanishes at this n)")
+        first = ForcedSlowFlow(model, n)
+        flow = first if order == 1 else ForcedSlowFlowN(model, n, order, first)
+        lo, hi = domain or (1e-6, 1e3)
+        lin = linear_data(model)
+
+        def flags(a):
+            return point_flags(W, a, n, abs(lin["gap"]), 0.25, 0.15, lin)
+    x_first = {round(a, 6): (a, chi) for a, chi in first.points(W, lo, hi)}
+    sols = []
+    for a, chi in flow.points(W, lo, hi):
+        eig, stable, _, _ = stability(flow.jacobian(a, chi, W))
+        a1 = min(x_first.values(), key=lambda p: abs(p[0] - a)) if x_first else (a, chi)
+        f = [x for x in flags(a).split(",") if x]
+        notes = [_FLAG_TEXT[x] for x in f]
+        sols.append(StationarySolution(
+            kind="nontrivial", x={"A": float(a), "chi": float(chi)},
+            x_first={"A": float(a1[0]), "chi": float(a1[1])},
+            eigenvalues=tuple(complex(e) if e.imag else float(e.real) for e in eig),
+            stable=stable, frequency=W / n, impact_speed=float(a),
+            valid="near-grazing" not in f, conditions=tuple(notes + conds)))
+    prov = Provenance.of(model, method="averaging (forced slow flow)", order=order,
+                         options={"n": n, "domain": [lo, hi]})
+    sols = [replace(s, provenance=prov, status=_solution_status(s),
+                    message="; ".join(s.conditions) or "ok") for s in sols]
+    if sols:
+        notes = list(dict.fromkeys(c for s in sols for c in s.conditions))
+        status = "warning" if notes else "ok"
+        message = "; ".join(notes) or f"{len(sols)} stationary point(s) near Omega ~ {n}"
+    else:
+        status = "none"
+        message = "; ".join([f"no stationary impacting motion at Omega = {W:g} near Omega ~ {n} "
+                             f"with A in [{lo:.3g}, {hi:.3g}]", *conds])
+    return Stationary(order=order, second_order="perturbative", solutions=tuple(sols),
+                      slow_flow=flow, status=status, message=message, provenance=prov)
