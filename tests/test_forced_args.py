@@ -213,5 +213,5 @@ def test_exact_errors_validates_its_arguments():
         exact_errors(None, [1.9])
     with pytest.raises(VibroImpactError, match="n must be an integer 1..12"):
         exact_errors(STOP, [1.9], n=0)
-    with pytest.raises(VibroImpactError, match="order must be 1 or 2"):
-        exact_errors(STOP, [1.9], order=3)
+    with pytest.raises(VibroImpactError, match="order must be 1, 2 or 3"):
+        exact_errors(STOP, [1.9], order=4)

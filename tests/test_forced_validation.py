@@ -258,3 +258,35 @@ def test_user_model_file_upper_stop_and_nonlinear_flight(tmp_path):
     assert "3*A**2*k3/4" in r.backbone["expr"]
     assert r.exact == () and any("no exact periodic orbits" in w for w in r.warnings)
     assert any(w.startswith("nonlinear flights") for w in r.warnings)
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+@pytest.mark.xfail(raises=AssertionError, strict=False,
+                   reason="the order-3 forced slow flow (analysis.resonance.slow_flow via the "
+                   "embedded (A, cos chi, sin chi) form) gives errors of O(eps^2), not eps^3: "
+                   "measured slopes 1.0-2.5 (A) and 1.3-3.6 (chi)")
+@pytest.mark.parametrize("kappa", [5.0, 8.0])
+def test_third_order_errors_scale_with_eps_cubed(kappa):
+    """Order 3: beta, q, 1 - R, Delta and the detuning 2 - Omega scaled together by eps; the
+    error of the stationary points (both branches) against the exact period-1 orbits
+    (psi-means A_psi, chi_psi, which are A1, chi1 of the zero-mean gauge) shrinks like eps^3
+    (the averaging theorem at order 3), and is below the second-order error."""
+    from vibroimpact.analysis.validation import exact_errors
+
+    eps_values = (0.02, 0.01, 0.005)
+    errs, errs2 = [], []
+    for eps in eps_values:
+        m = _scaled(eps)
+        w = 2 - kappa * eps
+        for order, out in ((3, errs), (2, errs2)):
+            rows = [r for r in exact_errors(m, [w], order=order) if np.isfinite(r["error_A"])]
+            assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
+            rows.sort(key=lambda r: r["stable_pred"])
+            out.append([(r["error_A"], r["error_phase"]) for r in rows])
+    errs, errs2 = np.array(errs), np.array(errs2)
+    for b in range(2):
+        for k in range(2):
+            slope = np.polyfit(np.log(eps_values), np.log(errs[:, b, k]), 1)[0]
+            assert slope >= 2.7, (b, k, slope, errs[:, b, k])
+    assert np.all(errs[-1] < errs2[-1])

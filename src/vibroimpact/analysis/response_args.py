@@ -34,7 +34,8 @@ def check_int(name, value, low, high=None):
 def check_order(order, highest: int = 2) -> int:
     """The averaging order of a forced response, 1..``highest``."""
     if isinstance(order, (bool, np.bool_)) or order not in range(1, highest + 1):
-        choices = " or ".join(str(k) for k in range(1, highest + 1))
+        ks = [str(k) for k in range(1, highest + 1)]
+        choices = ", ".join(ks[:-1]) + " or " + ks[-1] if len(ks) > 1 else ks[0]
         raise ResponseError(f"order must be {choices}, got {order!r}")
     return int(order)
 

@@ -179,14 +179,14 @@ def validate_response(response, *, exact: int | bool = 25, simulate: int | bool 
 
 
 def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1) -> list[dict]:
-    """Averaged stationary points of order 1 or 2 against exact period-1 orbits, per Omega.
+    """Averaged stationary points of order 1, 2 or 3 against exact period-1 orbits, per Omega.
 
     One row per predicted or exact point: ``A_pred``, ``A_exact`` (psi-mean), ``chi_pred``,
     ``chi_exact``, ``error_A``, ``error_phase``, ``stable_pred``, ``stable_exact``, ``note``.
     """
     check_model(model)
     n = check_int("n", n, 1, MAX_INDEX)
-    order = check_order(order)
+    order = check_order(order, 3)
     first = ForcedSlowFlow(model, n)
     flow = first if order == 1 else ForcedSlowFlowN(model, n, order, first)
     W = first.Wsym.name
