@@ -78,3 +78,40 @@ def test_average_forced_errors_are_one_line(capsys):
         assert main(argv) == 1
         err = capsys.readouterr().err
         assert frag in err and err.count("\n") == 1
+
+
+def test_response_refuses_unbounded_frequency_grids_before_any_work(capsys, tmp_path):
+    import time
+
+    t = time.perf_counter()
+    assert main(["response", "forced-stop", "--omega", "1.8:2.2:100000000"]) == 2
+    err = capsys.readouterr().err
+    assert "above the limit 20000" in err and err.count("\n") == 1
+    for opt in ("--exact", "--simulate"):
+        assert main(["response", "forced-stop", "--omega", "1.8:2.2:10", opt, "10000000"]) == 2
+        assert "0..20000" in capsys.readouterr().err
+    # a bad --plot path or format is refused before the response is computed
+    assert main(["response", "forced-stop", "--omega", "1.8:2.2:10", "--plot",
+                 str(tmp_path / "f.xyz")]) == 1
+    err = capsys.readouterr().err
+    assert "--plot" in err and ".xyz" in err and err.count("\n") == 1
+    assert main(["response", "forced-stop", "--omega", "1.8:2.2:10", "--plot",
+                 str(tmp_path)]) == 1
+    assert "is a directory" in capsys.readouterr().err
+    assert time.perf_counter() - t < 5   # nothing averaged, nothing continued
+
+
+def test_library_refuses_unbounded_frequency_grids():
+    import numpy as np
+    import pytest
+
+    import vibroimpact as vi
+    from vibroimpact.analysis.response_args import MAX_FREQUENCIES
+    from vibroimpact.commands import response as command
+
+    assert command.MAX_FREQUENCIES == MAX_FREQUENCIES       # one limit for CLI and library
+    m = vi.model("forced-stop")
+    with pytest.raises(vi.VibroImpactError, match="more than the limit 20000"):
+        vi.frequency_response(m, np.linspace(1.8, 2.2, MAX_FREQUENCIES + 1))
+    with pytest.raises(vi.VibroImpactError, match="at most 20000"):
+        vi.frequency_response(m, (1.8, 2.2), exact=MAX_FREQUENCIES + 1)

@@ -290,3 +290,19 @@ def test_third_order_errors_scale_with_eps_cubed(kappa):
             slope = np.polyfit(np.log(eps_values), np.log(errs[:, b, k]), 1)[0]
             assert slope >= 2.7, (b, k, slope, errs[:, b, k])
     assert np.all(errs[-1] < errs2[-1])
+
+
+def test_exact_resonance_orbit_is_not_lost():
+    """beta = 0, Delta = 0, Omega = 2 exactly: every flight of duration T = pi returns to the
+    stop (the position condition no longer involves V+), yet the period-1 orbit exists.  By
+    hand: z'' + z = q sgn(z) cos(2t) with s_p = -(q/3) cos(2t); the return needs s_p(t0) = 0 and
+    -R s'(t0 + pi) = V+ gives V+ = 4 R q/(3 (1 - R)), |v-| = V+/R = 4q/(3(1 - R))."""
+    q, R = 0.01, 0.99
+    for W in (2.0, 2.0 + 1e-7):
+        orbs = periodic_orbits(vi.model("forced-stop", beta=0.0, Delta=0.0, q=q, R=R, Omega=W), 2)
+        assert len(orbs) == 1 and orbs[0].stable
+        assert abs(orbs[0].v_minus) == pytest.approx(4 * q / (3 * (1 - R)), rel=1e-6)
+    # exactly at the resonance the closed form holds to rounding
+    (o,) = periodic_orbits(vi.model("forced-stop", beta=0.0, Delta=0.0, q=q, R=R, Omega=2.0), 2)
+    assert abs(o.v_minus) == pytest.approx(4 * q / (3 * (1 - R)), rel=1e-12)
+    assert math.cos(2 * o.t0) == pytest.approx(0.0, abs=1e-12)

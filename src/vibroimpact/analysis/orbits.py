@@ -221,20 +221,34 @@ class _Shooter:
         self.Tf = 2 * math.pi / self.fl.W
         self.provenance = Provenance.of(model, method="shooting", options={"n": n})
 
-    def V_of(self, t0):
-        """V+ such that s(t0 + T) = d (s is affine in V+)."""
+    def _affine(self, t0):
+        """``(s_a, s_V, v_a, v_V)``: s(t0 + T) = s_a + V s_V and s'(t0 + T) = v_a + V v_V for
+        the flight leaving the stop at t0 with velocity V (both affine in V)."""
         t1 = t0 + self.T
-        s_a, _ = self.fl.state(t0, self.d, 0.0, t1)
-        s_b, _ = self.fl.state(t0, self.d, 1.0, t1)
-        slope = np.asarray(s_b - s_a)
+        s_a, v_a = self.fl.state(t0, self.d, 0.0, t1)
+        s_b, v_b = self.fl.state(t0, self.d, 1.0, t1)
+        return s_a, s_b - s_a, v_a, v_b - v_a
+
+    def V_of(self, t0):
+        """V+ of the period-1 orbit through an impact at t0 (at a root of :meth:`residual`).
+
+        The return condition -R s'(t1) = V gives V = -R v_a / (1 + R v_V), the position
+        condition s(t1) = d gives V = (d - s_a) / s_V; both hold at a root, and each is used
+        where its denominator is the larger (s_V = 0 exactly at beta = 0, Omega = n, where every
+        flight of duration T returns to the stop: the velocity condition still fixes V)."""
+        s_a, s_V, v_a, v_V = self._affine(t0)
+        den_v = 1.0 + self.R * v_V
         with np.errstate(divide="ignore", invalid="ignore"):
-            V = np.where(np.abs(slope) < 1e-14, np.nan, (self.d - s_a) / slope)
-        return V if V.ndim else float(V)
+            V = np.where(np.abs(den_v) >= np.abs(s_V), -self.R * v_a / den_v,
+                         (self.d - s_a) / s_V)
+        return V if np.ndim(V) else float(V)
 
     def residual(self, t0):
-        V = self.V_of(t0)
-        _, v1 = self.fl.state(t0, self.d, V, t0 + self.T)
-        out = -self.R * v1 - V
+        """Zero at the impact times of period-1 orbits: (s(t1) - d)(1 + R v_V) with V from the
+        return condition, i.e. (s_a - d)(1 + R v_V) - R s_V v_a -- free of poles (no division
+        by s_V, which vanishes identically at an exact resonance without damping)."""
+        s_a, s_V, v_a, v_V = self._affine(t0)
+        out = (s_a - self.d) * (1.0 + self.R * v_V) - self.R * s_V * v_a
         return out if np.ndim(out) else float(out)
 
     def next_impact(self, t0, V, guess):
@@ -329,8 +343,11 @@ def periodic_orbits(model: ImpactOscillator, n: int = 2, *, samples: int = 720,
             root = grid[i]
         else:
             root = brentq(sh.residual, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-14)
-        # reject poles of V_of (sign change through infinity)
-        if abs(sh.residual(root)) > 1e-8 * (1 + abs(sh.V_of(root))):
+        # both conditions of the fixed point must hold at the root
+        V = sh.V_of(root)
+        s1, v1 = sh.fl.state(root, sh.d, V, root + sh.T)
+        if not (abs(s1 - sh.d) <= 1e-8 * (1 + abs(sh.d)) and
+                abs(-sh.R * v1 - V) <= 1e-8 * (1 + abs(V))):
             continue
         orb = sh.orbit(root)
         if orb.admissible or not admissible_only:
