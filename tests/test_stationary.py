@@ -340,3 +340,20 @@ def test_forced_stationary_refuses_a_non_resonant_omega():
         stationary(vi.model("forced-stop", Omega=1.0))
     with pytest.raises(vi.VibroImpactError, match="not a first-order resonance"):
         stationary(vi.model("forced-stop", Omega=3.0), n=3)
+
+
+def test_numeric_van_der_pol_slow_flow_has_theta_as_its_phase():
+    # a quadrature (numeric) slow flow has opaque E_k(A, theta, ...): theta is still the phase
+    # (no f_k, g_k depends on it), and the solution is Eq. (40)'s, as from the symbolic flow
+    from vibroimpact.analysis.predict import transformed
+    from vibroimpact.averaging import average
+
+    m = vi.model("friction-stop", **FIG9)
+    tr = transformed(m, 1)
+    sl = average(tr.standard_form, 1, method="numeric")
+    assert sl.numeric
+    (nt,) = stationary(sl, transformation=tr).nontrivial
+    beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38)
+    assert nt.x["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])), rel=1e-9)
+    (ref,) = stationary(m, 1).nontrivial
+    assert nt.frequency == pytest.approx(ref.frequency, rel=1e-9) and nt.stable

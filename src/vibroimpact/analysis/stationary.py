@@ -341,8 +341,14 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     pv = [params[s.name] for s in sl.parameters]
     xs = sl.x
     n = len(xs)
-    amp = [i for i in range(n) if any(sl.E[k][j].has(xs[i]) for k in range(order)
-                                      for j in range(n))]
+    if sl.numeric:
+        # the E_k of a numeric (quadrature) flow are opaque functions of every x: a phase is a
+        # variable on which no f_k, g_k of the standard form depends (then no E_k does)
+        sf = sl.standard_form
+        exprs = [e for k in range(1, order + 1) for e in (*sf.f_k(k), *sf.g_k(k))]
+    else:
+        exprs = [sl.E[k][j] for k in range(order) for j in range(n)]
+    amp = [i for i in range(n) if any(sp.sympify(e).has(xs[i]) for e in exprs)]
     phase = [i for i in range(n) if i not in amp]
     if len(amp) != 1:
         raise VibroImpactError("stationary() handles one amplitude-like slow variable "
