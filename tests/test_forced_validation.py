@@ -306,3 +306,37 @@ def test_exact_resonance_orbit_is_not_lost():
     (o,) = periodic_orbits(vi.model("forced-stop", beta=0.0, Delta=0.0, q=q, R=R, Omega=2.0), 2)
     assert abs(o.v_minus) == pytest.approx(4 * q / (3 * (1 - R)), rel=1e-12)
     assert math.cos(2 * o.t0) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_second_order_observables_scale_with_eps_squared():
+    """The impact speed |v-| and the peak distance max |s - d| that a user measures, predicted
+    at the order of the flow (order 2: x1 + u_1(x1, psi), Eq. 59), against the exact period-1
+    orbits (|v_minus|, s_max): errors O(eps) at first order and O(eps^2) at second, both
+    branches, Omega = 2 - 5 eps with beta, q, 1 - R, Delta = eps."""
+    from vibroimpact.analysis.validation import exact_errors
+
+    eps_values = (0.01, 0.005, 0.0025)
+    err = {1: [], 2: []}
+    for eps in eps_values:
+        m = _scaled(eps)
+        for order in (1, 2):
+            rows = [r for r in exact_errors(m, [2 - 5 * eps], order=order)
+                    if np.isfinite(r["impact_speed_error"])]
+            assert len(rows) == 2
+            rows.sort(key=lambda r: r["stable_pred"])
+            err[order].append([(r["impact_speed_error"], r["peak_error"]) for r in rows])
+    e1, e2 = np.array(err[1]), np.array(err[2])     # (eps, branch, [impact speed, peak])
+
+    def slope(e):
+        return np.polyfit(np.log(eps_values), np.log(e), 1)[0]
+
+    for b in range(2):
+        assert 0.85 < slope(e1[:, b, 0]) < 1.15 and 0.85 < slope(e1[:, b, 1]) < 1.15
+        assert 1.7 < slope(e2[:, b, 0]) < 2.3, e2[:, b, 0]
+    # the peak of the stable branch: eps^2; on the unstable one the eps^2 coefficient is small
+    # (measured with this code: about 1.6e-5, 6.6e-6, 2.0e-6, against 1.9e-3, 9e-4, 4.5e-4 at
+    # first order)
+    assert 1.7 < slope(e2[:, 1, 1]) < 2.3, e2[:, 1, 1]
+    assert np.all(e2[:, :, 1] < 0.05 * e1[:, :, 1])

@@ -27,10 +27,11 @@ import math
 import numpy as np
 import sympy as sp
 
+from ..averaging import average
 from ..errors import TransformError
 from ..forms import A_sym, chi_sym
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
-from ..transform.forced import forced_standard_form
+from ..transform.forced import embedded_standard_form, forced_standard_form, nu_sym, r_sym
 from .newton import newton
 from .resonance import first_order, slow_flow
 
@@ -169,6 +170,11 @@ class ForcedSlowFlow:
         """[(A, chi)] of every stationary point at Omega = W with lo < A < hi."""
         return [(float(a), self.phase(a, W)) for a in self.roots(W, lo, hi)]
 
+    def observables(self, A, chi, W) -> tuple[float, float]:
+        """``(impact speed |s'-|, peak distance max |s - d|)`` of the stationary motion: both
+        A at first order (z = A sin psi, z' = A cos psi with A constant)."""
+        return float(A), float(A)
+
 
 class ForcedSlowFlowN:
     """Slow flow of order N >= 2 at fixed parameters, Omega free.
@@ -202,6 +208,13 @@ class ForcedSlowFlowN:
                                        for e in sp.solve(sp.Eq(bb, 0), W))
         self.backbone_sol = [e.xreplace(vals) for e in sp.solve(sp.Eq(bb, 0), W)]
         self.rate_expr = first.rate_expr
+        # the near-identity part x = x1 + u_1(x1, psi) + ... of the embedded (A, C, S) form
+        # (cached by the averaging of slow_flow above); u_1 of A is that of the (A, chi) form
+        self.averaged = average(embedded_standard_form(first.ff, order), order,
+                                method="structured")
+        R = model.numeric_R(0)
+        self._u_params = {**{str(k): float(v) for k, v in vals.items()},
+                          str(r_sym): 1.0 - R}
 
     def jac(self, A, chi, W) -> np.ndarray:
         """d(E_A, E_chi)/d(A, chi, Omega): 2 x 3."""
@@ -221,6 +234,24 @@ class ForcedSlowFlowN:
 
         y, ok = newton(F, np.array([A, chi], float), J)
         return (float(y[0]), float(y[1])) if ok and y[0] > 0 else None
+
+    def observables(self, A, chi, W, samples: int = 721) -> tuple[float, float]:
+        """``(impact speed |s'-|, peak distance max |s - d|)`` of the stationary motion
+        (A1, chi1) at the order of the flow: with the near-identity part,
+        ``A(psi) = A1 + u_1(A1, cos chi1, sin chi1, psi) + ...`` (Eq. 59), |s'-| = A(pi-)
+        (z = 0 at the impact, |z'| = A) and the peak max_psi A(psi) sin psi (z = A sin psi)."""
+        psi = np.concatenate([[math.pi - 1e-9], np.linspace(0.0, math.pi, samples)[1:-1]])
+        x1 = np.repeat(np.array([[A], [math.cos(chi)], [math.sin(chi)]], float), len(psi),
+                       axis=1)
+        params = {**self._u_params, str(nu_sym): self.n - self.first.ff.omega_factor * W}
+        x = self.averaged.to_x(x1, psi, eps=1.0, params=params)
+        z = x[0, 1:] * np.sin(psi[1:])
+        i = int(np.clip(np.argmax(z), 1, len(z) - 2))
+        # parabola through the largest sample and its neighbours (equal steps in psi)
+        zm, z0, zp = z[i - 1], z[i], z[i + 1]
+        curv = zm - 2 * z0 + zp
+        peak = z0 - 0.125 * (zp - zm) ** 2 / curv if curv < 0 else z0
+        return float(abs(x[0, 0])), float(peak)
 
     def points(self, W, lo, hi) -> list:
         """[(A, chi)] of every stationary point at Omega = W with lo < A < hi, continued from

@@ -272,7 +272,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         Forced models only: the resonance index (Omega ~ n; default: the first-order resonance
         nearest to the model's Omega).  The solutions are then the stationary points (A, chi)
         of the forced slow flow at the model's Omega (see :func:`stationary_points`), with
-        ``frequency`` Omega / n (one impact every n pi / Omega) and ``impact_speed`` A.
+        ``frequency`` Omega / n (one impact every n pi / Omega) and ``impact_speed`` |s'-| at
+        the order of the flow (with its near-identity part at order 2).
 
     Returns
     -------
@@ -525,6 +526,9 @@ def _forced(model, order, n, domain) -> Stationary:
         lo, hi = domain or (flow.Delta * (1 + 1e-4), 50 * flow.Delta)
         first = flow
 
+        def impact(a, chi):
+            return math.sqrt(max(a * a - flow.Delta ** 2, 0.0))  # a^2 = s^2 + s'^2 at s = Delta
+
         def flags(a):
             D = flow.Delta
             return "near-grazing" if math.sqrt(max(a * a - D * D, 0.0)) / a < 0.25 else ""
@@ -545,6 +549,9 @@ def _forced(model, order, n, domain) -> Stationary:
         lo, hi = domain or (1e-6, 1e3)
         lin = linear_data(model)
 
+        def impact(a, chi):
+            return flow.observables(a, chi, W)[0]
+
         def flags(a):
             return point_flags(W, a, n, abs(lin["gap"]), 0.25, 0.15, lin)
     x_first = {round(a, 6): (a, chi) for a, chi in first.points(W, lo, hi)}
@@ -558,7 +565,7 @@ def _forced(model, order, n, domain) -> Stationary:
             kind="nontrivial", x={"A": float(a), "chi": float(chi)},
             x_first={"A": float(a1[0]), "chi": float(a1[1])},
             eigenvalues=tuple(complex(e) if e.imag else float(e.real) for e in eig),
-            stable=stable, frequency=W / n, impact_speed=float(a),
+            stable=stable, frequency=W / n, impact_speed=impact(a, chi),
             valid="near-grazing" not in f, conditions=tuple(notes + conds)))
     prov = Provenance.of(model, method="averaging (forced slow flow)", order=order,
                          options={"n": n, "domain": [lo, hi]})

@@ -141,7 +141,7 @@ def validate_response(response, *, exact: int | bool = 25, simulate: int | bool 
                 for w in Ws:
                     pred = stationary_points(flow, w, alo, ahi)
                     orbs = periodic_orbits(model.with_params(**{W: float(w)}), n)
-                    rows += match_orbits(float(w), pred, orbs)
+                    rows += match_orbits(float(w), pred, orbs, flow)
     if simulate:
         Ws = np.linspace(wlo, whi, 25 if simulate is True else int(simulate))
         if clearance:
@@ -182,7 +182,8 @@ def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1)
     """Averaged stationary points of order 1, 2 or 3 against exact period-1 orbits, per Omega.
 
     One row per predicted or exact point: ``A_pred``, ``A_exact`` (psi-mean), ``chi_pred``,
-    ``chi_exact``, ``error_A``, ``error_phase``, ``stable_pred``, ``stable_exact``, ``note``.
+    ``chi_exact``, ``error_A``, ``error_phase``, ``stable_pred``, ``stable_exact``, ``note``;
+    and the observables ``impact_speed_*``, ``peak_*`` (:func:`match_orbits`).
     """
     check_model(model)
     n = check_int("n", n, 1, MAX_INDEX)
@@ -193,7 +194,7 @@ def exact_errors(model: ImpactOscillator, omegas, *, n: int = 2, order: int = 1)
     rows = []
     for w in np.atleast_1d(np.asarray(omegas, float)):
         orbs = periodic_orbits(model.with_params(**{W: float(w)}), n)
-        rows += match_orbits(float(w), stationary_points(flow, float(w), 1e-9, 1e9), orbs)
+        rows += match_orbits(float(w), stationary_points(flow, float(w), 1e-9, 1e9), orbs, flow)
     return rows
 
 
@@ -243,11 +244,32 @@ def pair_rows(w, pred, orbs, exact_of):
     return rows
 
 
-def match_orbits(w, pred, orbs):
+def match_orbits(w, pred, orbs, flow=None):
     """Rows pairing predictions ``(A, chi, stable)`` at Omega = w with the exact one-stop orbits
     (:class:`~vibroimpact.analysis.orbits.PeriodicOrbit`): chi, A of an exact orbit are its
-    psi-means."""
-    return pair_rows(w, pred, orbs, lambda o: (o.A_psi, o.chi_psi, o.v_minus))
+    psi-means.
+
+    With the slow ``flow`` the rows also hold the observables a measurement sees, at the order
+    of the flow (``flow.observables``: with the near-identity part): ``impact_speed_pred``
+    against the exact |v-| (``impact_speed_exact``) and ``peak_pred`` against the exact largest
+    distance from the stop (``peak_exact``, :attr:`PeriodicOrbit.s_max`), with their
+    ``impact_speed_error`` and ``peak_error``.
+    """
+    rows = pair_rows(w, pred, orbs, lambda o: (o.A_psi, o.chi_psi, o.v_minus))
+    if flow is None:
+        return rows
+    by_A = {o.A_psi: o for o in orbs}
+    for r in rows:
+        o = by_A.get(r["A_exact"])
+        vp = pk = math.nan
+        if np.isfinite(r["A_pred"]):
+            vp, pk = flow.observables(r["A_pred"], r["chi_pred"], w)
+        ve, pe = (abs(o.v_minus), o.s_max) if o is not None else (math.nan, math.nan)
+        r.update({"impact_speed_pred": vp, "impact_speed_exact": ve,
+                  "impact_speed_error": abs(vp - ve), "peak_pred": pk, "peak_exact": pe,
+                  "peak_error": abs(pk - pe)})
+    return rows
+
 
 def match_clearance(w, pred, orbs):
     """Pair predictions with exact symmetric clearance orbits
