@@ -161,8 +161,9 @@ def test_cli_stationary_json_and_simulate(capsys):
 
     assert main(["stationary", "friction-stop", "--order", "1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["type"] == "Stationary" and data["provenance"]["model"] == "friction-stop"
-    (nt,) = [s for s in data["solutions"] if s["kind"] == "nontrivial"]
+    assert data["type"] == "StationaryReport" and data["provenance"]["model"] == "friction-stop"
+    assert data["orders"][0]["type"] == "Stationary" and data["simulation"] is None
+    (nt,) = [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"]
     beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38), (40)
     assert nt["x"]["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])))
     assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate"]) == 0
@@ -170,11 +171,12 @@ def test_cli_stationary_json_and_simulate(capsys):
     assert "simulation  stationary" in out and "omega pred" in out
     assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    # one to_dict() per result: Stationary (orders 1, 2), the Measurement, two comparisons
-    assert [d.get("type") for d in data[:2]] == ["Stationary", "Stationary"]
-    assert [d["order"] for d in data[:2]] == [1, 2] and len(data) == 5
-    assert data[3]["impact_speed_pred"] == pytest.approx(
-        [s for s in data[0]["solutions"] if s["kind"] == "nontrivial"][0]["impact_speed"])
+    # exactly StationaryReport.to_dict(): the orders, the measurement, one comparison per order
+    assert [d["order"] for d in data["orders"]] == [1, 2] and len(data["comparisons"]) == 2
+    assert data["simulation"]["stationary"] is True
+    assert data["comparisons"][0]["impact_speed_pred"] == pytest.approx(
+        [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"][0]
+        ["impact_speed"])
     assert main(["stationary", "friction-stop", "--order", "3"]) == 2
     assert "orders must be 1 and/or 2" in capsys.readouterr().err
 

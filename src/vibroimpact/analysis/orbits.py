@@ -14,11 +14,13 @@ with y0 = s(t0) - s_p(t0), y0' = s'(t0) - s_p'(t0).  A *period-1 impacting orbit
 (one impact every ``T = n pi / Omega``, n even, i.e. every n/2 forcing periods; the orbits of the
 resonance Omega ~ n of the averaged theory) is a fixed point of the impact map
 ``(t0, V+) -> (t1, V1+)``: it leaves the stop s = d at t0 with velocity V+ and is back at
-``t1 = t0 + T`` with ``-R s'(t1-) = V+``.  For fixed t0, ``s(t0 + T) = d`` is affine in V+, so V+
-is eliminated in closed form and the remaining scalar equation in the impact phase is solved by
-bracketing every sign change on a grid of one forcing period and ``brentq`` -- all orbits, stable
-and unstable, without initial guesses.  An orbit is *admissible* if V+ points away from the stop
-and the flight does not cross the stop before t1 (checked on a fine grid and refined).
+``t1 = t0 + T`` with ``-R s'(t1-) = V+``.  For fixed t0, s(t1) and s'(t1) are affine in V+: V+ is
+eliminated in closed form by the return condition, and the position condition left is a scalar
+equation in the impact phase without poles (it holds also where s(t1) does not depend on V+,
+e.g. at beta = 0, Omega = n exactly), solved by bracketing every sign change on a grid of one
+forcing period and ``brentq`` -- all orbits, stable and unstable, without initial guesses.
+An orbit is *admissible* if V+ points away from the stop and the flight does not cross the stop
+before t1 (checked on a fine grid and refined).
 Stability: eigenvalues (Floquet multipliers) of the Jacobian of the impact map, by central
 differences with the next impact located by Newton on the closed form.
 """
@@ -42,7 +44,6 @@ from .validity import check_model
 
 __all__ = ["LinearForcedFlight", "PeriodicOrbit", "periodic_orbits", "ClearanceOrbit",
            "clearance_orbits", "clearance_data", "first_return"]
-
 
 
 @dataclass(frozen=True)

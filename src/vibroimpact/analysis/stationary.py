@@ -17,6 +17,12 @@
   A12 = -E2(A11)/E1'(A11) (Eq. 84, the paper's), and ``"root"`` the root of E1 + eps E2 near A11.
   ``Stationary.x`` holds the one selected by ``second_order=`` (default perturbative).
 
+A forced model (F depends on t) has the slow flow of its resonance Omega ~ n in (A, chi)
+(:mod:`vibroimpact.analysis.forced_flow`, :mod:`vibroimpact.analysis.clearance_flow`): its
+stationary points at the model's Omega (:func:`stationary_points`) are classified by the same
+:func:`stability` of the Jacobian; :func:`vibroimpact.analysis.response.frequency_response` is
+their continuation in Omega.
+
 The amplitude that a simulation can measure is the one at the impacts, A(psi = j pi-) =
 |s'-| (z = 0 there): :attr:`StationarySolution.impact_speed` is x1 + eps x2(x1, j pi-) at second
 order and x1 at first order.
@@ -75,7 +81,8 @@ class StationarySolution(Result):
     kind : str
         ``"trivial"`` (A1 = 0) or ``"nontrivial"``.
     x : dict
-        Amplitude-like components, name -> value (e.g. ``{"A": 0.60}`` or ``{"E": 2.1}``).
+        Amplitude-like components, name -> value (e.g. ``{"A": 0.60}`` or ``{"E": 2.1}``); for
+        a forced model also the slow phase (``{"A": 0.16, "chi": 2.6}``).
     x_first : dict
         The first-order value (root of E1) the solution continues.
     x_root : dict or None

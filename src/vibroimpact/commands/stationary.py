@@ -3,10 +3,9 @@
 Stationary solutions of the model's slow flow (amplitude or energy, stability, frequency, the
 impact speed they predict) at each requested order; with ``--simulate`` the simulated stationary
 motion (impact speed |v-| and frequency pi/<impact interval>, measured over the last impacts)
-and the errors, side by side. A thin layer over :func:`vibroimpact.stationary` and
-:func:`vibroimpact.simulate_to_stationarity`. ``--json`` prints the ``to_dict()`` of the result
-(one order) or a list of them: one ``Stationary`` per order, then with ``--simulate`` the
-``Measurement`` and one ``StationaryComparison`` per order.
+and the errors, side by side. A thin layer over
+:func:`vibroimpact.analysis.stationary_report.stationary_report`; ``--json`` prints its
+``to_dict()``.
 """
 
 from __future__ import annotations
@@ -48,65 +47,18 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
-def _simulate(m, results):
-    import numpy as np
-
-    from ..analysis.measure import simulate_to_stationarity
-    from ..analysis.predict import transformed
-
-    # start on the first-order stationary solution (phase a little after an impact)
-    first = next((r for r in results if r.order == 1), results[0])
-    if not first.nontrivial:
-        return None
-    tr = transformed(m, 1)
-    amp = first.nontrivial[0].x_first
-    x = np.zeros((len(tr.x), 1))
-    for i, s in enumerate(tr.x):
-        x[i, 0] = amp.get(str(s), 0.0)
-    phi = np.array([float(tr.standard_form.jump_phase) + 0.3])
-    _, s0, v0 = (float(np.ravel(a)[0]) for a in tr.to_original(x, phi))
-    return s0, v0, simulate_to_stationarity
-
-
 def run(args) -> int:
-    import sys
-
-    from ..analysis.stationary import stationary
-    from ..errors import VibroImpactError
+    from ..analysis.stationary_report import stationary_report
     from ..model_file import resolve_model
 
     m = resolve_model(args.model, dict(args.params))
-
-    results, skipped = [], {}
-    for o in args.order:
-        try:
-            results.append(stationary(m, o, second_order=args.second_order))
-        except VibroImpactError as exc:
-            if o == 1 or len(args.order) == 1:
-                raise
-            skipped[o] = str(exc)  # e.g. no closed-form second order: report, keep order 1
-    meas = None
-    if args.simulate:
-        start = _simulate(m, results)
-        if start is not None:
-            s0, v0, sim_to_stat = start
-            _, meas = sim_to_stat(m, s0, v0, t_chunk=1000.0, t_max=args.t_max, tol=1e-7,
-                                  window=100)
+    rep = stationary_report(m, args.order, second_order=args.second_order,
+                            simulate=args.simulate, t_max=args.t_max)
+    results, skipped, meas = rep.results, rep.unavailable, rep.measurement
     # a simulation that did not settle (or has no impacts) measures nothing to compare with
-    unsettled = meas is not None and not (meas.stationary and meas.n_impacts > 0)
+    unsettled = rep.status == "not_stationary"
     if args.json:
-        # one to_dict() per result: a Stationary per order, then the Measurement and one
-        # StationaryComparison per order (a single result is printed as itself)
-        out = [r.to_dict() for r in results]
-        if meas is not None:
-            out.append(meas.to_dict())
-            if not unsettled:
-                from ..analysis.compare import compare_stationary
-
-                out += [compare_stationary(r, meas).to_dict() for r in results if r.nontrivial]
-        print(dumps(out[0] if len(out) == 1 else out, indent=2))
-        for o, msg in skipped.items():
-            print(f"order {o}: not available - {msg}", file=sys.stderr)
+        print(dumps(rep.to_dict(), indent=2))
         return EXIT_ERROR if unsettled else EXIT_OK
     params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
     print(f"model      {m.name}  ({params})")
