@@ -189,7 +189,7 @@ def test_second_order_of_the_energy_form_is_numeric_and_fast(capsys):
     m = vi.model("friction-clearance")
     t0 = time.perf_counter()
     st2 = stationary(m, 2)
-    assert time.perf_counter() - t0 < 30  # was: minutes in sympy.integrate, then a refusal
+    assert time.perf_counter() - t0 < 30  # the numeric (quadrature) path, not sympy.integrate
     assert st2.slow_flow.numeric and st2.nontrivial
     assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2
     out = capsys.readouterr().out
@@ -273,7 +273,7 @@ def test_second_order_numeric_prediction_outside_its_domain_fails_fast():
 
     m = vi.model("friction-clearance")
     t0 = time.perf_counter()
-    # v0 = 1: E = pi^2/8, the grazing energy (was: a hang in the quadrature panels)
+    # v0 = 1: E = pi^2/8, the grazing energy (must fail fast, not hang in quadrature)
     with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.2337, not above the grazing"):
         vi.predict(m, 0.0, 1.0, [1.0], order=2)
     # just above grazing, below the domain of the order-2 flow (A >> Delta fails)

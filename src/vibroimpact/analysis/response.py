@@ -196,7 +196,7 @@ class FrequencyResponse(Result):
                 faded = True
         if faded:
             ax.plot([], [], "-", color="0.5", alpha=0.3, label="near-grazing (outside validity)")
-        ordname = {1: "1st", 2: "2nd"}.get(self.order, f"order {self.order}")
+        ordname = {1: "1st", 2: "2nd", 3: "3rd"}.get(self.order, f"order {self.order}")
         ax.plot([], [], "-", color="C0", label=f"stable (averaged, {ordname} order)")
         ax.plot([], [], "--", color="C3", label=f"unstable (averaged, {ordname} order)")
         if backbone and len(self.backbone.get("omega", ())):
