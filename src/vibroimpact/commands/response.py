@@ -14,8 +14,6 @@ from __future__ import annotations
 import argparse
 import math
 
-import numpy as np
-
 from .._json import dumps
 from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, check_output
 
@@ -24,7 +22,8 @@ from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, check_output
 MAX_FREQUENCIES = 20_000
 
 
-def _omega(text: str) -> np.ndarray:
+def _omega(text: str):
+    """LO:HI:NUM -> NUM frequencies (numpy imported here: the command module stays light)."""
     parts = text.split(":")
     try:
         if len(parts) in (2, 3):
@@ -36,6 +35,8 @@ def _omega(text: str) -> np.ndarray:
                     f"continued between LO and HI: a few hundred are plenty), got {text!r}")
             if n < 2 or not (math.isfinite(a) and math.isfinite(b) and 0 < a < b):
                 raise ValueError
+            import numpy as np
+
             return np.linspace(a, b, n)
     except ValueError:
         pass
@@ -89,7 +90,7 @@ def _fmt(x, spec=".5g"):
     width = "".join(c for c in spec.split(".")[0] if c.isdigit())
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-".rjust(int(width or 0))
-    if isinstance(x, (bool, np.bool_)):
+    if isinstance(x, bool) or type(x).__name__ == "bool_":
         return "yes" if x else "no"
     return format(x, spec)
 
@@ -137,7 +138,7 @@ def run(args) -> int:
     if r.backbone.get("expr"):
         print(f"  backbone: {r.backbone['expr']}")
     for b in r.branches:
-        i = np.argsort(b.omega)
+        i = b.omega.argsort()
         print(f"branch {b.index} ({'stable' if b.stable else 'unstable'}): Omega "
               f"{b.omega[i[0]]:.5g}..{b.omega[i[-1]]:.5g}, A {b.A.min():.5g}..{b.A.max():.5g}, "
               f"{len(b.omega)} points")
