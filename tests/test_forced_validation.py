@@ -340,3 +340,31 @@ def test_second_order_observables_scale_with_eps_squared():
     # first order)
     assert 1.7 < slope(e2[:, 1, 1]) < 2.3, e2[:, 1, 1]
     assert np.all(e2[:, :, 1] < 0.05 * e1[:, :, 1])
+
+
+def test_validation_is_a_function_of_its_own_and_results_follow_the_convention():
+    import json
+
+    from vibroimpact.analysis.validation import ResponseValidation, validate_response
+    from vibroimpact.results import PROVENANCE_KEYS
+
+    m = vi.model("forced-stop")
+    r = frequency_response(m, (1.85, 2.0))
+    assert r.exact == () and r.kind == "one_stop" and r.model == "forced-stop"
+    v = validate_response(r, exact=3, simulate=2, sim_time=300.0)
+    assert isinstance(v, ResponseValidation) and v.status == "ok"
+    # the same rows as asking frequency_response for them
+    both = frequency_response(m, (1.85, 2.0), exact=3)
+    assert [x["A_exact"] for x in v.exact] == [x["A_exact"] for x in both.exact]
+    assert len(v.simulated) == 4 and v.provenance.options["sim_time_per_point"] == 300.0
+    assert set(v.to_frame()["source"]) == {"exact", "simulated"}
+    orbit = periodic_orbits(m.with_params(Omega=1.9), 2)[0]
+    for res in (r, r.branches[0], r.folds[0], orbit, v):
+        d = json.loads(res.to_json())
+        assert d["type"] == type(res).__name__ and tuple(d["provenance"]) == PROVENANCE_KEYS
+        assert d["provenance"]["model"] == "forced-stop" and d["status"] == "ok"
+        assert len(res.to_frame()) >= 1
+    assert json.loads(r.to_json())["kind"] == "one_stop"
+    assert orbit.provenance.method == "shooting" and orbit.provenance.options == {"n": 2}
+    with pytest.raises(vi.VibroImpactError, match="FrequencyResponse"):
+        validate_response(object())
