@@ -1,7 +1,7 @@
 """Forced stop: first-order response against exact periodic orbits and simulated sweeps.
 
 Two routes that must agree: (i) the closed-form flight + Newton/brentq on the period-1 impact map
-(vibroimpact.forced.periodic), itself checked against the event-driven simulator; (ii) the
+(vibroimpact.analysis.orbits), itself checked against the event-driven simulator; (ii) the
 first-order averaged response.  Errors must shrink like eps when beta, q, 1 - R, Delta and the
 detuning 2 - Omega are all scaled by eps (the averaging theorem, Sec. 3.3).
 """
@@ -14,9 +14,11 @@ import numpy as np
 import pytest
 
 import vibroimpact as vi
-from vibroimpact.forced import frequency_response, periodic_orbits, sweep
-from vibroimpact.forced.periodic import LinearForcedFlight
-from vibroimpact.forced.response import _Flow, _match, _predicted_at
+from vibroimpact.analysis.forced_flow import ForcedSlowFlow, ForcedSlowFlowN
+from vibroimpact.analysis.orbits import LinearForcedFlight, periodic_orbits
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.analysis.stationary import stationary_points
+from vibroimpact.analysis.validation import match_orbits, simulated_frequency_sweep
 
 EPS = (0.02, 0.01, 0.005)
 
@@ -63,8 +65,8 @@ def test_errors_against_exact_orbits_scale_with_eps(kappa):
     for eps in EPS:
         m = _scaled(eps)
         w = 2 - kappa * eps
-        pred = _predicted_at(_Flow(m, 2), w, 1e-6, 10.0)
-        rows = _match(w, 2, pred, periodic_orbits(m.with_params(Omega=w), 2))
+        pred = stationary_points(ForcedSlowFlow(m, 2), w, 1e-6, 10.0)
+        rows = match_orbits(w, pred, periodic_orbits(m.with_params(Omega=w), 2))
         assert len(rows) == 2 and all(r["note"] == "" for r in rows)
         assert sorted(r["stable_pred"] for r in rows) == [False, True]
         assert all(r["stable_pred"] == r["stable_exact"] for r in rows)
@@ -127,8 +129,8 @@ def test_sweep_up_and_down_shows_the_jump_at_the_fold():
 
 def test_sweep_keeps_the_forcing_phase_continuous():
     m = vi.model("forced-stop")
-    a = sweep(m, [1.9, 1.9], s0=-0.01, v0=0.3, t_settle=2000.0)
-    b = sweep(m, [1.9], s0=-0.01, v0=0.3, t_settle=4000.0)
+    a = simulated_frequency_sweep(m, [1.9, 1.9], s0=-0.01, v0=0.3, t_settle=2000.0)
+    b = simulated_frequency_sweep(m, [1.9], s0=-0.01, v0=0.3, t_settle=4000.0)
     assert a[-1]["A"] == pytest.approx(b[0]["A"], rel=1e-6)
 
 
@@ -159,16 +161,14 @@ def test_full_response_with_exact_and_simulation():
 
 @pytest.mark.parametrize("kappa", [5.0, 8.0])
 def test_second_order_errors_scale_with_eps_squared(kappa):
-    from vibroimpact.forced.response import _FlowN
-
     eps_values = (0.01, 0.005, 0.0025)
     errs = []
     for eps in eps_values:
         m = _scaled(eps)
         w = 2 - kappa * eps
-        flow = _FlowN(m, 2, 2, _Flow(m, 2))
-        rows = _match(w, 2, flow.predict(w, 1e-6, 10.0),
-                      periodic_orbits(m.with_params(Omega=w), 2))
+        flow = ForcedSlowFlowN(m, 2, 2, ForcedSlowFlow(m, 2))
+        rows = match_orbits(w, stationary_points(flow, w, 1e-6, 10.0),
+                            periodic_orbits(m.with_params(Omega=w), 2))
         assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
         rows.sort(key=lambda r: r["stable_pred"])
         errs.append([(r["error_A"], r["error_phase"]) for r in rows])
@@ -258,3 +258,113 @@ def test_user_model_file_upper_stop_and_nonlinear_flight(tmp_path):
     assert "3*A**2*k3/4" in r.backbone["expr"]
     assert r.exact == () and any("no exact periodic orbits" in w for w in r.warnings)
     assert any(w.startswith("nonlinear flights") for w in r.warnings)
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+@pytest.mark.xfail(raises=AssertionError, strict=False,
+                   reason="the order-3 forced slow flow (analysis.resonance.slow_flow via the "
+                   "embedded (A, cos chi, sin chi) form) gives errors of O(eps^2), not eps^3: "
+                   "measured slopes 1.0-2.5 (A) and 1.3-3.6 (chi)")
+@pytest.mark.parametrize("kappa", [5.0, 8.0])
+def test_third_order_errors_scale_with_eps_cubed(kappa):
+    """Order 3: beta, q, 1 - R, Delta and the detuning 2 - Omega scaled together by eps; the
+    error of the stationary points (both branches) against the exact period-1 orbits
+    (psi-means A_psi, chi_psi, which are A1, chi1 of the zero-mean gauge) shrinks like eps^3
+    (the averaging theorem at order 3), and is below the second-order error."""
+    from vibroimpact.analysis.validation import exact_errors
+
+    eps_values = (0.02, 0.01, 0.005)
+    errs, errs2 = [], []
+    for eps in eps_values:
+        m = _scaled(eps)
+        w = 2 - kappa * eps
+        for order, out in ((3, errs), (2, errs2)):
+            rows = [r for r in exact_errors(m, [w], order=order) if np.isfinite(r["error_A"])]
+            assert len(rows) == 2 and all(r["stable_pred"] == r["stable_exact"] for r in rows)
+            rows.sort(key=lambda r: r["stable_pred"])
+            out.append([(r["error_A"], r["error_phase"]) for r in rows])
+    errs, errs2 = np.array(errs), np.array(errs2)
+    for b in range(2):
+        for k in range(2):
+            slope = np.polyfit(np.log(eps_values), np.log(errs[:, b, k]), 1)[0]
+            assert slope >= 2.7, (b, k, slope, errs[:, b, k])
+    assert np.all(errs[-1] < errs2[-1])
+
+
+def test_exact_resonance_orbit_is_not_lost():
+    """beta = 0, Delta = 0, Omega = 2 exactly: every flight of duration T = pi returns to the
+    stop (the position condition no longer involves V+), yet the period-1 orbit exists.  By
+    hand: z'' + z = q sgn(z) cos(2t) with s_p = -(q/3) cos(2t); the return needs s_p(t0) = 0 and
+    -R s'(t0 + pi) = V+ gives V+ = 4 R q/(3 (1 - R)), |v-| = V+/R = 4q/(3(1 - R))."""
+    q, R = 0.01, 0.99
+    for W in (2.0, 2.0 + 1e-7):
+        orbs = periodic_orbits(vi.model("forced-stop", beta=0.0, Delta=0.0, q=q, R=R, Omega=W), 2)
+        assert len(orbs) == 1 and orbs[0].stable
+        assert abs(orbs[0].v_minus) == pytest.approx(4 * q / (3 * (1 - R)), rel=1e-6)
+    # exactly at the resonance the closed form holds to rounding
+    (o,) = periodic_orbits(vi.model("forced-stop", beta=0.0, Delta=0.0, q=q, R=R, Omega=2.0), 2)
+    assert abs(o.v_minus) == pytest.approx(4 * q / (3 * (1 - R)), rel=1e-12)
+    assert math.cos(2 * o.t0) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.slow
+@pytest.mark.ci
+def test_second_order_observables_scale_with_eps_squared():
+    """The impact speed |v-| and the peak distance max |s - d| that a user measures, predicted
+    at the order of the flow (order 2: x1 + u_1(x1, psi), Eq. 59), against the exact period-1
+    orbits (|v_minus|, s_max): errors O(eps) at first order and O(eps^2) at second, both
+    branches, Omega = 2 - 5 eps with beta, q, 1 - R, Delta = eps."""
+    from vibroimpact.analysis.validation import exact_errors
+
+    eps_values = (0.01, 0.005, 0.0025)
+    err = {1: [], 2: []}
+    for eps in eps_values:
+        m = _scaled(eps)
+        for order in (1, 2):
+            rows = [r for r in exact_errors(m, [2 - 5 * eps], order=order)
+                    if np.isfinite(r["impact_speed_error"])]
+            assert len(rows) == 2
+            rows.sort(key=lambda r: r["stable_pred"])
+            err[order].append([(r["impact_speed_error"], r["peak_error"]) for r in rows])
+    e1, e2 = np.array(err[1]), np.array(err[2])     # (eps, branch, [impact speed, peak])
+
+    def slope(e):
+        return np.polyfit(np.log(eps_values), np.log(e), 1)[0]
+
+    for b in range(2):
+        assert 0.85 < slope(e1[:, b, 0]) < 1.15 and 0.85 < slope(e1[:, b, 1]) < 1.15
+        assert 1.7 < slope(e2[:, b, 0]) < 2.3, e2[:, b, 0]
+    # the peak of the stable branch: eps^2; on the unstable one the eps^2 coefficient is small
+    # (measured with this code: about 1.6e-5, 6.6e-6, 2.0e-6, against 1.9e-3, 9e-4, 4.5e-4 at
+    # first order)
+    assert 1.7 < slope(e2[:, 1, 1]) < 2.3, e2[:, 1, 1]
+    assert np.all(e2[:, :, 1] < 0.05 * e1[:, :, 1])
+
+
+def test_validation_is_a_function_of_its_own_and_results_follow_the_convention():
+    import json
+
+    from vibroimpact.analysis.validation import ResponseValidation, validate_response
+    from vibroimpact.results import PROVENANCE_KEYS
+
+    m = vi.model("forced-stop")
+    r = frequency_response(m, (1.85, 2.0))
+    assert r.exact == () and r.kind == "one_stop" and r.model == "forced-stop"
+    v = validate_response(r, exact=3, simulate=2, sim_time=300.0)
+    assert isinstance(v, ResponseValidation) and v.status == "ok"
+    # the same rows as asking frequency_response for them
+    both = frequency_response(m, (1.85, 2.0), exact=3)
+    assert [x["A_exact"] for x in v.exact] == [x["A_exact"] for x in both.exact]
+    assert len(v.simulated) == 4 and v.provenance.options["sim_time_per_point"] == 300.0
+    assert set(v.to_frame()["source"]) == {"exact", "simulated"}
+    orbit = periodic_orbits(m.with_params(Omega=1.9), 2)[0]
+    for res in (r, r.branches[0], r.folds[0], orbit, v):
+        d = json.loads(res.to_json())
+        assert d["type"] == type(res).__name__ and tuple(d["provenance"]) == PROVENANCE_KEYS
+        assert d["provenance"]["model"] == "forced-stop" and d["status"] == "ok"
+        assert len(res.to_frame()) >= 1
+    assert json.loads(r.to_json())["kind"] == "one_stop"
+    assert orbit.provenance.method == "shooting" and orbit.provenance.options == {"n": 2}
+    with pytest.raises(vi.VibroImpactError, match="FrequencyResponse"):
+        validate_response(object())

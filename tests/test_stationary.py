@@ -12,6 +12,7 @@ error by C eps^2 on the slow time scale; eps is the largest small parameter.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -130,6 +131,11 @@ def test_results_are_immutable_and_serialisable(fig9_orders):
     d = st1.to_dict()
     assert d["solutions"][1]["kind"] == "nontrivial"
     assert np.isfinite(d["solutions"][1]["frequency"])
+    assert d["provenance"]["parameters"]["h1"] == FIG9["h1"] and d["provenance"]["order"] == 1
+    assert d["solutions"][1]["provenance"]["model"] == "friction-stop"
+    json.loads(st1.to_json())
+    df = st1.to_frame()
+    assert list(df["kind"]) == ["trivial", "nontrivial"] and df["A"][1] == st1.nontrivial[0].x["A"]
 
 
 def test_slow_flow_input_agrees_with_the_model_route(fig9_orders):
@@ -155,12 +161,22 @@ def test_cli_stationary_json_and_simulate(capsys):
 
     assert main(["stationary", "friction-stop", "--order", "1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
+    assert data["type"] == "StationaryReport" and data["provenance"]["model"] == "friction-stop"
+    assert data["orders"][0]["type"] == "Stationary" and data["simulation"] is None
     (nt,) = [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"]
     beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38), (40)
     assert nt["x"]["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])))
     assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate"]) == 0
     out = capsys.readouterr().out
     assert "simulation  stationary" in out and "omega pred" in out
+    assert main(["stationary", "friction-stop", "--order", "1,2", "--simulate", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # exactly StationaryReport.to_dict(): the orders, the measurement, one comparison per order
+    assert [d["order"] for d in data["orders"]] == [1, 2] and len(data["comparisons"]) == 2
+    assert data["simulation"]["stationary"] is True
+    assert data["comparisons"][0]["impact_speed_pred"] == pytest.approx(
+        [s for s in data["orders"][0]["solutions"] if s["kind"] == "nontrivial"][0]
+        ["impact_speed"])
     assert main(["stationary", "friction-stop", "--order", "3"]) == 2
     assert "orders must be 1 and/or 2" in capsys.readouterr().err
 
@@ -173,7 +189,7 @@ def test_second_order_of_the_energy_form_is_numeric_and_fast(capsys):
     m = vi.model("friction-clearance")
     t0 = time.perf_counter()
     st2 = stationary(m, 2)
-    assert time.perf_counter() - t0 < 30  # was: minutes in sympy.integrate, then a refusal
+    assert time.perf_counter() - t0 < 30  # the numeric (quadrature) path, not sympy.integrate
     assert st2.slow_flow.numeric and st2.nontrivial
     assert main(["stationary", "friction-clearance"]) == 0  # default orders 1,2
     out = capsys.readouterr().out
@@ -192,8 +208,9 @@ def test_wrong_model_types():
     with pytest.raises(vi.VibroImpactError, match="model must be an ImpactOscillator.*NoneType"):
         stationary(None)
     by_name = stationary("friction-stop")  # a catalogue name is resolved
-    assert by_name.model == "friction-stop" and len(by_name.nontrivial) == 1
-    assert stationary("oscillator-stop", params={"beta": 0.02}).params["beta"] == 0.02
+    assert by_name.provenance.model == "friction-stop" and len(by_name.nontrivial) == 1
+    assert stationary("oscillator-stop",
+                      params={"beta": 0.02}).provenance.parameters["beta"] == 0.02
 
 
 @pytest.mark.parametrize("domain", [(1, 0), (-1, 0.5), (0, 1), (0.1, math.inf), (1,), None])
@@ -256,7 +273,7 @@ def test_second_order_numeric_prediction_outside_its_domain_fails_fast():
 
     m = vi.model("friction-clearance")
     t0 = time.perf_counter()
-    # v0 = 1: E = pi^2/8, the grazing energy (was: a hang in the quadrature panels)
+    # v0 = 1: E = pi^2/8, the grazing energy (must fail fast, not hang in quadrature)
     with pytest.raises(vi.VibroImpactError, match=r"gives E = 1.2337, not above the grazing"):
         vi.predict(m, 0.0, 1.0, [1.0], order=2)
     # just above grazing, below the domain of the order-2 flow (A >> Delta fails)
@@ -283,3 +300,62 @@ def test_cli_flags_parameters_that_are_not_small(capsys):
                  "--set", "R=0.1"]) == 0
     out = capsys.readouterr().out
     assert "beta = 0.5 is not small" in out
+
+
+# ---------------------------------------------------------------- forced models
+def test_forced_stationary_points_against_the_hand_closed_form():
+    """forced-stop at Omega = 1.9: E_A = -bh A + Q sin chi, E_chi = nu - D/A + Q cos chi / A
+    (bh = beta + (1 - R)/pi, Q = 4q/(3 pi), D = 4 Delta/pi, nu = 2 - Omega; derived by hand in
+    docs/forced.md), so A solves (bh^2 + nu^2) A^2 - 2 nu D A + D^2 - Q^2 = 0 and the
+    Jacobian is [[-bh, Q cos chi], [(D - Q cos chi)/A^2, -Q sin chi / A]]."""
+    m = vi.model("forced-stop", Omega=1.9)
+    p = m.values
+    bh, Q, D, nu = p["beta"] + (1 - p["R"]) / math.pi, 4 * p["q"] / (3 * math.pi), \
+        4 * p["Delta"] / math.pi, 2 - 1.9
+    roots = np.sort(np.roots([bh**2 + nu**2, -2 * nu * D, D**2 - Q**2]).real)
+    st = stationary(m)
+    assert st.provenance.options["n"] == 2
+    # the linear forced motion clears the stop here (docs/forced.md): reported, as by the response
+    assert st.status == "warning" and "non-impacting forced motion coexists" in st.message
+    sols = sorted(st.solutions, key=lambda s: s.x["A"])
+    assert [s.x["A"] for s in sols] == pytest.approx(roots, rel=1e-10)
+    for s in sols:
+        A, chi = s.x["A"], s.x["chi"]
+        assert math.sin(chi) == pytest.approx(bh * A / Q, rel=1e-9)
+        J = np.array([[-bh, Q * math.cos(chi)], [(D - Q * math.cos(chi)) / A**2,
+                                                  -Q * math.sin(chi) / A]])
+        ev = np.sort_complex(np.linalg.eigvals(J))
+        assert np.sort_complex(np.array(s.eigenvalues, complex)) == pytest.approx(ev, abs=1e-12)
+        assert s.stable == bool(np.max(ev.real) < 0)
+        assert s.frequency == pytest.approx(1.9 / 2)  # one impact every n pi / Omega
+    assert [s.stable for s in sols] == [False, True]  # the upper branch is the stable one
+    # the same points as the frequency response at this Omega (the same code)
+    r = vi.frequency_response(m, (1.85, 1.95))
+    for s in sols:
+        b = next(b for b in r.branches if b.stable == s.stable)
+        i = np.argsort(b.omega)
+        assert np.interp(1.9, b.omega[i], b.A[i]) == pytest.approx(s.x["A"], rel=1e-4)
+
+
+def test_forced_stationary_refuses_a_non_resonant_omega():
+    with pytest.raises(vi.VibroImpactError, match="not near a first-order resonance"):
+        stationary(vi.model("forced-stop", Omega=1.0))
+    with pytest.raises(vi.VibroImpactError, match="not a first-order resonance"):
+        stationary(vi.model("forced-stop", Omega=3.0), n=3)
+
+
+def test_numeric_van_der_pol_slow_flow_has_theta_as_its_phase():
+    # a quadrature (numeric) slow flow has opaque E_k(A, theta, ...): theta is still the phase
+    # (no f_k, g_k depends on it), and the solution is Eq. (40)'s, as from the symbolic flow
+    from vibroimpact.analysis.predict import transformed
+    from vibroimpact.averaging import average
+
+    m = vi.model("friction-stop", **FIG9)
+    tr = transformed(m, 1)
+    sl = average(tr.standard_form, 1, method="numeric")
+    assert sl.numeric
+    (nt,) = stationary(sl, transformation=tr).nontrivial
+    beta_hat = FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi  # Eq. (38)
+    assert nt.x["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])), rel=1e-9)
+    (ref,) = stationary(m, 1).nontrivial
+    assert nt.frequency == pytest.approx(ref.frequency, rel=1e-9) and nt.stable

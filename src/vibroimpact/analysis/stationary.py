@@ -17,6 +17,12 @@
   A12 = -E2(A11)/E1'(A11) (Eq. 84, the paper's), and ``"root"`` the root of E1 + eps E2 near A11.
   ``Stationary.x`` holds the one selected by ``second_order=`` (default perturbative).
 
+A forced model (F depends on t) has the slow flow of its resonance Omega ~ n in (A, chi)
+(:mod:`vibroimpact.analysis.forced_flow`, :mod:`vibroimpact.analysis.clearance_flow`): its
+stationary points at the model's Omega (:func:`stationary_points`) are classified by the same
+:func:`stability` of the Jacobian; :func:`vibroimpact.analysis.response.frequency_response` is
+their continuation in Omega.
+
 The amplitude that a simulation can measure is the one at the impacts, A(psi = j pi-) =
 |s'-| (z = 0 there): :attr:`StationarySolution.impact_speed` is x1 + eps x2(x1, j pi-) at second
 order and x1 at first order.
@@ -25,18 +31,49 @@ order and x1 at first order.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sympy as sp
 
+from .._json import jsonable
 from ..errors import VibroImpactError
+from ..model import forcing_frequency, t_sym
+from ..results import Provenance, Result, frame
+from .clearance_flow import ClearanceSlowFlow, clearance_resonances
+from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN
+from .resonance import resonances_at
+from .response_args import MAX_INDEX, candidate_indices, check_int
+from .response_flags import linear_data, point_flags
+from .validity import small_parameter_conditions
 
-__all__ = ["StationarySolution", "Stationary", "stationary"]
+__all__ = ["StationarySolution", "Stationary", "stationary", "stability", "stationary_points"]
+
+
+def stability(J) -> tuple[np.ndarray, bool, float, float]:
+    """``(eigenvalues, stable, det, trace)`` of the slow-flow Jacobian ``J`` at a stationary
+    point: stable when every eigenvalue has a negative real part (Eq. 40's dA1dot/dA1 < 0 in
+    one dimension).  The one stability test of every slow flow, autonomous or forced."""
+    J = np.atleast_2d(np.asarray(J, dtype=float))
+    eig = np.linalg.eigvals(J)
+    return eig, bool(np.max(eig.real) < 0), float(np.linalg.det(J)), float(np.trace(J))
+
+
+def stationary_points(flow, omega: float, lo: float, hi: float) -> list:
+    """``[(A, chi, stable)]``: every stationary point of a forced slow flow at Omega = omega
+    with lo < A < hi.
+
+    ``flow`` gives the points, ``flow.points(omega, lo, hi) -> [(A, chi)]``, and the Jacobian
+    ``flow.jacobian(A, chi, omega)`` = d(E_A, E_chi)/d(A, chi) (e.g.
+    :class:`vibroimpact.analysis.forced_flow.ForcedSlowFlow`); the stability is
+    :func:`stability` of that Jacobian.
+    """
+    return [(a, chi, stability(flow.jacobian(a, chi, omega))[1])
+            for a, chi in flow.points(omega, lo, hi)]
 
 
 @dataclass(frozen=True)
-class StationarySolution:
+class StationarySolution(Result):
     """One stationary point of the slow flow.
 
     Attributes
@@ -44,7 +81,8 @@ class StationarySolution:
     kind : str
         ``"trivial"`` (A1 = 0) or ``"nontrivial"``.
     x : dict
-        Amplitude-like components, name -> value (e.g. ``{"A": 0.60}`` or ``{"E": 2.1}``).
+        Amplitude-like components, name -> value (e.g. ``{"A": 0.60}`` or ``{"E": 2.1}``); for
+        a forced model also the slow phase (``{"A": 0.16, "chi": 2.6}``).
     x_first : dict
         The first-order value (root of E1) the solution continues.
     x_root : dict or None
@@ -63,6 +101,13 @@ class StationarySolution:
     valid : bool
     conditions : tuple of str
         Validity conditions that fail or are marginal.
+    status : str
+        ``"ok"``, ``"warning"`` (a condition is marginal) or ``"invalid"`` (outside the domain
+        of the theory).
+    message : str
+        The conditions, or "ok".
+    provenance : Provenance
+        That of the :class:`Stationary` result it belongs to.
     """
 
     kind: str
@@ -76,43 +121,72 @@ class StationarySolution:
     conditions: tuple = ()
     x_root: dict | None = None
     x_perturbative: dict | None = None
+    status: str = "ok"
+    message: str = "ok"
+    provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
+
+    def to_dict(self) -> dict:
+        return {**self._base_dict(),
+                **{k: jsonable(getattr(self, k)) for k in _SOLUTION_KEYS}}
+
+    def to_frame(self):
+        """One row: kind, the x components, eigenvalues, stability, frequency, impact speed."""
+        return frame([_solution_row(self)])
+
+
+_SOLUTION_KEYS = ("kind", "x", "x_first", "x_root", "x_perturbative", "eigenvalues", "stable",
+                  "frequency", "impact_speed", "valid", "conditions")
+
+
+def _solution_row(s: StationarySolution) -> dict:
+    row = {"kind": s.kind, **s.x}
+    row.update({f"eig{i + 1}": complex(e) if np.iscomplexobj(e) else float(e)
+                for i, e in enumerate(s.eigenvalues)})
+    row.update({"stable": s.stable, "frequency": s.frequency, "impact_speed": s.impact_speed,
+                "valid": s.valid})
+    return row
 
 
 @dataclass(frozen=True)
-class Stationary:
+class Stationary(Result):
     """All stationary solutions of a model's slow flow at one order.
 
     Attributes
     ----------
-    model : str
-    params : dict
     order : int
     second_order : str
         ``"perturbative"`` or ``"root"`` (which value ``solutions[i].x`` holds at order 2).
     solutions : tuple of StationarySolution
     slow_flow : SlowFlow
-    status, message : str
+        Not serialised.
+    status : str
+        ``"ok"``, ``"warning"`` (a validity condition is marginal) or ``"none"`` (no
+        nontrivial solution on the domain).
+    message : str
+    provenance : Provenance
+        Model (None for a bare slow flow), parameter values, method, order, options
+        (``second_order``, ``domain``).
     """
 
-    model: str
-    params: dict
     order: int
     second_order: str
     solutions: tuple
     slow_flow: object = field(repr=False, compare=False)
     status: str = "ok"
     message: str = ""
+    provenance: Provenance = field(default_factory=Provenance, compare=False)
 
     @property
     def nontrivial(self) -> tuple:
         return tuple(s for s in self.solutions if s.kind == "nontrivial")
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "params": self.params, "order": self.order,
-                "second_order": self.second_order, "status": self.status,
-                "message": self.message,
-                "solutions": [{k: getattr(s, k) for k in StationarySolution.__dataclass_fields__}
-                              for s in self.solutions]}
+        return {**self._base_dict(), "order": self.order, "second_order": self.second_order,
+                "solutions": [s.to_dict() for s in self.solutions]}
+
+    def to_frame(self):
+        """One row per solution (:meth:`StationarySolution.to_frame`)."""
+        return frame([_solution_row(s) for s in self.solutions])
 
 
 def _roots_1d(fun, lo, hi, n=400, logscale=True):
@@ -177,7 +251,7 @@ def _trivial_note(model, lam: float) -> str:
 
 def stationary(model, order: int | None = None, *, second_order: str = "perturbative",
                domain: tuple[float, float] | None = None, params=None,
-               transformation=None) -> Stationary:
+               transformation=None, n: int | None = None) -> Stationary:
     """Every stationary solution of the model's slow flow of ``order`` on the valid domain.
 
     Parameters
@@ -201,6 +275,12 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         which validates names and ranges (an unknown name or a value out of range raises).
     transformation : Transformed, optional
         The transformation the slow flow came from (slow-flow input only).
+    n : int, optional
+        Forced models only: the resonance index (Omega ~ n; default: the first-order resonance
+        nearest to the model's Omega).  The solutions are then the stationary points (A, chi)
+        of the forced slow flow at the model's Omega (see :func:`stationary_points`), with
+        ``frequency`` Omega / n (one impact every n pi / Omega) and ``impact_speed`` |s'-| at
+        the order of the flow (with its near-identity part at order 2).
 
     Returns
     -------
@@ -212,7 +292,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     from ..averaging import SlowFlow, average
     from ..model import ImpactOscillator
     from .predict import kind_of, transformed
-    from .validity import small_parameter_conditions
 
     if isinstance(model, str):
         # a catalogue name or a TOML model file; params (if any) are its parameter values
@@ -234,7 +313,6 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         missing = [s.name for s in sl.parameters if s.name not in values]
         if missing:
             raise VibroImpactError(f"stationary(slow_flow) needs params for {missing}")
-        model_name = tr.model.name if tr is not None else "slow flow"
         oscillator = tr.model if tr is not None else None
     elif isinstance(model, ImpactOscillator):
         order = 1 if order is None else order
@@ -245,9 +323,13 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if params:
             # applied (and validated against the parameter ranges) through with_params
             model = model.with_params(**dict(params))
+        if model.F.has(t_sym):
+            # a forced model: the stationary points of its slow flow in (A, chi) at its Omega
+            if domain is not None:
+                domain = _check_domain(domain)
+            return _forced(model, order, n, domain)
         tr = None
         values = dict(model.values)
-        model_name = model.name
         oscillator = model
     else:
         raise VibroImpactError(
@@ -267,8 +349,14 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     pv = [params[s.name] for s in sl.parameters]
     xs = sl.x
     n = len(xs)
-    amp = [i for i in range(n) if any(sl.E[k][j].has(xs[i]) for k in range(order)
-                                      for j in range(n))]
+    if sl.numeric:
+        # the E_k of a numeric (quadrature) flow are opaque functions of every x: a phase is a
+        # variable on which no f_k, g_k of the standard form depends (then no E_k does)
+        sf = sl.standard_form
+        exprs = [e for k in range(1, order + 1) for e in (*sf.f_k(k), *sf.g_k(k))]
+    else:
+        exprs = [sl.E[k][j] for k in range(order) for j in range(n)]
+    amp = [i for i in range(n) if any(sp.sympify(e).has(xs[i]) for e in exprs)]
     phase = [i for i in range(n) if i not in amp]
     if len(amp) != 1:
         raise VibroImpactError("stationary() handles one amplitude-like slow variable "
@@ -347,8 +435,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             conds = (_trivial_note(oscillator, lam),)
             sols.append(StationarySolution(
                 kind="trivial", x={str(xs[ia]): 0.0}, x_first={str(xs[ia]): 0.0},
-                eigenvalues=(lam,), stable=lam < 0, frequency=math.nan, impact_speed=0.0,
-                valid=False, conditions=conds))
+                eigenvalues=(lam,), stable=stability([[lam]])[1], frequency=math.nan,
+                impact_speed=0.0, valid=False, conditions=conds))
     name = str(xs[ia])
     for a11 in first_roots:
         x_first = {name: a11}
@@ -394,13 +482,109 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(
             kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
-            stable=bool(lam < 0), frequency=float(omega), impact_speed=float(imp), valid=valid,
-            conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
+            stable=stability([[lam]])[1], frequency=float(omega), impact_speed=float(imp),
+            valid=valid, conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
     msgs = [c for s in sols for c in s.conditions if s.kind == "nontrivial"]
     status = "ok" if not msgs else "warning"
     if not any(s.kind == "nontrivial" for s in sols):
         status, msgs = "none", ["no nontrivial stationary solution on the domain "
                                 f"[{lo:.3g}, {hi:.3g}]", *not_small]
-    return Stationary(model=model_name, params=dict(values), order=order,
-                      second_order=second_order, solutions=tuple(sols), slow_flow=sl,
-                      status=status, message="; ".join(dict.fromkeys(msgs)) or "ok")
+    prov = Provenance.of(oscillator, method="averaging", order=order,
+                         options={"second_order": second_order, "domain": [lo, hi]},
+                         parameters=dict(values))
+    sols = [replace(s, provenance=prov, status=_solution_status(s),
+                    message="; ".join(s.conditions) or "ok") for s in sols]
+    return Stationary(order=order, second_order=second_order, solutions=tuple(sols),
+                      slow_flow=sl, status=status,
+                      message="; ".join(dict.fromkeys(msgs)) or "ok", provenance=prov)
+
+
+def _solution_status(s: StationarySolution) -> str:
+    if not s.valid:
+        return "invalid"
+    return "warning" if s.conditions else "ok"
+
+
+_FLAG_TEXT = {
+    "near-grazing": "near-grazing: the stop distance is not small against the amplitude (the "
+                    "averaging needs |d| << A; the exact orbit may not exist)",
+    "non-resonant": "non-resonant: |Omega - n|/n > 0.15, outside the O(eps) detuning",
+    "coexists-nonimpacting": "a non-impacting forced motion coexists (the linear response "
+                             "stays clear of the stop)",
+}
+
+
+def _forced(model, order, n, domain) -> Stationary:
+    """Stationary solutions of a forced model's slow flow at the model's Omega: the points of
+    :func:`stationary_points`, each classified by :func:`stability` (the same test as the
+    autonomous solutions above)."""
+    P, _ = forcing_frequency(model)
+    W = float(model.values[P.name])
+    conds = small_parameter_conditions(model)
+    if len(model.stops) == 2:
+        if order != 1:
+            raise VibroImpactError("the forced clearance slow flow is first order only (order=1)")
+        found = clearance_resonances(model, max_index=7)
+        n = found[0] if n is None else check_int("n", n, 1, MAX_INDEX)
+        if n not in found:
+            raise VibroImpactError(f"n = {n} is not a first-order resonance of {model.name!r} "
+                                   f"(odd n only: {list(found)})")
+        flow = ClearanceSlowFlow(model, n)
+        lo, hi = domain or (flow.Delta * (1 + 1e-4), 50 * flow.Delta)
+        first = flow
+
+        def impact(a, chi):
+            return math.sqrt(max(a * a - flow.Delta ** 2, 0.0))  # a^2 = s^2 + s'^2 at s = Delta
+
+        def flags(a):
+            D = flow.Delta
+            return "near-grazing" if math.sqrt(max(a * a - D * D, 0.0)) / a < 0.25 else ""
+    else:
+        if n is None:
+            cand, _ = candidate_indices(W, W, 0.15, MAX_INDEX)
+            n = next((k for k in cand if resonances_at(model, k)), None)
+            if n is None:
+                raise VibroImpactError(f"Omega = {W:g} of {model.name!r} is not near a first-order "
+                                       f"resonance Omega ~ n (n <= {MAX_INDEX}, |Omega - n|/n <= "
+                                       "0.15); give n= or set Omega near a resonance")
+        n = check_int("n", n, 1, MAX_INDEX)
+        if not resonances_at(model, n):
+            raise VibroImpactError(f"Omega ~ {n} is not a first-order resonance of "
+                                   f"{model.name!r} (the averaged forcing vanishes at this n)")
+        first = ForcedSlowFlow(model, n)
+        flow = first if order == 1 else ForcedSlowFlowN(model, n, order, first)
+        lo, hi = domain or (1e-6, 1e3)
+        lin = linear_data(model)
+
+        def impact(a, chi):
+            return flow.observables(a, chi, W)[0]
+
+        def flags(a):
+            return point_flags(W, a, n, abs(lin["gap"]), 0.25, 0.15, lin)
+    x_first = {round(a, 6): (a, chi) for a, chi in first.points(W, lo, hi)}
+    sols = []
+    for a, chi in flow.points(W, lo, hi):
+        eig, stable, _, _ = stability(flow.jacobian(a, chi, W))
+        a1 = min(x_first.values(), key=lambda p: abs(p[0] - a)) if x_first else (a, chi)
+        f = [x for x in flags(a).split(",") if x]
+        notes = [_FLAG_TEXT[x] for x in f]
+        sols.append(StationarySolution(
+            kind="nontrivial", x={"A": float(a), "chi": float(chi)},
+            x_first={"A": float(a1[0]), "chi": float(a1[1])},
+            eigenvalues=tuple(complex(e) if e.imag else float(e.real) for e in eig),
+            stable=stable, frequency=W / n, impact_speed=impact(a, chi),
+            valid="near-grazing" not in f, conditions=tuple(notes + conds)))
+    prov = Provenance.of(model, method="averaging (forced slow flow)", order=order,
+                         options={"n": n, "domain": [lo, hi]})
+    sols = [replace(s, provenance=prov, status=_solution_status(s),
+                    message="; ".join(s.conditions) or "ok") for s in sols]
+    if sols:
+        notes = list(dict.fromkeys(c for s in sols for c in s.conditions))
+        status = "warning" if notes else "ok"
+        message = "; ".join(notes) or f"{len(sols)} stationary point(s) near Omega ~ {n}"
+    else:
+        status = "none"
+        message = "; ".join([f"no stationary impacting motion at Omega = {W:g} near Omega ~ {n} "
+                             f"with A in [{lo:.3g}, {hi:.3g}]", *conds])
+    return Stationary(order=order, second_order="perturbative", solutions=tuple(sols),
+                      slow_flow=flow, status=status, message=message, provenance=prov)

@@ -3,8 +3,9 @@
 Stationary solutions of the model's slow flow (amplitude or energy, stability, frequency, the
 impact speed they predict) at each requested order; with ``--simulate`` the simulated stationary
 motion (impact speed |v-| and frequency pi/<impact interval>, measured over the last impacts)
-and the errors, side by side. A thin layer over :func:`vibroimpact.stationary` and
-:func:`vibroimpact.simulate_to_stationarity`.
+and the errors, side by side. A thin layer over
+:func:`vibroimpact.analysis.stationary_report.stationary_report`; ``--json`` prints its
+``to_dict()``.
 """
 
 from __future__ import annotations
@@ -46,65 +47,18 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
-def _simulate(m, results):
-    import numpy as np
-
-    from ..analysis.measure import simulate_to_stationarity
-    from ..analysis.predict import transformed
-
-    # start on the first-order stationary solution (phase a little after an impact)
-    first = next((r for r in results if r.order == 1), results[0])
-    if not first.nontrivial:
-        return None
-    tr = transformed(m, 1)
-    amp = first.nontrivial[0].x_first
-    x = np.zeros((len(tr.x), 1))
-    for i, s in enumerate(tr.x):
-        x[i, 0] = amp.get(str(s), 0.0)
-    phi = np.array([float(tr.standard_form.jump_phase) + 0.3])
-    _, s0, v0 = (float(np.ravel(a)[0]) for a in tr.to_original(x, phi))
-    return s0, v0, simulate_to_stationarity
-
-
 def run(args) -> int:
-    from ..analysis.stationary import stationary
+    from ..analysis.stationary_report import stationary_report
     from ..model_file import resolve_model
 
     m = resolve_model(args.model, dict(args.params))
-    from ..errors import VibroImpactError
-
-    results, skipped = [], {}
-    for o in args.order:
-        try:
-            results.append(stationary(m, o, second_order=args.second_order))
-        except VibroImpactError as exc:
-            if o == 1 or len(args.order) == 1:
-                raise
-            skipped[o] = str(exc)  # e.g. no closed-form second order: report, keep order 1
-    meas = None
-    if args.simulate:
-        start = _simulate(m, results)
-        if start is not None:
-            s0, v0, sim_to_stat = start
-            _, meas = sim_to_stat(m, s0, v0, t_chunk=1000.0, t_max=args.t_max, tol=1e-7,
-                                  window=100)
+    rep = stationary_report(m, args.order, second_order=args.second_order,
+                            simulate=args.simulate, t_max=args.t_max)
+    results, skipped, meas = rep.results, rep.unavailable, rep.measurement
     # a simulation that did not settle (or has no impacts) measures nothing to compare with
-    unsettled = meas is not None and not (meas.stationary and meas.n_impacts > 0)
+    unsettled = rep.status == "not_stationary"
     if args.json:
-        data = {"model": m.name, "parameters": dict(m.values),
-                "orders": [r.to_dict() for r in results],
-                "unavailable": {str(k): v for k, v in skipped.items()}}
-        if meas is not None:
-            data["simulation"] = meas.to_dict()
-        if unsettled:
-            data["simulation_error"] = f"not stationary: {meas.message}"
-        elif meas is not None:
-            for od in data["orders"]:
-                for sol in od["solutions"]:
-                    if sol["kind"] == "nontrivial":
-                        sol["impact_speed_error"] = sol["impact_speed"] - meas.impact_speed
-                        sol["frequency_error"] = sol["frequency"] - meas.frequency
-        print(dumps(data, indent=2))
+        print(dumps(rep.to_dict(), indent=2))
         return EXIT_ERROR if unsettled else EXIT_OK
     params = ", ".join(f"{k}={v:g}" for k, v in m.values.items())
     print(f"model      {m.name}  ({params})")
