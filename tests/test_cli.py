@@ -201,7 +201,7 @@ def test_unsupported_plot_format_is_one_line(argv, tmp_path, capsys):
     argv = [a.replace("PLOT", str(tmp_path / "p")) for a in argv]
     code = main(argv)
     err = capsys.readouterr().err
-    assert code == 1 and "unsupported format .xyz" in err and "Traceback" not in err
+    assert code == 2 and "unsupported format .xyz" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
 
 

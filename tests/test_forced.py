@@ -18,10 +18,10 @@ import sympy as sp
 from scipy.integrate import quad
 
 import vibroimpact as vi
+from vibroimpact.analysis.forced_flow import slow_flow_equations
 from vibroimpact.analysis.resonance import resonances
-from vibroimpact.errors import TransformError
-from vibroimpact.forced import frequency_response
-from vibroimpact.forced.response import ResponseError, slow_flow_equations
+from vibroimpact.analysis.response import frequency_response
+from vibroimpact.errors import ResponseError, TransformError
 from vibroimpact.forms import A_sym, chi_sym
 from vibroimpact.transform.forced import forced_standard_form
 
@@ -165,10 +165,10 @@ def test_backbone_is_the_free_frequency(stop, frc):
 # ------------------------------------------------------------------ validity
 def test_non_resonant_ranges_are_reported(stop):
     r = frequency_response(stop, (0.9, 1.1))
-    assert r.status == "non-resonant" and not r.branches
+    assert r.status == "non_resonant" and not r.branches
     assert "far from the resonance" in r.message
     r = frequency_response(stop, (2.9, 3.1), n=3)
-    assert r.status == "non-resonant" and "not a first-order resonance" in r.message
+    assert r.status == "non_resonant" and "not a first-order resonance" in r.message
 
 
 def test_coexisting_nonimpacting_motion_reported(frc):
@@ -202,14 +202,14 @@ def test_sticking_reported_when_no_branch_exists():
     # q = 0.01 below the pre-load k |Delta| = 0.05: the mass rests on the stop, no branch at
     # all; the reason must be the sticking, not only "forcing too weak"
     r = frequency_response(vi.model("forced-stop", Delta=-0.05, q=0.01), (1.9, 2.1))
-    assert r.status == "no-branch"
+    assert r.status == "no_branch"
     assert r.warnings[0].startswith("sticking") and r.message.startswith("sticking")
 
 
 def test_no_branch_when_forcing_too_weak():
     m = vi.model("forced-stop", q=1e-4)
     r = frequency_response(m, (1.9, 2.1))
-    assert r.status == "no-branch" and not r.branches and r.closed_form
+    assert r.status == "no_branch" and not r.branches and r.closed_form
 
 
 # ------------------------------------------------------------------ results and errors

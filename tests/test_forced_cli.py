@@ -37,7 +37,7 @@ def test_response_errors(capsys):
     assert "LO:HI:NUM" in capsys.readouterr().err
     assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10", "--order", "2"]) == 1
     assert "first order only" in capsys.readouterr().err
-    assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 1
+    assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 2
     assert "R" in capsys.readouterr().err
 
 

@@ -152,8 +152,8 @@ Delta = {value = 0.01, small = true}
 
 
 def test_forced_model_file_declares_its_frequency():
-    from vibroimpact.forced.transform import forced_standard_form
     from vibroimpact.model import forcing_frequency
+    from vibroimpact.transform.forced import forced_standard_form
 
     m = parse_model_text(FORCED, "forced.toml")
     assert str(m.forcing_frequency) == "W"

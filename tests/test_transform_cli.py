@@ -58,11 +58,11 @@ def test_average_explicit_chain_and_small(capsys):
 
 
 def test_average_bad_input(capsys, tmp_path):
-    assert main(["average", "nonsense"]) == 1
+    assert main(["average", "nonsense"]) == 2
     assert "unknown model 'nonsense'" in capsys.readouterr().err
     bad = tmp_path / "bad.toml"
     bad.write_text(Path(EXAMPLE).read_text().replace('R = "R"', 'R = 2'))
-    assert main(["average", str(bad)]) == 1
+    assert main(["average", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "key 'stops[0].R'" in err and "line" in err
     assert main(["average", "oscillator-stop", "--order", "0"]) == 2

@@ -11,12 +11,11 @@ import math
 import numpy as np
 
 from ..errors import ResponseError, check_range
+from .resonance import MAX_INDEX
 
 __all__ = ["MAX_INDEX", "MAX_FREQUENCIES", "check_int", "check_order", "omega_grid",
            "count_arg", "check_options", "candidate_indices"]
 
-#: highest resonance index averaged by :func:`frequency_response` (symbolic cost grows with n)
-MAX_INDEX = 12
 
 #: most forcing frequencies of one response, its exact comparison or simulated sweep
 MAX_FREQUENCIES = 20_000

@@ -7,12 +7,10 @@ table), so that the catalogue can be listed without building a model (or importi
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from functools import cached_property
 from typing import TYPE_CHECKING
 
 from ..errors import ModelError
-from . import friction, mass_clearance, oscillator_stop
+from . import forced, friction, mass_clearance, oscillator_stop
 from .entry import Entry
 
 if TYPE_CHECKING:
@@ -21,52 +19,13 @@ if TYPE_CHECKING:
 __all__ = ["Entry", "entry", "is_model_name", "model", "models", "names"]
 
 
-class _Built:
-    """A catalogue model written as code, a builder function: its data come from the model."""
-
-    def __init__(self, name: str, build: Callable[[], ImpactOscillator]):
-        self.name, self.build = name, build
-
-    @cached_property
-    def _template(self) -> ImpactOscillator:
-        return self.build()
-
-    @property
-    def description(self) -> str:
-        return self._template.description
-
-    def to_dict(self) -> dict:
-        m = self._template
-        return {
-            "description": m.description,
-            "reference": m.reference,
-            "equation": f"s'' = {m.F}",
-            "stops": [{"side": st.side, "position": str(st.position), "R": str(st.R)}
-                      for st in m.stops],
-            "parameters": [{"name": p.name, "default": p.default, "range": p.range_text,
-                            "description": p.description} for p in m.parameters],
-        }
-
-
-def _forced_stop() -> ImpactOscillator:
-    from .forced import build_stop  # sympy: only when the model is built
-
-    return build_stop()
-
-
-def _forced_clearance() -> ImpactOscillator:
-    from .forced import build_clearance  # sympy: only when the model is built
-
-    return build_clearance()
-
-
-_REGISTRY: dict[str, Entry | _Built] = {e.name: e for e in (
+_REGISTRY: dict[str, Entry] = {e.name: e for e in (
     oscillator_stop.ENTRY,
     mass_clearance.ENTRY,
     friction.STOP,
     friction.CLEARANCE,
-    _Built("forced-stop", _forced_stop),
-    _Built("forced-clearance", _forced_clearance),
+    forced.STOP,
+    forced.CLEARANCE,
 )}
 
 
@@ -80,7 +39,7 @@ def is_model_name(name: object) -> bool:
     return isinstance(name, str) and name in _REGISTRY
 
 
-def entry(name: str) -> Entry | _Built:
+def entry(name: str) -> Entry:
     """The data of a catalogue model (``.to_dict()``, ``.build()``), without building it.
 
     Raises :class:`ModelError` for an unknown name, listing the catalogue.

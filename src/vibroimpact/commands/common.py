@@ -55,27 +55,27 @@ def check_output(path: str | None, what: str, *, plot: bool = False) -> None:
 
     The parent directory is created when missing (as ``reproduce --out`` does); a path that is a
     directory, an unwritable directory or, with ``plot=True``, a format matplotlib cannot write
-    is refused with a one-line :class:`~vibroimpact.errors.VibroImpactError` naming ``what``
+    is refused with a one-line :class:`~vibroimpact.errors.InputError` (exit code 2) naming ``what``
     (the option, e.g. ``"--plot"``).
     """
     import os
     from pathlib import Path
 
-    from ..errors import VibroImpactError
+    from ..errors import InputError
 
     if path is None:
         return
     p = Path(path)
     if p.is_dir():
-        raise VibroImpactError(f"{what} {str(path)!r} is a directory; give a file name")
+        raise InputError(f"{what} {str(path)!r} is a directory; give a file name")
     parent = p.parent if str(p.parent) else Path(".")
     try:
         parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise VibroImpactError(f"{what} {str(path)!r}: cannot create the directory "
+        raise InputError(f"{what} {str(path)!r}: cannot create the directory "
                                f"{str(parent)!r} ({exc.strerror or exc})") from None
     if not os.access(parent, os.W_OK):
-        raise VibroImpactError(f"{what} {str(path)!r}: the directory {str(parent)!r} is not "
+        raise InputError(f"{what} {str(path)!r}: the directory {str(parent)!r} is not "
                                "writable")
     if plot:
         from matplotlib.figure import Figure
@@ -83,7 +83,7 @@ def check_output(path: str | None, what: str, *, plot: bool = False) -> None:
         supported = Figure().canvas.get_supported_filetypes()
         suffix = p.suffix.lower().lstrip(".")
         if suffix not in supported:
-            raise VibroImpactError(
-                f"{what} {str(path)!r}: unsupported plot format "
+            raise InputError(
+                f"{what} {str(path)!r}: unsupported format "
                 f"{('.' + suffix) if suffix else '(no suffix)'}; use one of "
                 + ", ".join("." + k for k in sorted(supported)))
