@@ -1,0 +1,109 @@
+"""One result convention: every public result type, walked.
+
+Every subclass of :class:`vibroimpact.results.Result` defined in the package is found by
+importing every module, and one instance of each is built here from a small, fast computation.
+For each: a frozen dataclass; ``status`` snake_case and ``message`` a string; ``to_json()`` is
+strict JSON whose ``provenance`` has exactly the keys of :data:`PROVENANCE_KEYS`, and equals
+``to_dict()`` made JSON-safe; ``to_frame()`` is a method returning a DataFrame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import json
+import pkgutil
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vibroimpact as vi
+from vibroimpact._json import jsonable
+from vibroimpact.results import PROVENANCE_KEYS, Provenance, Result
+
+SNAKE = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def _all_result_types() -> set[type]:
+    for info in pkgutil.walk_packages(vi.__path__, "vibroimpact."):
+        if info.name.endswith("__main__"):
+            continue
+        importlib.import_module(info.name)
+    out, todo = set(), [Result]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            if sub.__module__.startswith("vibroimpact.") and sub not in out:
+                out.add(sub)
+                todo.append(sub)
+    return out
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """One instance of every result type, from the fastest computation that makes one."""
+    from vibroimpact.analysis.orbits import clearance_orbits
+    from vibroimpact.analysis.stationary_report import stationary_report
+    from vibroimpact.figures import compute
+    from vibroimpact.figures.reproduce import reproduce
+    from vibroimpact.transform.forced import forced_standard_form
+
+    out = []
+    m = vi.model("oscillator-stop", beta=0.01, R=0.99, Delta=0.01)
+    traj = vi.simulate(m, 0.5, 0.5, 50.0)
+    tr = vi.transform(m)
+    flow = vi.average(tr.standard_form, 1)
+    st = vi.stationary(m, 1)
+    pred = vi.predict(m, 0.5, 0.5, np.linspace(0, 50, 201), order=1)
+    meas = vi.measure(vi.simulate(m, 0.5, 0.5, 400.0))
+    out += [traj, tr, tr.standard_form, flow,
+            flow.integrate([0.5, 0.0], (0.0, 10.0), eps=1.0,
+                           params={"beta": 0.01, "R": 0.99, "Delta": 0.01}),
+            st, st.nontrivial[0], pred, vi.compare(pred, traj), meas,
+            vi.compare_stationary(st, meas),
+            stationary_report(m, orders=(1,))]
+    fm = vi.model("forced-stop")
+    out.append(forced_standard_form(fm, 2))
+    frc = vi.frequency_response(fm, omega=(1.9, 2.1, 21))
+    out += [frc, frc.branches[0], frc.folds[0] if frc.folds else None,
+            vi.validate_response(frc, exact=5)]
+    out.append(vi.periodic_orbits(fm.with_params(Omega=1.98))[0])
+    out.append(clearance_orbits(vi.model("forced-clearance"), 1)[0])
+    res = vi.sweep("stationary", varied={"Delta": [0.01, 0.02]}, fixed={"order": 1},
+                   model="oscillator-stop", executor="serial", progress=False)
+    out.append(res)
+    out.append(compute("fig8"))
+    out.append(reproduce(tmp_path_factory.mktemp("fig"), ["fig8"], progress=False))
+    return [r for r in out if r is not None]
+
+
+def test_every_result_type_is_walked(results):
+    built = {type(r) for r in results}
+    missing = {t.__qualname__ for t in _all_result_types() - built}
+    assert not missing, f"result types without an instance in this test: {sorted(missing)}"
+
+
+def test_the_convention_holds_for_every_result(results):
+    for r in results:
+        name = type(r).__name__
+        assert isinstance(r, Result), name
+        assert dataclasses.is_dataclass(r) and type(r).__dataclass_params__.frozen, name
+        assert isinstance(r.provenance, Provenance), name
+        assert isinstance(r.status, str) and SNAKE.match(r.status), (name, r.status)
+        assert isinstance(r.message, str), name
+        d = json.loads(r.to_json())
+        assert d == json.loads(json.dumps(jsonable(r.to_dict()), default=str)), name
+        assert d["type"] == name and d["status"] == r.status
+        assert tuple(d["provenance"]) == PROVENANCE_KEYS, name
+        assert d["provenance"]["version"] == vi.__version__, name
+        assert isinstance(r.to_frame(), pd.DataFrame), name
+
+
+def test_provenance_names_the_model_and_its_parameters(results):
+    for r in results:
+        p = r.provenance
+        if p.model is None:
+            continue
+        assert p.equation and p.equation.startswith("s'' = "), type(r).__name__
+        assert isinstance(p.parameters, dict) and p.parameters, type(r).__name__
