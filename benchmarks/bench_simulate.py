@@ -155,16 +155,19 @@ def main(argv=None):
           f"impacts:")
     print(f"  API  vi.simulate(..., method='stitch') incl. record buffers, Trajectory: "
           f"{fmt_rate(n_nd, ts)}")
-    pos = np.array([-0.01])
-    sign = np.array([1.0])
+    stops = np.array([[-0.01], [1.0], [1.0]])  # position, sign, R
+    iopt = np.array([0, 0, 0], dtype=np.int64)  # flight kind: damped oscillator
+    dco = np.empty((0, 0))
 
     def kernel(c, R, t_end, n_runs, rec, imp):
         n = 0
+        stops[2, 0] = R
+        lin = np.array([0.0, 1.0, c])
+        fopt = np.array([t_end, np.inf, 1e-10, 1e-10, np.inf, 1e-6])
         for _ in range(n_runs):
             cnt = np.zeros(6, dtype=np.int64)
             state = np.array([0.0, 0.5, 0.5, 0.0, -1.0])
-            _stitching.stitch(0.0, 0.5, 0.5, t_end, 0, 0.0, 1.0, c, pos, sign, np.array([R]),
-                              1e-6, np.inf, rec, imp, cnt, state)
+            _stitching.stitch(state, lin, stops, fopt, iopt, rec, imp, cnt, dco)
             n += cnt[1]
         return n
     big = (np.empty((5, 2 * n_nd + 16)), np.empty((4, n_nd + 16)))  # preallocated, reused

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 
-def _axes(ax):
+def axes(ax=None):
+    """``ax``, or the Axes of a new figure (pyplot where it can show, else Agg)."""
     if ax is not None:
         return ax
     import matplotlib
@@ -23,7 +24,7 @@ def _axes(ax):
 
 def plot_trajectory(traj, *, ax=None, velocity=False, n=4000, label=None, **kwargs):
     """s(t) (or s'(t)) from the dense output, impacts as dots, stops as grey lines."""
-    ax = _axes(ax)
+    ax = axes(ax)
     t = np.linspace(traj.t[0], traj.t[-1], n)
     t = np.union1d(t, np.concatenate([traj.impacts.t, np.nextafter(traj.impacts.t, -np.inf)]))
     t = t[(t >= traj.t[0]) & (t <= traj.t[-1])]

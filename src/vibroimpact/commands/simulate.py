@@ -6,18 +6,14 @@ import sys
 from collections.abc import Sequence
 
 from .._json import dumps
-from .common import EXIT_ERROR, EXIT_OK, PROG, add_model_arguments, number
-
-#: simulation statuses that are failures of the run rather than outcomes of the model
-FAILED_STATUSES = ("max_steps", "step_too_small", "nonfinite")
+from ..simulate.methods import FAILED_STATUSES, METHODS
+from .common import EXIT_ERROR, EXIT_OK, PROG, add_model_arguments, check_output, number
 
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("simulate", help="simulate a catalogue model or a model file",
                        description="Event-driven simulation of a catalogue model or a TOML user "
                        "model file from (s0, v0) at t = 0 to t_end; prints a summary.")
-    from ..simulate import METHODS
-
     add_model_arguments(p)
     p.add_argument("--s0", type=number, required=True, help="initial displacement")
     p.add_argument("--v0", type=number, required=True, help="initial velocity")
@@ -95,6 +91,8 @@ def run(args) -> int:
     from ..model_file import resolve_model
     from ..simulate import simulate
 
+    check_output(args.out, "--out")
+    check_output(args.plot, "--plot", plot=True)
     m = resolve_model(args.model, dict(args.params))
     traj = simulate(m, args.s0, args.v0, args.t_end, rtol=args.rtol, method=args.method)
     files = []

@@ -1,6 +1,7 @@
 """Event-driven simulation of impact oscillators: the reference for every prediction."""
 
-from .simulate import METHODS, simulate
+from .methods import METHODS, Status
+from .simulate import MAX_RECORDS, simulate
 from .trajectory import Impacts, Trajectory
 
-__all__ = ["simulate", "Trajectory", "Impacts", "METHODS"]
+__all__ = ["simulate", "Trajectory", "Impacts", "METHODS", "Status", "MAX_RECORDS"]

@@ -1,38 +1,11 @@
-"""Numba helpers shared by the integrating and the stitching kernels (no Python objects).
-
-Status codes returned by the kernels, and the chatter (Zeno) extrapolation.
-"""
+"""Numba helpers shared by the integrating and the stitching kernels (no Python objects):
+the chatter (Zeno) extrapolation and the record writers (layouts in ``_layout``)."""
 
 from __future__ import annotations
 
 import math
 
 from numba import njit
-
-# kernel status codes; the Python layer turns them into Trajectory.status strings
-DONE = 0
-RECORDS_FULL = 1
-IMPACTS_FULL = 2
-STICKING = 3
-SLIP_LIMIT = 4
-MAX_STEPS = 5
-STEP_TOO_SMALL = 6
-NONFINITE = 7
-
-STATUS_NAMES = {
-    DONE: "done",
-    RECORDS_FULL: "records_full",
-    IMPACTS_FULL: "impacts_full",
-    STICKING: "sticking",
-    SLIP_LIMIT: "slip_limit",
-    MAX_STEPS: "max_steps",
-    STEP_TOO_SMALL: "step_too_small",
-    NONFINITE: "nonfinite",
-}
-
-# counters layout (int64 array shared with the kernels)
-C_RECORDS, C_IMPACTS, C_STEPS, C_REJECTED, C_RHS, C_STICK_IMPACT = range(6)
-N_COUNTERS = 6
 
 
 @njit(cache=True, error_model="numpy")

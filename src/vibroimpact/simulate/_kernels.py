@@ -26,40 +26,49 @@ from vibroimpact.simulate._dop853 import A as DA
 from vibroimpact.simulate._dop853 import B as DB
 from vibroimpact.simulate._dop853 import C as DC
 from vibroimpact.simulate._dop853 import D as DD
+from vibroimpact.simulate._dopri5 import A as PA
+from vibroimpact.simulate._dopri5 import B as PB
+from vibroimpact.simulate._dopri5 import C as PC
+from vibroimpact.simulate._dopri5 import D as PD
+from vibroimpact.simulate._dopri5 import E as PE
 from vibroimpact.simulate._impact import (
+    chatter_accumulation_time,
+    is_finite,
+    record,
+    record_impact,
+)
+from vibroimpact.simulate._layout import (
     C_IMPACTS,
     C_RECORDS,
     C_REJECTED,
     C_RHS,
     C_STEPS,
     DONE,
+    I_AUTONOMOUS,
+    I_MAX_STEPS,
+    I_ORDER,
     IMPACTS_FULL,
     MAX_STEPS,
     NONFINITE,
+    O_ATOL,
+    O_CHATTER,
+    O_HMAX,
+    O_RTOL,
+    O_T_END,
+    O_VLIM,
+    P_POS,
+    P_R,
+    P_SIGN,
     RECORDS_FULL,
+    S_H,
+    S_S,
+    S_STUCK,
+    S_T,
+    S_V,
     SLIP_LIMIT,
     STEP_TOO_SMALL,
     STICKING,
-    chatter_accumulation_time,
-    is_finite,
-    record,
-    record_impact,
 )
-
-# Dormand & Prince (1980) coefficients, as in Hairer, Norsett & Wanner, DOPRI5.
-A21 = 1.0 / 5.0
-A31, A32 = 3.0 / 40.0, 9.0 / 40.0
-A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
-A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
-A61, A62, A63 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0
-A64, A65 = 49.0 / 176.0, -5103.0 / 18656.0
-B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
-C2, C3, C4, C5 = 0.2, 0.3, 0.8, 8.0 / 9.0
-E1, E3, E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
-E5, E6, E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
-D1, D3 = -12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0
-D4, D5 = -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0
-D6, D7 = -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -82,26 +91,28 @@ W_DENSE = 4
 def _step5(t, s, v, a, h, p, rtol, atol, w):
     """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE)."""
     ks1, kv1 = v, a
-    s2 = s + h * A21 * ks1
-    v2 = v + h * A21 * kv1
-    ks2, kv2 = v2, rhs(t + C2 * h, s2, v2, p)
-    s3 = s + h * (A31 * ks1 + A32 * ks2)
-    v3 = v + h * (A31 * kv1 + A32 * kv2)
-    ks3, kv3 = v3, rhs(t + C3 * h, s3, v3, p)
-    s4 = s + h * (A41 * ks1 + A42 * ks2 + A43 * ks3)
-    v4 = v + h * (A41 * kv1 + A42 * kv2 + A43 * kv3)
-    ks4, kv4 = v4, rhs(t + C4 * h, s4, v4, p)
-    s5 = s + h * (A51 * ks1 + A52 * ks2 + A53 * ks3 + A54 * ks4)
-    v5 = v + h * (A51 * kv1 + A52 * kv2 + A53 * kv3 + A54 * kv4)
-    ks5, kv5 = v5, rhs(t + C5 * h, s5, v5, p)
-    s6 = s + h * (A61 * ks1 + A62 * ks2 + A63 * ks3 + A64 * ks4 + A65 * ks5)
-    v6 = v + h * (A61 * kv1 + A62 * kv2 + A63 * kv3 + A64 * kv4 + A65 * kv5)
+    s2 = s + h * PA[1, 0] * ks1
+    v2 = v + h * PA[1, 0] * kv1
+    ks2, kv2 = v2, rhs(t + PC[1] * h, s2, v2, p)
+    s3 = s + h * (PA[2, 0] * ks1 + PA[2, 1] * ks2)
+    v3 = v + h * (PA[2, 0] * kv1 + PA[2, 1] * kv2)
+    ks3, kv3 = v3, rhs(t + PC[2] * h, s3, v3, p)
+    s4 = s + h * (PA[3, 0] * ks1 + PA[3, 1] * ks2 + PA[3, 2] * ks3)
+    v4 = v + h * (PA[3, 0] * kv1 + PA[3, 1] * kv2 + PA[3, 2] * kv3)
+    ks4, kv4 = v4, rhs(t + PC[3] * h, s4, v4, p)
+    s5 = s + h * (PA[4, 0] * ks1 + PA[4, 1] * ks2 + PA[4, 2] * ks3 + PA[4, 3] * ks4)
+    v5 = v + h * (PA[4, 0] * kv1 + PA[4, 1] * kv2 + PA[4, 2] * kv3 + PA[4, 3] * kv4)
+    ks5, kv5 = v5, rhs(t + PC[4] * h, s5, v5, p)
+    s6 = s + h * (PA[5, 0] * ks1 + PA[5, 1] * ks2 + PA[5, 2] * ks3 + PA[5, 3] * ks4
+                  + PA[5, 4] * ks5)
+    v6 = v + h * (PA[5, 0] * kv1 + PA[5, 1] * kv2 + PA[5, 2] * kv3 + PA[5, 3] * kv4
+                  + PA[5, 4] * kv5)
     ks6, kv6 = v6, rhs(t + h, s6, v6, p)
-    s1 = s + h * (B1 * ks1 + B3 * ks3 + B4 * ks4 + B5 * ks5 + B6 * ks6)
-    v1 = v + h * (B1 * kv1 + B3 * kv3 + B4 * kv4 + B5 * kv5 + B6 * kv6)
+    s1 = s + h * (PB[0] * ks1 + PB[2] * ks3 + PB[3] * ks4 + PB[4] * ks5 + PB[5] * ks6)
+    v1 = v + h * (PB[0] * kv1 + PB[2] * kv3 + PB[3] * kv4 + PB[4] * kv5 + PB[5] * kv6)
     ks7, kv7 = v1, rhs(t + h, s1, v1, p)
-    es = h * (E1 * ks1 + E3 * ks3 + E4 * ks4 + E5 * ks5 + E6 * ks6 + E7 * ks7)
-    ev = h * (E1 * kv1 + E3 * kv3 + E4 * kv4 + E5 * kv5 + E6 * kv6 + E7 * kv7)
+    es = h * (PE[0] * ks1 + PE[2] * ks3 + PE[3] * ks4 + PE[4] * ks5 + PE[5] * ks6 + PE[6] * ks7)
+    ev = h * (PE[0] * kv1 + PE[2] * kv3 + PE[3] * kv4 + PE[4] * kv5 + PE[5] * kv6 + PE[6] * kv7)
     sc_s = atol + rtol * max(abs(s), abs(s1))
     sc_v = atol + rtol * max(abs(v), abs(v1))
     w[0] = s1
@@ -114,13 +125,13 @@ def _step5(t, s, v, a, h, p, rtol, atol, w):
     w[4] = ds
     w[5] = bs
     w[6] = ds - h * ks7 - bs
-    w[7] = h * (D1 * ks1 + D3 * ks3 + D4 * ks4 + D5 * ks5 + D6 * ks6 + D7 * ks7)
+    w[7] = h * (PD[0] * ks1 + PD[2] * ks3 + PD[3] * ks4 + PD[4] * ks5 + PD[5] * ks6 + PD[6] * ks7)
     dv = v1 - v
     bv = h * kv1 - dv
     w[8] = dv
     w[9] = bv
     w[10] = dv - h * kv7 - bv
-    w[11] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
+    w[11] = h * (PD[0] * kv1 + PD[2] * kv3 + PD[3] * kv4 + PD[4] * kv5 + PD[5] * kv6 + PD[6] * kv7)
 
 
 @njit(cache=True, error_model="numpy")
@@ -344,17 +355,23 @@ def _release_time(t, t_end, pos, sign, p, dt):
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
-              autonomous, chatter_v, max_steps, order, rec, imp, cnt, state, dco):
-    """Integrate from (t, s, v) to t_end with impacts; returns a status code.
+def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
+    """Integrate from ``state`` (t, s, v, h, stuck) to t_end with impacts; returns a status code.
 
-    rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
-    (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
-    final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
-    ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
-    ``order`` 5: DOPRI5; 8: DOP853. If ``dco`` has columns, ``dco[:, n]`` receives the dense
-    coefficients (s then v, see W_DENSE) of the step that ends at record n.
+    Arrays as in ``_layout``: ``p`` the parameter values, ``stops`` (position, sign, R) rows,
+    ``fopt`` (t_end, v_limit, rtol, atol, h_max, chatter velocity), ``iopt`` (autonomous, step
+    budget, order 5 = DOPRI5 or 8 = DOP853). rec[0:5, n] = (t, s, v, a, rest) records (step
+    ends, both sides of impacts); imp[0:4, n] = (t, v-, v+, stop index); ``cnt`` counters.
+    ``state`` receives the final (t, s, v, h, stuck) so that a call ending with a full buffer
+    can resume; ``state[4] >= 0`` on entry means the mass rests on that stop (sticking). If
+    ``dco`` has columns, ``dco[:, n]`` receives the dense coefficients (s then v, see W_DENSE)
+    of the step that ends at record n.
     """
+    t, s, v, h = state[S_T], state[S_S], state[S_V], state[S_H]
+    stop_pos, stop_sign, stop_R = stops[P_POS], stops[P_SIGN], stops[P_R]
+    t_end, vlim, rtol, atol = fopt[O_T_END], fopt[O_VLIM], fopt[O_RTOL], fopt[O_ATOL]
+    h_max, chatter_v = fopt[O_HMAX], fopt[O_CHATTER]
+    autonomous, max_steps, order = iopt[I_AUTONOMOUS] != 0, iopt[I_MAX_STEPS], iopt[I_ORDER]
     nstop = stop_pos.shape[0]
     m = 7 if order == 8 else 4
     w = np.empty(W_DENSE + 2 * m)
@@ -365,7 +382,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
     store_dense = dco.shape[1] > 0
-    stuck = int(state[4])
+    stuck = int(state[S_STUCK])
     # counters live in registers during the loop; written back to cnt on exit
     nrec, nimp, nsteps = cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS]
     nrej, nrhs = cnt[C_REJECTED], cnt[C_RHS]
@@ -531,9 +548,9 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             h = max(he, 0.2 * h)
     cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS] = nrec, nimp, nsteps
     cnt[C_REJECTED], cnt[C_RHS] = nrej, nrhs
-    state[0] = t
-    state[1] = s
-    state[2] = v
-    state[3] = h
-    state[4] = stuck
+    state[S_T] = t
+    state[S_S] = s
+    state[S_V] = v
+    state[S_H] = h
+    state[S_STUCK] = stuck
     return status

@@ -13,21 +13,34 @@ import math
 from numba import njit
 
 from vibroimpact.simulate._impact import (
-    C_IMPACTS,
-    C_RECORDS,
-    C_STEPS,
-    DONE,
-    IMPACTS_FULL,
-    RECORDS_FULL,
-    SLIP_LIMIT,
-    STICKING,
     chatter_accumulation_time,
     record,
     record_impact,
 )
-
-KIND_OSCILLATOR = 0
-KIND_CONSTANT = 1
+from vibroimpact.simulate._layout import (
+    C_IMPACTS,
+    C_RECORDS,
+    C_STEPS,
+    DONE,
+    I_KIND,
+    IMPACTS_FULL,
+    KIND_CONSTANT,
+    KIND_OSCILLATOR,
+    O_CHATTER,
+    O_T_END,
+    O_VLIM,
+    P_POS,
+    P_R,
+    P_SIGN,
+    RECORDS_FULL,
+    S_H,
+    S_S,
+    S_STUCK,
+    S_T,
+    S_V,
+    SLIP_LIMIT,
+    STICKING,
+)
 
 
 @njit(cache=True, error_model="numpy")
@@ -154,22 +167,28 @@ def _impact_time_constant(d, v0, a, sign):
 
 
 @njit(cache=True, error_model="numpy")
-def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_v, vlim,
-           rec, imp, cnt, state):
-    """Stitch exact flights from (t, s, v) to t_end; same outputs as ``_kernels.integrate``.
+def stitch(state, lin, stops, fopt, iopt, rec, imp, cnt, dco):
+    """Stitch exact flights from ``state`` to t_end; the arguments of ``_kernels.integrate``.
 
-    ``vlim``: the law holds only while v < vlim (friction models); the first time v reaches it
-    ends the run with status SLIP_LIMIT. The velocity of a linear flight obeys the same
-    oscillator equation as x = s - s_eq, with initial values (v, a), so its first passage
-    through vlim is found exactly like an impact.
+    ``lin`` = (f0, k, c) of the flight ``s'' = f0 - k s - c s'``, ``iopt[I_KIND]`` its kind;
+    ``dco`` is unused (the flights are evaluated in closed form). The law holds only while
+    v < v_limit (friction models); the first time v reaches it ends the run with status
+    SLIP_LIMIT. The velocity of a linear flight obeys the same oscillator equation as
+    x = s - s_eq, with initial values (v, a), so its first passage through v_limit is found
+    exactly like an impact.
     """
+    t, s, v = state[S_T], state[S_S], state[S_V]
+    f0, k, c = lin[0], lin[1], lin[2]
+    kind = iopt[I_KIND]
+    stop_pos, stop_sign, stop_R = stops[P_POS], stops[P_SIGN], stops[P_R]
+    t_end, chatter_v, vlim = fopt[O_T_END], fopt[O_CHATTER], fopt[O_VLIM]
     nstop = stop_pos.shape[0]
     beta = 0.5 * c
     wd = math.sqrt(k - beta * beta) if kind == KIND_OSCILLATOR else 0.0
     seq = f0 / k if kind == KIND_OSCILLATOR else 0.0
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
-    stuck = int(state[4])
+    stuck = int(state[S_STUCK])
     status = DONE
     while True:
         if cnt[C_RECORDS] + 4 > nrec_max:
@@ -257,9 +276,9 @@ def stitch(t, s, v, t_end, kind, f0, k, c, stop_pos, stop_sign, stop_R, chatter_
                 record(rec, cnt[C_RECORDS], t, pos, 0.0, 0.0, 1.0)
                 cnt[C_RECORDS] += 1
                 stuck = which
-    state[0] = t
-    state[1] = s
-    state[2] = v
-    state[3] = 0.0
-    state[4] = stuck
+    state[S_T] = t
+    state[S_S] = s
+    state[S_V] = v
+    state[S_H] = 0.0
+    state[S_STUCK] = stuck
     return status

@@ -11,7 +11,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..results import Provenance
-from .trajectory import Impacts, Trajectory, _Hermite
+from ._interp import Hermite
+from .methods import Status
+from .trajectory import Impacts, Trajectory
 
 
 def _numeric_rhs(model):
@@ -24,8 +26,9 @@ def _numeric_rhs(model):
     return sp.lambdify((t_sym, s_sym, v_sym), F, modules="math")
 
 
-def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_impacts=None,
-                   provenance=None) -> Trajectory:
+def simulate_scipy(model, s0, v0, t0, t_end, *, rtol: float, atol: float,
+                   provenance: Provenance, method: str = "RK45",
+                   max_impacts: int | None = None) -> Trajectory:
     """Event-driven simulation with ``scipy.integrate.solve_ivp`` (see module docstring)."""
     F = _numeric_rhs(model)
     pos = [model.stop_position(i) for i in range(len(model.stops))]
@@ -52,7 +55,7 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_i
     ts, ss, vs, imps = [], [], [], []
     t, y = t0, np.array([s0, v0])
     nfev = nsteps = 0
-    status, message = "done", ""
+    status, message = Status.DONE, ""
     while t < t_end:
         sol = solve_ivp(fun, (t, t_end), y, method=method, rtol=rtol, atol=atol, events=events)
         nfev += sol.nfev
@@ -62,13 +65,13 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_i
         vs.append(sol.y[1])
         if sol.status != 1:
             if sol.status < 0:
-                status, message = "failed", sol.message
+                status, message = Status.FAILED, sol.message
             break
         hit = [k for k, te in enumerate(sol.t_events) if len(te)]
         k = hit[0]
         te, ye = sol.t_events[k][0], sol.y_events[k][0]
         if k == len(pos):
-            status = "slip_limit"
+            status = Status.SLIP_LIMIT
             message = f"s' reached v_limit = {vlim:g} at t = {te:.10g}"
             break
         vp = -R[k] * ye[1]
@@ -78,10 +81,11 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_i
         vs.append(np.array([vp]))
         t, y = te, np.array([pos[k], vp])
         if max_impacts is not None and len(imps) >= max_impacts:
-            status = "max_impacts"
+            status = Status.MAX_IMPACTS
+            message = f"stopped after max_impacts = {len(imps)} impacts at t = {te:.6g}"
             break
         if abs(vp) < 1e-12:
-            status = "sticking"
+            status = Status.STICKING
             message = f"impact velocity vanished at t = {te:.10g} (no chatter handling in scipy)"
             break
     t_arr, s_arr, v_arr = np.concatenate(ts), np.concatenate(ss), np.concatenate(vs)
@@ -91,7 +95,7 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol, atol, method="RK45", max_i
     if not message:
         message = f"reached t_end = {t_end:g} with {len(impacts)} impacts (scipy {method})"
     rest = np.zeros_like(t_arr)
-    return Trajectory(t_arr, s_arr, v_arr, a_arr, impacts, status, message, f"scipy-{method}",
+    return Trajectory(t_arr, s_arr, v_arr, a_arr, impacts, status.label, message, f"scipy-{method}",
                       {"steps": nsteps, "rejected": 0, "rhs_evaluations": nfev,
                        "impacts": len(impacts), "records": len(t_arr)},
-                      provenance or Provenance(), [], _Hermite(t_arr, s_arr, v_arr, a_arr, rest))
+                      provenance, [], Hermite(t_arr, s_arr, v_arr, a_arr, rest))

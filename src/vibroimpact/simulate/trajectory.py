@@ -2,19 +2,22 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .._json import dumps
-from ..results import Provenance, Result
+from ..results import Provenance, Result, frame
 
 
 @dataclass(frozen=True)
 class Impacts:
-    """The impacts of a trajectory, in time order: (t, v-, v+, stop index)."""
+    """The impacts of a trajectory, in time order: (t, v-, v+, stop index).
+
+    A part of a :class:`Trajectory` (whose status and provenance it shares), not a result of
+    its own.
+    """
 
     t: np.ndarray
     v_minus: np.ndarray
@@ -24,96 +27,10 @@ class Impacts:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
-
-class _Hermite:
-    """Quintic Hermite interpolation on (t, s, v, a) records (O(h^6) accurate per step)."""
-
-    def __init__(self, t, s, v, a, rest):
-        self.t, self.s, self.v, self.a, self.rest = t, s, v, a, rest
-
-    def __call__(self, tq):
-        t, n = self.t, self.t.shape[0]
-        i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, max(n - 2, 0))
-        i1 = np.minimum(i + 1, n - 1)
-        h = t[i1] - t[i]
-        hs = np.where(h > 0, h, 1.0)
-        u = np.clip((tq - t[i]) / hs, 0.0, 1.0)
-        s0, v0, a0, s1, v1, a1 = self.s[i], self.v[i], self.a[i], self.s[i1], self.v[i1], self.a[i1]
-        u2, u3 = u * u, u * u * u
-        u4, u5 = u3 * u, u3 * u2
-        H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5
-        H1 = u - 6 * u3 + 8 * u4 - 3 * u5
-        H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5)
-        H3 = 10 * u3 - 15 * u4 + 6 * u5
-        H4 = -4 * u3 + 7 * u4 - 3 * u5
-        H5 = 0.5 * (u3 - 2 * u4 + u5)
-        d0 = -30 * u2 + 60 * u3 - 30 * u4
-        d1 = 1 - 18 * u2 + 32 * u3 - 15 * u4
-        d2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4)
-        d4 = -12 * u2 + 28 * u3 - 15 * u4
-        d5 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4)
-        s = s0 * H0 + hs * v0 * H1 + hs * hs * a0 * H2 + s1 * H3 + hs * v1 * H4 + hs * hs * a1 * H5
-        v = (s0 * d0 + hs * v0 * d1 + hs * hs * a0 * d2 - s1 * d0 + hs * v1 * d4
-             + hs * hs * a1 * d5) / hs
-        flat = h <= 0
-        s = np.where(flat, s0, s)
-        v = np.where(flat, v0, v)
-        return s, v
-
-
-class _RKDense:
-    """The integrator's own dense output: column n of ``dco`` holds the m coefficients of s and
-    the m of v for the step that ends at record n; y(th) = y0 + th (c0 + (1-th)(c1 + th(...)))."""
-
-    def __init__(self, t, s, v, rest, dco):
-        self.t, self.s, self.v, self.rest, self.dco = t, s, v, rest, dco
-        self.m = dco.shape[0] // 2
-
-    def __call__(self, tq):
-        t, n, m = self.t, self.t.shape[0], self.m
-        i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, max(n - 2, 0))
-        j = np.minimum(i + 1, n - 1)
-        h = t[j] - t[i]
-        th = np.clip((tq - t[i]) / np.where(h > 0, h, 1.0), 0.0, 1.0)
-        c = self.dco[:, j]
-        vs = c[m - 1]
-        vv = c[2 * m - 1]
-        for k in range(m - 2, -1, -1):
-            f = (1.0 - th) if k % 2 == 0 else th
-            vs = c[k] + f * vs
-            vv = c[m + k] + f * vv
-        flat = (h <= 0) | (self.rest[i] > 0)
-        s = np.where(flat, self.s[i], self.s[i] + th * vs)
-        v = np.where(flat, self.v[i], self.v[i] + th * vv)
-        return s, v
-
-
-class _LinearFlight:
-    """Exact evaluation for stitched linear flights: closed form from the preceding record."""
-
-    def __init__(self, t, s, v, rest, f0, k, c):
-        self.t, self.s, self.v, self.rest = t, s, v, rest
-        self.f0, self.k, self.c = f0, k, c
-
-    def __call__(self, tq):
-        t = self.t
-        i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.shape[0] - 1)
-        tau = np.maximum(tq - t[i], 0.0)
-        s0, v0 = self.s[i], self.v[i]
-        f0, k, c = self.f0, self.k, self.c
-        if k == 0.0 and c == 0.0:
-            s = s0 + v0 * tau + 0.5 * f0 * tau * tau
-            v = v0 + f0 * tau
-        else:
-            beta = 0.5 * c
-            wd = math.sqrt(k - beta * beta)
-            seq = f0 / k
-            x0 = s0 - seq
-            e, co, si = np.exp(-beta * tau), np.cos(wd * tau), np.sin(wd * tau)
-            s = seq + e * (x0 * co + (v0 + beta * x0) / wd * si)
-            v = e * (v0 * co - (k * x0 + beta * v0) / wd * si)
-        rest = self.rest[i] > 0
-        return np.where(rest, s0, s), np.where(rest, 0.0, v)
+    def to_frame(self):
+        """The impacts as a pandas DataFrame (columns t, v_minus, v_plus, stop)."""
+        return frame({"t": self.t, "v_minus": self.v_minus, "v_plus": self.v_plus,
+                      "stop": self.stop})
 
 
 @dataclass(frozen=True)
@@ -129,11 +46,13 @@ class Trajectory(Result):
     status : str
         ``"done"`` (reached t_end), ``"sticking"`` (came to rest on a stop after chatter and
         stays there), ``"slip_limit"`` (s' reached v_b: the friction law no longer holds),
-        ``"max_steps"``, ``"step_too_small"``, ``"nonfinite"``.
+        ``"max_impacts"``, ``"max_records"`` (a bound given to ``simulate`` was reached),
+        ``"max_steps"``, ``"step_too_small"``, ``"nonfinite"``, ``"failed"`` (scipy); see
+        :class:`~vibroimpact.simulate.methods.Status`.
     message : str
         What happened, in words, with what to do about it.
     method : str
-        ``"stitch"``, ``"dopri5"`` or ``"scipy-<method>"``.
+        ``"stitch"``, ``"dopri5"``, ``"dop853"`` or ``"scipy-<method>"``.
     counters : dict
         steps, rejected steps, rhs evaluations, impacts, records.
     provenance : Provenance
@@ -186,14 +105,8 @@ class Trajectory(Result):
 
     def to_frame(self):
         """The records as a pandas DataFrame (columns t, s, v, a, impact, stop)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:  # pragma: no cover - pandas is in the [test] extra
-            from ..errors import VibroImpactError
-
-            raise VibroImpactError("to_frame() needs pandas: pip install pandas") from exc
         impact, stop = self._impact_columns()
-        return pd.DataFrame({"t": self.t, "s": self.s, "v": self.v, "a": self.a,
+        return frame({"t": self.t, "s": self.s, "v": self.v, "a": self.a,
                              "impact": impact, "stop": stop})
 
     def _impact_columns(self):

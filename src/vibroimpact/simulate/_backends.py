@@ -1,0 +1,314 @@
+"""The backends of :func:`vibroimpact.simulate`: one small interface, three implementations.
+
+A backend takes a validated :class:`Problem` and returns a :class:`Trajectory`:
+
+- :class:`StitchBackend`: exact closed-form flights (``_stitching.stitch``),
+- :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel of the model
+  (``_kernels.integrate``, generated per model by ``codegen``),
+- :class:`ScipyBackend`: ``solve_ivp`` with terminal events (``reference``), for cross-checks.
+
+The two compiled kernels share one calling convention (packed arrays, see ``_layout``) and
+one driver, :meth:`KernelBackend.solve`, which owns the record buffers: it grows them when a
+kernel returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up
+to ``max_records`` records. The kernels are imported at first use, so that importing this module
+loads neither numba nor the generated code.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..model import ImpactOscillator
+from ..results import Provenance
+from . import _layout as L
+from ._interp import Hermite, LinearFlight, RKDense
+from .methods import Status
+from .trajectory import Impacts, Trajectory
+
+#: bytes per record of the buffers: (t, s, v, a, rest) plus the dense coefficients kept
+REC_BYTES = 5 * 8
+DENSE_BYTES = {5: 8 * 8, 8: 14 * 8}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated simulation request (built by :func:`vibroimpact.simulate` only)."""
+
+    model: ImpactOscillator
+    s0: float
+    v0: float
+    t0: float
+    t_end: float
+    rtol: float
+    atol: float
+    h_max: float
+    chatter_v: float
+    max_impacts: int | None
+    max_steps: int
+    max_records: int
+    dense_output: bool
+    scipy_method: str
+
+
+class Backend:
+    """Interface: ``solve(problem, provenance) -> Trajectory``."""
+
+    name: str
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:  # pragma: no cover
+        raise NotImplementedError
+
+
+class ScipyBackend(Backend):
+    name = "scipy"
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
+        from .reference import simulate_scipy
+
+        return simulate_scipy(pb.model, pb.s0, pb.v0, pb.t0, pb.t_end, rtol=pb.rtol,
+                              atol=pb.atol, method=pb.scipy_method,
+                              max_impacts=pb.max_impacts, provenance=provenance)
+
+
+class KernelBackend(Backend):
+    """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``."""
+
+    m_dense = 0  # dense coefficients per variable kept per record (0: none)
+
+    def kernel(self, model):  # pragma: no cover - defined by the subclasses
+        raise NotImplementedError
+
+    def setup(self, pb: Problem):
+        """(par, iopt, initial record capacity, first trial step)."""
+        raise NotImplementedError  # pragma: no cover
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        raise NotImplementedError  # pragma: no cover
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
+        model, t0, t_end = pb.model, pb.t0, pb.t_end
+        num = model.numeric
+        stops = stop_arrays(model)
+        pos, sign, R = stops
+        kernel = self.kernel(model)
+        par, iopt, n_cap, h = self.setup(pb)
+        fopt = np.array([t_end, num.v_limit, pb.rtol, pb.atol, pb.h_max, pb.chatter_v])
+        # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
+        state = np.array([t0, pb.s0, pb.v0, 0.0, -1.0])
+        pre_impact = None
+        for i in range(pos.shape[0]):
+            if pb.s0 == pos[i] and sign[i] * pb.v0 <= 0.0:
+                a_away = sign[i] * force(model, t0, pos[i])
+                if sign[i] * pb.v0 < 0.0:
+                    state[L.S_V] = -R[i] * pb.v0
+                    pre_impact = (t0, pb.v0, state[L.S_V], i)
+                    break
+                if a_away < 0.0:
+                    state[L.S_STUCK] = i
+        imp_cap = pb.max_impacts if pb.max_impacts is not None else 1 << 62
+        max_rec = pb.max_records
+        n_cap = min(n_cap, max_rec)
+        # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
+        rec = np.empty((5, n_cap))
+        m = self.m_dense
+        # the kernel writes column n for every record n >= 1 it makes (columns 0, 1: set here)
+        dco = np.empty((2 * m, n_cap if pb.dense_output else 0))
+        dco[:, :2] = 0.0
+        imp = np.empty((4, int(min(256, imp_cap))))
+        cnt = np.zeros(L.N_COUNTERS, dtype=np.int64)
+        rec[:, 0] = (t0, pb.s0, pb.v0, 0.0, 1.0 if state[L.S_STUCK] >= 0 else 0.0)
+        cnt[L.C_RECORDS] = 1
+        if pre_impact is not None:
+            rec[:, 1] = (t0, pb.s0, state[L.S_V], 0.0, 0.0)
+            imp[:, 0] = pre_impact
+            cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
+        while True:
+            state[L.S_H] = h
+            status = Status(kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco))
+            h = state[L.S_H] if state[L.S_H] > 0 else h
+            done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
+            if status == Status.RECORDS_FULL:
+                if rec.shape[1] >= max_rec:
+                    status = Status.MAX_RECORDS
+                    break
+                cap = min(_capacity(rec.shape[1], cnt[L.C_RECORDS], done), max_rec)
+                if dco.shape[1]:
+                    dco = _grow(dco, cnt[L.C_RECORDS], cap)
+                rec = _grow(rec, cnt[L.C_RECORDS], cap)
+            elif status == Status.IMPACTS_FULL:
+                if cnt[L.C_IMPACTS] >= imp_cap:
+                    status = Status.MAX_IMPACTS
+                    break
+                imp = _grow(imp, cnt[L.C_IMPACTS],
+                            int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
+            else:
+                break
+        n, n_imp = int(cnt[L.C_RECORDS]), int(cnt[L.C_IMPACTS])
+        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+        dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+        # accelerations at the initial record(s), before and after an impact at t0
+        for j in range(2 if pre_impact is not None else 1):
+            if rec[4, j] == 0.0:
+                rec[3, j] = force(model, rec[0, j], rec[1, j], rec[2, j])
+        impacts = Impacts(imp[0, :n_imp].copy(), imp[1, :n_imp].copy(), imp[2, :n_imp].copy(),
+                          imp[3, :n_imp].astype(int))
+        bytes_per_record = REC_BYTES + (8 * dco.shape[0] if pb.dense_output else 0)
+        message, sticking = describe(status, rec, impacts, model, pb, bytes_per_record)
+        counters = {"steps": int(cnt[L.C_STEPS]), "rejected": int(cnt[L.C_REJECTED]),
+                    "rhs_evaluations": int(cnt[L.C_RHS]), "impacts": n_imp, "records": n}
+        t, s, v, a, rest = rec
+        return Trajectory(t, s, v, a, impacts, status.label, message, self.name, counters,
+                          provenance, sticking, self.interpolant(t, s, v, a, rest, dco))
+
+
+class StitchBackend(KernelBackend):
+    name = "stitch"
+
+    def __init__(self, kind: tuple):
+        self.kind = kind
+
+    def kernel(self, model):
+        from ._stitching import stitch
+
+        return stitch
+
+    def setup(self, pb):
+        kd, f0, k, c = self.kind
+        iopt = np.zeros(L.N_IOPT, dtype=np.int64)
+        iopt[L.I_KIND] = kd
+        return np.array([f0, k, c]), iopt, 1024, 0.0
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        _, f0, k, c = self.kind
+        return LinearFlight(t, s, v, rest, f0, k, c)
+
+
+class RungeKuttaBackend(KernelBackend):
+    """DOPRI5 (order 5, quartic dense output) or DOP853 (order 8, dense output of order 7)."""
+
+    def __init__(self, order: int):
+        self.order = order
+        self.name = "dop853" if order == 8 else "dopri5"
+        self.m_dense = 7 if order == 8 else 4
+
+    def kernel(self, model):
+        return kernels(model).integrate
+
+    def setup(self, pb):
+        num = pb.model.numeric
+        iopt = np.array([1 if num.autonomous else 0, pb.max_steps, self.order], dtype=np.int64)
+        q = 0.125 if self.order == 8 else 0.2  # step ~ tolerance^(1/(order+1))
+        n_cap = int(min(1 << 22, (pb.t_end - pb.t0) / min(pb.h_max, 1.0, 2.0 * pb.rtol**q) + 64))
+        h = min(pb.h_max, 0.5 * pb.rtol ** q)  # first trial step
+        return np.array(num.p, dtype=float), iopt, n_cap, h
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
+
+
+def stitch_kind(model: ImpactOscillator):
+    """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
+    lin = model.numeric.linear
+    if lin is None:
+        return None
+    f0, k, c = lin
+    if k == 0.0 and c == 0.0:
+        return L.KIND_CONSTANT, f0, k, c
+    if k > 0.0 and c * c < 4.0 * k * (1.0 - 1e-12):
+        return L.KIND_OSCILLATOR, f0, k, c
+    return None
+
+
+def stop_arrays(model: ImpactOscillator) -> np.ndarray:
+    """The (3, n) float64 array of stop positions, signs and restitution coefficients."""
+    num = model.numeric
+    return np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, len(num.pos))
+
+
+def _capacity(cap, n, done):
+    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
+    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
+    at least doubled (geometric growth when the rate rises), at most x16."""
+    want = 1.125 * n / done + 64 if done > 0.0 else math.inf
+    return int(min(max(want, 2 * cap), 16 * cap))
+
+
+def _grow(buf, n, cap):
+    """A larger copy of buf with its first n columns."""
+    new = np.empty((buf.shape[0], cap))
+    new[:, :n] = buf[:, :n]
+    return new
+
+
+def kernels(model):
+    """The compiled kernel module of ``model``, memoised on the (immutable) instance."""
+    mod = model.__dict__.get("_vi_kernels")
+    if mod is None:
+        from .codegen import kernel_module
+
+        mod = kernel_module(model)
+        model.__dict__["_vi_kernels"] = mod
+    return mod
+
+
+def force(model, t, s, v=0.0):
+    """F(t, s, v) of the model (the stitching kinds are linear: no compilation needed)."""
+    lin = model.numeric.linear
+    if lin is not None:
+        return lin[0] - lin[1] * s - lin[2] * v
+    return float(kernels(model).rhs(t, s, v, np.array(model.numeric.p, dtype=float)))
+
+
+def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
+    """Message and sticking intervals of a run that ended with ``status``."""
+    t, t_end, vlim = rec[0], pb.t_end, model.numeric.v_limit
+    sticking = _rest_intervals(rec, model) if rec[4].any() else []
+    if status == Status.MAX_IMPACTS:
+        msg = f"stopped after max_impacts = {len(impacts)} impacts at t = {t[-1]:.6g}"
+    elif status == Status.MAX_RECORDS:
+        msg = (f"stopped after max_records = {pb.max_records} records at t = {t[-1]:.6g} of "
+               f"t_end = {t_end:g} ({len(impacts)} impacts): raise max_records (about "
+               f"{bytes_per_record} bytes each), shorten t_end, or pass dense_output=False")
+    elif status == Status.DONE:
+        msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
+        if sticking:
+            msg += f"; rested on a stop during {len(sticking)} interval(s)"
+    elif status == Status.STICKING:
+        t0s, _, k = sticking[-1]
+        msg = (f"chatter accumulated at t = {t0s:.10g}: the mass rests on stop {k} "
+               f"(s = {rec[1, -1]:g}) from then until t_end = {t_end:g}, the force pressing it "
+               "against the stop")
+    elif status == Status.SLIP_LIMIT:
+        msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
+               f"{model.name!r} holds only for pure slip (s' < v_b); stick-slip is not modelled, "
+               "so the simulation ends here")
+    elif status == Status.MAX_STEPS:
+        msg = f"step budget exhausted at t = {t[-1]:.6g}; raise max_steps or loosen rtol"
+    elif status == Status.STEP_TOO_SMALL:
+        msg = (f"step size underflow at t = {t[-1]:.10g}: the equation is too stiff or singular "
+               "there")
+    else:
+        msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
+    return msg, sticking
+
+
+def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
+    """(t_start, t_end, stop) of each run of resting records (rest flag = rec[4])."""
+    t = rec[0]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], (rec[4] > 0).astype(np.int8), [0]])))
+    out = []
+    pos = np.asarray(model.numeric.pos)
+    for j, k in zip(edges[::2], edges[1::2] - 1, strict=True):
+        end = t[k + 1] if k + 1 < t.shape[0] else t[k]
+        out.append((float(t[j]), float(end), int(np.argmin(np.abs(pos - rec[1, j])))))
+    return out
+
+
+BACKENDS: dict[str, Any] = {"dopri5": lambda kind: RungeKuttaBackend(5),
+                            "dop853": lambda kind: RungeKuttaBackend(8),
+                            "stitch": StitchBackend,
+                            "scipy": lambda kind: ScipyBackend()}
