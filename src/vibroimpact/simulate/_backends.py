@@ -80,6 +80,7 @@ class KernelBackend(Backend):
     m_dense = 0  # dense coefficients per variable kept per record (0: none)
 
     def kernel(self, model):  # pragma: no cover - defined by the subclasses
+        """(the kernel, the modules whose numba cache it uses)."""
         raise NotImplementedError
 
     def setup(self, pb: Problem):
@@ -94,7 +95,9 @@ class KernelBackend(Backend):
         num = model.numeric
         stops = stop_arrays(model)
         pos, sign, R = stops
-        kernel = self.kernel(model)
+        from .codegen import call_repairing_cache
+
+        kernel, modules = self.kernel(model)
         par, iopt, n_cap, h = self.setup(pb)
         fopt = np.array([t_end, num.v_limit, pb.rtol, pb.atol, pb.h_max, pb.chatter_v])
         # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
@@ -128,7 +131,8 @@ class KernelBackend(Backend):
             cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
         while True:
             state[L.S_H] = h
-            status = Status(kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco))
+            status = Status(call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt,
+                                                 rec, imp, cnt, dco))
             h = state[L.S_H] if state[L.S_H] > 0 else h
             done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
             if status == Status.RECORDS_FULL:
@@ -172,9 +176,9 @@ class StitchBackend(KernelBackend):
         self.kind = kind
 
     def kernel(self, model):
-        from ._stitching import stitch
+        from . import _impact, _stitching
 
-        return stitch
+        return _stitching.stitch, (_stitching, _impact)
 
     def setup(self, pb):
         kd, f0, k, c = self.kind
@@ -196,7 +200,8 @@ class RungeKuttaBackend(KernelBackend):
         self.m_dense = 7 if order == 8 else 4
 
     def kernel(self, model):
-        return kernels(model).integrate
+        mod = kernels(model)
+        return mod.integrate, (mod,)
 
     def setup(self, pb):
         num = pb.model.numeric
@@ -260,7 +265,11 @@ def force(model, t, s, v=0.0):
     lin = model.numeric.linear
     if lin is not None:
         return lin[0] - lin[1] * s - lin[2] * v
-    return float(kernels(model).rhs(t, s, v, np.array(model.numeric.p, dtype=float)))
+    from .codegen import call_repairing_cache
+
+    mod = kernels(model)
+    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v,
+                                      np.array(model.numeric.p, dtype=float)))
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
@@ -272,7 +281,9 @@ def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record:
     elif status == Status.MAX_RECORDS:
         msg = (f"stopped after max_records = {pb.max_records} records at t = {t[-1]:.6g} of "
                f"t_end = {t_end:g} ({len(impacts)} impacts): raise max_records (about "
-               f"{bytes_per_record} bytes each), shorten t_end, or pass dense_output=False")
+               f"{bytes_per_record} bytes each) or shorten t_end")
+        if bytes_per_record > REC_BYTES:
+            msg += f", or pass dense_output=False ({REC_BYTES} bytes per record)"
     elif status == Status.DONE:
         msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
         if sticking:

@@ -6,6 +6,10 @@ beside it, so a second process (or a sweep worker) pays no JIT time. The hash co
 the generated code and the numba version, so a changed model or kernel never reuses stale code.
 Parameters enter through the flat array ``p`` in the order of ``model.parameters``: one compiled
 kernel serves every parameter value.
+
+A damaged cache repairs itself: a generated module whose text no longer matches its hash (a
+truncated write) is written again, and a numba cache file that cannot be loaded is removed and
+the kernel recompiled (:func:`call_repairing_cache`); both with a ``RuntimeWarning``.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import os
 import sys
 import tempfile
 import threading
+import warnings
 from pathlib import Path
 from types import ModuleType
 
@@ -91,7 +96,11 @@ def _kernel_module(F, param_names, name) -> ModuleType:
         folder = cache_dir() / "models"
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"vi_{key}.py"
-        if not path.exists():
+        if not _intact(path, key):
+            if path.exists():
+                warnings.warn(f"vibroimpact: the generated kernel {str(path)!r} was damaged "
+                              "(its text does not match its hash); it is written again",
+                              RuntimeWarning, stacklevel=4)
             # atomic write: concurrent workers may generate the same file
             fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
             with os.fdopen(fd, "w") as fh:
@@ -104,3 +113,57 @@ def _kernel_module(F, param_names, name) -> ModuleType:
         spec.loader.exec_module(mod)
         _LOADED[key] = mod
         return mod
+
+
+def _intact(path: Path, key: str) -> bool:
+    """Whether ``path`` exists and holds the text whose hash is ``key``."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError):
+        return False
+    return hashlib.sha1((text + numba.__version__).encode()).hexdigest()[:20] == key
+
+
+def _from_numba_cache(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised while numba loaded a cached compilation."""
+    tb = exc.__traceback__
+    tail = os.path.join("numba", "core", "caching.py")
+    while tb is not None:
+        if tb.tb_frame.f_code.co_filename.endswith(tail):
+            return True
+        tb = tb.tb_next
+    return False
+
+
+def clear_numba_cache(modules) -> list[str]:
+    """Remove the numba cache files (index and data) of every jitted function of ``modules``."""
+    removed = []
+    for mod in modules:
+        for obj in vars(mod).values():
+            cf = getattr(getattr(obj, "_cache", None), "_cache_file", None)
+            if cf is None:
+                continue
+            folder = Path(cf._cache_path)
+            for f in [Path(cf._index_path),
+                      *folder.glob(cf._data_name_pattern.replace("{number}", "*"))]:
+                try:
+                    f.unlink()
+                    removed.append(str(f))
+                except FileNotFoundError:
+                    pass
+    return removed
+
+
+def call_repairing_cache(fn, modules, *args):
+    """``fn(*args)``; if numba fails to load ``fn``'s cached machine code (a damaged cache file),
+    clear the cache of ``modules``, warn, and call again (numba then recompiles)."""
+    try:
+        return fn(*args)
+    except Exception as exc:
+        if not _from_numba_cache(exc):
+            raise
+        removed = clear_numba_cache(modules)
+        warnings.warn(f"vibroimpact: the numba cache of the simulation kernels was damaged "
+                      f"({type(exc).__name__}: {exc}); removed {len(removed)} cache files and "
+                      "recompiled", RuntimeWarning, stacklevel=4)
+        return fn(*args)
