@@ -17,6 +17,7 @@ loads neither numba nor the generated code.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +26,7 @@ import numpy as np
 from ..model import ImpactOscillator
 from ..results import Provenance
 from . import _layout as L
+from ._cache import call_repairing_cache
 from ._interp import Hermite, LinearFlight, RKDense
 from .methods import Status
 from .trajectory import Impacts, Trajectory
@@ -91,24 +93,20 @@ class KernelBackend(Backend):
         raise NotImplementedError  # pragma: no cover
 
     def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
-        model, t0, t_end = pb.model, pb.t0, pb.t_end
-        num = model.numeric
-        stops = stop_arrays(model)
-        pos, sign, R = stops
-        from .codegen import call_repairing_cache
-
+        model, t0, t_end, s0, v0 = pb.model, pb.t0, pb.t_end, pb.s0, pb.v0
+        prep = prepared(model)
         kernel, modules = self.kernel(model)
         par, iopt, n_cap, h = self.setup(pb)
-        fopt = np.array([t_end, num.v_limit, pb.rtol, pb.atol, pb.h_max, pb.chatter_v])
+        fopt = np.array([t_end, prep.v_limit, pb.rtol, pb.atol, pb.h_max, pb.chatter_v])
         # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
-        state = np.array([t0, pb.s0, pb.v0, 0.0, -1.0])
+        state = np.array([t0, s0, v0, 0.0, -1.0])
         pre_impact = None
-        for i in range(pos.shape[0]):
-            if pb.s0 == pos[i] and sign[i] * pb.v0 <= 0.0:
-                a_away = sign[i] * force(model, t0, pos[i])
-                if sign[i] * pb.v0 < 0.0:
-                    state[L.S_V] = -R[i] * pb.v0
-                    pre_impact = (t0, pb.v0, state[L.S_V], i)
+        for i, (pos, sign, R) in enumerate(prep.stop_list):
+            if s0 == pos and sign * v0 <= 0.0:
+                a_away = sign * force(model, t0, pos)
+                if sign * v0 < 0.0:
+                    state[L.S_V] = -R * v0
+                    pre_impact = (t0, v0, state[L.S_V], i)
                     break
                 if a_away < 0.0:
                     state[L.S_STUCK] = i
@@ -118,24 +116,31 @@ class KernelBackend(Backend):
         # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
         rec = np.empty((5, n_cap))
         m = self.m_dense
-        # the kernel writes column n for every record n >= 1 it makes (columns 0, 1: set here)
-        dco = np.empty((2 * m, n_cap if pb.dense_output else 0))
-        dco[:, :2] = 0.0
-        imp = np.empty((4, int(min(256, imp_cap))))
+        if m and pb.dense_output:
+            # the kernel writes column n for every record n >= 1 it makes (0, 1: set here)
+            dco = np.empty((2 * m, n_cap))
+            dco[:, :2] = 0.0
+        else:
+            dco = _NO_DENSE[m]
+        imp = np.empty((4, min(256, imp_cap)))
         cnt = np.zeros(L.N_COUNTERS, dtype=np.int64)
-        rec[:, 0] = (t0, pb.s0, pb.v0, 0.0, 1.0 if state[L.S_STUCK] >= 0 else 0.0)
+        rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if state[L.S_STUCK] >= 0 else 0.0)
         cnt[L.C_RECORDS] = 1
         if pre_impact is not None:
-            rec[:, 1] = (t0, pb.s0, state[L.S_V], 0.0, 0.0)
+            rec[:, 1] = (t0, s0, state[L.S_V], 0.0, 0.0)
             imp[:, 0] = pre_impact
             cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
+        stops = prep.stops
         while True:
             state[L.S_H] = h
-            status = Status(call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt,
-                                                 rec, imp, cnt, dco))
+            code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec, imp,
+                                        cnt, dco)
+            if code != L.RECORDS_FULL and code != L.IMPACTS_FULL:
+                status = Status(code)
+                break
             h = state[L.S_H] if state[L.S_H] > 0 else h
             done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
-            if status == Status.RECORDS_FULL:
+            if code == L.RECORDS_FULL:
                 if rec.shape[1] >= max_rec:
                     status = Status.MAX_RECORDS
                     break
@@ -143,24 +148,23 @@ class KernelBackend(Backend):
                 if dco.shape[1]:
                     dco = _grow(dco, cnt[L.C_RECORDS], cap)
                 rec = _grow(rec, cnt[L.C_RECORDS], cap)
-            elif status == Status.IMPACTS_FULL:
+            else:
                 if cnt[L.C_IMPACTS] >= imp_cap:
                     status = Status.MAX_IMPACTS
                     break
                 imp = _grow(imp, cnt[L.C_IMPACTS],
                             int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
-            else:
-                break
         n, n_imp = int(cnt[L.C_RECORDS]), int(cnt[L.C_IMPACTS])
         rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
-        dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+        if dco.shape[1]:
+            dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
         # accelerations at the initial record(s), before and after an impact at t0
         for j in range(2 if pre_impact is not None else 1):
             if rec[4, j] == 0.0:
                 rec[3, j] = force(model, rec[0, j], rec[1, j], rec[2, j])
-        impacts = Impacts(imp[0, :n_imp].copy(), imp[1, :n_imp].copy(), imp[2, :n_imp].copy(),
-                          imp[3, :n_imp].astype(int))
-        bytes_per_record = REC_BYTES + (8 * dco.shape[0] if pb.dense_output else 0)
+        imp = imp[:, :n_imp].copy()
+        impacts = Impacts(imp[0], imp[1], imp[2], imp[3].astype(int))
+        bytes_per_record = REC_BYTES + 8 * dco.shape[0]
         message, sticking = describe(status, rec, impacts, model, pb, bytes_per_record)
         counters = {"steps": int(cnt[L.C_STEPS]), "rejected": int(cnt[L.C_REJECTED]),
                     "rhs_evaluations": int(cnt[L.C_RHS]), "impacts": n_imp, "records": n}
@@ -176,15 +180,16 @@ class StitchBackend(KernelBackend):
         self.kind = kind
 
     def kernel(self, model):
-        from . import _impact, _stitching
+        global _STITCH
+        if _STITCH is None:
+            from . import _impact, _stitching
 
-        return _stitching.stitch, (_stitching, _impact)
+            _STITCH = _stitching.stitch, (_stitching, _impact)
+        return _STITCH
 
     def setup(self, pb):
-        kd, f0, k, c = self.kind
-        iopt = np.zeros(L.N_IOPT, dtype=np.int64)
-        iopt[L.I_KIND] = kd
-        return np.array([f0, k, c]), iopt, 1024, 0.0
+        prep = prepared(pb.model)
+        return prep.lin, prep.stitch_iopt, 1024, 0.0
 
     def interpolant(self, t, s, v, a, rest, dco):
         _, f0, k, c = self.kind
@@ -204,12 +209,13 @@ class RungeKuttaBackend(KernelBackend):
         return mod.integrate, (mod,)
 
     def setup(self, pb):
-        num = pb.model.numeric
-        iopt = np.array([1 if num.autonomous else 0, pb.max_steps, self.order], dtype=np.int64)
+        prep = prepared(pb.model)
+        iopt = np.array([1 if prep.autonomous else 0, pb.max_steps, self.order], dtype=np.int64)
         q = 0.125 if self.order == 8 else 0.2  # step ~ tolerance^(1/(order+1))
         n_cap = int(min(1 << 22, (pb.t_end - pb.t0) / min(pb.h_max, 1.0, 2.0 * pb.rtol**q) + 64))
         h = min(pb.h_max, 0.5 * pb.rtol ** q)  # first trial step
-        return np.array(num.p, dtype=float), iopt, n_cap, h
+        return prep.par, iopt, n_cap, h
+
 
     def interpolant(self, t, s, v, a, rest, dco):
         return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
@@ -228,10 +234,43 @@ def stitch_kind(model: ImpactOscillator):
     return None
 
 
-def stop_arrays(model: ImpactOscillator) -> np.ndarray:
-    """The (3, n) float64 array of stop positions, signs and restitution coefficients."""
-    num = model.numeric
-    return np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, len(num.pos))
+class Prepared:
+    """What the kernels need of a model, in their types, computed once per (immutable) model."""
+
+    __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
+                 "stitch_iopt", "pos_scale", "provenance", "kernels")
+
+    def __init__(self, model: ImpactOscillator):
+        num = model.numeric
+        n = len(num.pos)
+        #: (3, n) float64: stop positions, signs (+1: lower), restitution coefficients
+        self.stops = np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, n)
+        self.stop_list = tuple(zip(num.pos, num.sign, num.R, strict=True))
+        self.par = np.array(num.p, dtype=float)
+        self.v_limit = num.v_limit
+        self.autonomous = num.autonomous
+        self.kind = stitch_kind(model)
+        self.lin = np.array(self.kind[1:]) if self.kind is not None else None
+        self.stitch_iopt = np.zeros(L.N_IOPT, dtype=np.int64)
+        if self.kind is not None:
+            self.stitch_iopt[L.I_KIND] = self.kind[0]
+        self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
+        self.provenance: dict[str, Provenance] = {}  # the model's part, by method
+        self.kernels = None  # the compiled kernel module, generated at first use
+
+
+# by id of a live model (a weak reference drops the entry with the model); not in the model's
+# __dict__, which must stay picklable for sweep workers
+_PREPARED: dict[int, Prepared] = {}
+
+
+def prepared(model: ImpactOscillator) -> Prepared:
+    """The :class:`Prepared` view of ``model``, computed once per instance."""
+    prep = _PREPARED.get(id(model))
+    if prep is None:
+        prep = _PREPARED[id(model)] = Prepared(model)
+        weakref.finalize(model, _PREPARED.pop, id(model), None)
+    return prep
 
 
 def _capacity(cap, n, done):
@@ -250,14 +289,13 @@ def _grow(buf, n, cap):
 
 
 def kernels(model):
-    """The compiled kernel module of ``model``, memoised on the (immutable) instance."""
-    mod = model.__dict__.get("_vi_kernels")
-    if mod is None:
+    """The compiled kernel module of ``model``, memoised for the (immutable) instance."""
+    prep = prepared(model)
+    if prep.kernels is None:
         from .codegen import kernel_module
 
-        mod = kernel_module(model)
-        model.__dict__["_vi_kernels"] = mod
-    return mod
+        prep.kernels = kernel_module(model)
+    return prep.kernels
 
 
 def force(model, t, s, v=0.0):
@@ -265,11 +303,8 @@ def force(model, t, s, v=0.0):
     lin = model.numeric.linear
     if lin is not None:
         return lin[0] - lin[1] * s - lin[2] * v
-    from .codegen import call_repairing_cache
-
     mod = kernels(model)
-    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v,
-                                      np.array(model.numeric.p, dtype=float)))
+    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v, prepared(model).par))
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
@@ -318,6 +353,9 @@ def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
         out.append((float(t[j]), float(end), int(np.argmin(np.abs(pos - rec[1, j])))))
     return out
 
+
+_STITCH = None  # (kernel, its modules), imported at first use
+_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
 
 BACKENDS: dict[str, Any] = {"dopri5": lambda kind: RungeKuttaBackend(5),
                             "dop853": lambda kind: RungeKuttaBackend(8),

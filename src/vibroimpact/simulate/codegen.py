@@ -9,7 +9,7 @@ kernel serves every parameter value.
 
 A damaged cache repairs itself: a generated module whose text no longer matches its hash (a
 truncated write) is written again, and a numba cache file that cannot be loaded is removed and
-the kernel recompiled (:func:`call_repairing_cache`); both with a ``RuntimeWarning``.
+the kernel recompiled (``_cache.call_repairing_cache``); both with a ``RuntimeWarning``.
 """
 
 from __future__ import annotations
@@ -122,48 +122,3 @@ def _intact(path: Path, key: str) -> bool:
     except (OSError, UnicodeDecodeError):
         return False
     return hashlib.sha1((text + numba.__version__).encode()).hexdigest()[:20] == key
-
-
-def _from_numba_cache(exc: BaseException) -> bool:
-    """Whether ``exc`` was raised while numba loaded a cached compilation."""
-    tb = exc.__traceback__
-    tail = os.path.join("numba", "core", "caching.py")
-    while tb is not None:
-        if tb.tb_frame.f_code.co_filename.endswith(tail):
-            return True
-        tb = tb.tb_next
-    return False
-
-
-def clear_numba_cache(modules) -> list[str]:
-    """Remove the numba cache files (index and data) of every jitted function of ``modules``."""
-    removed = []
-    for mod in modules:
-        for obj in vars(mod).values():
-            cf = getattr(getattr(obj, "_cache", None), "_cache_file", None)
-            if cf is None:
-                continue
-            folder = Path(cf._cache_path)
-            for f in [Path(cf._index_path),
-                      *folder.glob(cf._data_name_pattern.replace("{number}", "*"))]:
-                try:
-                    f.unlink()
-                    removed.append(str(f))
-                except FileNotFoundError:
-                    pass
-    return removed
-
-
-def call_repairing_cache(fn, modules, *args):
-    """``fn(*args)``; if numba fails to load ``fn``'s cached machine code (a damaged cache file),
-    clear the cache of ``modules``, warn, and call again (numba then recompiles)."""
-    try:
-        return fn(*args)
-    except Exception as exc:
-        if not _from_numba_cache(exc):
-            raise
-        removed = clear_numba_cache(modules)
-        warnings.warn(f"vibroimpact: the numba cache of the simulation kernels was damaged "
-                      f"({type(exc).__name__}: {exc}); removed {len(removed)} cache files and "
-                      "recompiled", RuntimeWarning, stacklevel=4)
-        return fn(*args)

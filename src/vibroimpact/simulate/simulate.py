@@ -8,12 +8,14 @@ stitching, the compiled Runge-Kutta kernels, or scipy), and the backend builds t
 
 from __future__ import annotations
 
+import datetime
 import math
+import time
 
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from ..results import Provenance
-from ._backends import BACKENDS, Problem, stitch_kind
+from ._backends import BACKENDS, Problem, prepared
 from .methods import METHODS
 from .trajectory import Trajectory
 
@@ -86,7 +88,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                           max_step=max_step, chatter_velocity=chatter_velocity,
                           max_impacts=max_impacts, max_steps=max_steps, max_records=max_records,
                           scipy_method=scipy_method, dense_output=dense_output)
-    kind = stitch_kind(model)
+    kind = prepared(model).kind
     if method == "auto":
         method = "stitch" if kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
     if method == "stitch" and kind is None:
@@ -95,10 +97,28 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
                               f"{model.name!r} has F = {model.F}; use method='dopri5'")
     options = {"rtol": pb.rtol, "atol": pb.atol, "method": method, "max_step": pb.h_max,
                "chatter_velocity": pb.chatter_v}
-    provenance = Provenance.of(model, method=method,
-                               options={**options, "s0": pb.s0, "v0": pb.v0, "t0": pb.t0,
-                                        "t_end": pb.t_end})
-    return BACKENDS[method](kind).solve(pb, provenance)
+    options.update(s0=pb.s0, v0=pb.v0, t0=pb.t0, t_end=pb.t_end)
+    return BACKENDS[method](kind).solve(pb, _provenance(model, method, options))
+
+
+def _provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
+    """``Provenance.of(model, method=method, options=options)``, the model's part (equation
+    text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
+    memo = prepared(model).provenance
+    base = memo.get(method)
+    if base is None:
+        base = memo[method] = Provenance.of(model, method=method)
+    return Provenance(base.model, base.equation, dict(base.parameters), list(base.stops),
+                      base.version, method, None, options, _now())
+
+
+def _now(_last=[-1, ""]) -> str:  # noqa: B006 - the memo of the last second formatted
+    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
+    sec = int(time.time())
+    if sec != _last[0]:
+        _last[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
+        _last[0] = sec
+    return _last[1]
 
 
 def _problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,

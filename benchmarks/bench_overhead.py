@@ -1,0 +1,117 @@
+"""Fixed costs of the simulator against a recorded revision, measured in the same run.
+
+Rows:
+  call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1], no impact) of
+         oscillator-stop (stitch) and of friction-stop (dopri5), kernels warm; best of rounds
+         of the mean time per call
+  jit    a new model with a cold kernel cache: the first ``vi.simulate`` (dopri5) in a fresh
+         process and cache directory, i.e. code generation + numba compilation + disk write;
+         then "warm", the same in a second process that loads the cache
+  run    a long run of the compiled kernel on the same model (friction-stop, dopri5, rtol 1e-8,
+         t in [0, 3000]), to show that the warm path did not get slower
+
+The baseline is the source tree of a git revision (default 9bea781, before the driver over
+backends), extracted with ``git archive`` into a temporary directory and run in subprocesses
+with its own PYTHONPATH and its own cache directory; the current tree (copied without its
+__pycache__) is run the same way.
+
+Run:  python benchmarks/bench_overhead.py [--baseline REV] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CALL = """
+import json, sys, time
+import vibroimpact as vi
+repeat = int(sys.argv[1])
+out = {}
+for name, method in (("oscillator-stop", "stitch"), ("friction-stop", "dopri5")):
+    m = vi.model(name)
+    vi.simulate(m, 0.0, 0.1, 1.0, method=method)
+    best = float("inf")
+    for _ in range(repeat):
+        n = 2000
+        t0 = time.perf_counter()
+        for _ in range(n):
+            vi.simulate(m, 0.0, 0.1, 1.0, method=method)
+        best = min(best, (time.perf_counter() - t0) / n)
+    out[method] = best
+print(json.dumps(out))
+"""
+
+JIT = """
+import json, time
+t0 = time.perf_counter()
+import vibroimpact as vi
+m = vi.model("friction-stop", h2=0.3)
+t1 = time.perf_counter()
+vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
+t2 = time.perf_counter()
+best = float("inf")
+for _ in range(3):
+    t3 = time.perf_counter()
+    vi.simulate(m, 0.0, 0.1, 3000.0, method="dopri5", rtol=1e-8)
+    best = min(best, time.perf_counter() - t3)
+print(json.dumps({"first": t2 - t1, "run": best}))
+"""
+
+
+def run(src: Path, code: str, cache: Path, *args) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(src), VIBROIMPACT_CACHE_DIR=str(cache),
+               MPLBACKEND="Agg")
+    p = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                       env=env, check=True)
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default="9bea781")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        base = tmp / "baseline"
+        base.mkdir()
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.baseline, "src"],
+                                 capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+        # the current tree copied too: both start without numba's cache of the package
+        shutil.copytree(ROOT / "src", tmp / "current" / "src",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        trees = {f"baseline {args.baseline}": base / "src", "current": tmp / "current" / "src"}
+        res = {}
+        for label, src in trees.items():
+            cache = tmp / f"cache-{len(res)}"
+            jit = run(src, JIT, cache)  # cold: a fresh cache directory
+            warm = run(src, JIT, cache)  # the same cache, now filled
+            call = run(src, CALL, cache, str(args.repeat))
+            res[label] = (jit, warm, call)
+    (bj, bw, bc), (cj, cw, cc) = res.values()
+    rows = [
+        ("call: vi.simulate fixed cost, stitch [us]", 1e6 * bc["stitch"], 1e6 * cc["stitch"]),
+        ("call: vi.simulate fixed cost, dopri5 [us]", 1e6 * bc["dopri5"], 1e6 * cc["dopri5"]),
+        ("jit: first call, new model, cold cache [s]", bj["first"], cj["first"]),
+        ("jit: first call, new model, warm cache [s]", bw["first"], cw["first"]),
+        ("run: friction-stop dopri5 1e-8, t <= 3000 [s]", min(bj["run"], bw["run"]),
+         min(cj["run"], cw["run"])),
+    ]
+    names = list(res)
+    print(f"{'':48} {names[0]:>18} {names[1]:>12} {'ratio':>7}")
+    for label, b, c in rows:
+        print(f"{label:48} {b:18.4g} {c:12.4g} {b / c:6.2f}x")
+
+
+if __name__ == "__main__":
+    main()
