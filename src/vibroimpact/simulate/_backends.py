@@ -205,7 +205,7 @@ class RungeKuttaBackend(KernelBackend):
         self.m_dense = 7 if order == 8 else 4
 
     def kernel(self, model):
-        mod = kernels(model)
+        mod = kernels(model, self.order)
         return mod.integrate, (mod,)
 
     def setup(self, pb):
@@ -256,7 +256,7 @@ class Prepared:
             self.stitch_iopt[L.I_KIND] = self.kind[0]
         self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
         self.provenance: dict[str, Provenance] = {}  # the model's part, by method
-        self.kernels = None  # the compiled kernel module, generated at first use
+        self.kernels: dict = {}  # the compiled kernel modules by order, at first use
 
 
 # by id of a live model (a weak reference drops the entry with the model); not in the model's
@@ -288,14 +288,16 @@ def _grow(buf, n, cap):
     return new
 
 
-def kernels(model):
-    """The compiled kernel module of ``model``, memoised for the (immutable) instance."""
+def kernels(model, order: int = 5):
+    """The compiled kernel module of ``model`` for the method of ``order`` (5: DOPRI5,
+    8: DOP853), memoised for the (immutable) instance."""
     prep = prepared(model)
-    if prep.kernels is None:
+    mod = prep.kernels.get(order)
+    if mod is None:
         from .codegen import kernel_module
 
-        prep.kernels = kernel_module(model)
-    return prep.kernels
+        mod = prep.kernels[order] = kernel_module(model, order)
+    return mod
 
 
 def force(model, t, s, v=0.0):
@@ -303,8 +305,9 @@ def force(model, t, s, v=0.0):
     lin = model.numeric.linear
     if lin is not None:
         return lin[0] - lin[1] * s - lin[2] * v
-    mod = kernels(model)
-    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v, prepared(model).par))
+    prep = prepared(model)
+    mod = next(iter(prep.kernels.values())) if prep.kernels else kernels(model)
+    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v, prep.par))
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):

@@ -1,13 +1,18 @@
-"""Event-driven Dormand-Prince 5(4) integrator for ``s'' = F(t, s, v; p)`` with rigid stops.
+"""Event-driven Dormand-Prince integrator (DOPRI5 or DOP853) for ``s'' = F(t, s, v; p)`` with
+rigid stops.
 
 numba only: float64 scalars and arrays in, no Python objects. This file is a *template*: the
 model's right-hand side ``rhs(t, s, v, p)`` is generated from its sympy form and appended to a
-copy of this text in the user's cache directory (see ``codegen.py``), so that the whole kernel is
-compiled and cached on disk once per model (a jitted function passed as an argument would be
-recompiled by every new process). The placeholder ``rhs`` below is replaced there.
+copy of this text in the user's cache directory (see ``codegen.py``), with the method (the
+lines after ``_step = _step5`` below, replaced for DOP853), so that the kernel is compiled and
+cached on disk once per model and method (a jitted function passed as an argument would be
+recompiled by every new process). The placeholders ``rhs`` and ``rate`` are replaced there. The
+event location on the dense output does not depend on the model: it is compiled once, in
+``_events.py``.
 
 Impacts are events ``g_i = sign_i (s - pos_i) = 0`` located on the dense output (Hairer's
-quartic continuous extension of DOPRI5), then re-stepped exactly to the root. Grazing: a step
+quartic continuous extension of DOPRI5, the 7th-order one of DOP853), then re-stepped exactly
+to the root. Grazing: a step
 whose end points are both admissible is still searched for an interior minimum of ``g_i`` at the
 zero of the velocity interpolant, so a touch-and-leave inside one step is not missed. What can
 still be missed: two separate excursions beyond a stop within one step; steps are limited by
@@ -31,6 +36,12 @@ from vibroimpact.simulate._dopri5 import B as PB
 from vibroimpact.simulate._dopri5 import C as PC
 from vibroimpact.simulate._dopri5 import D as PD
 from vibroimpact.simulate._dopri5 import E as PE
+from vibroimpact.simulate._events import (
+    W_DENSE,
+    first_contact,
+    first_slip,
+    store_dense,
+)
 from vibroimpact.simulate._impact import (
     chatter_accumulation_time,
     is_finite,
@@ -46,7 +57,6 @@ from vibroimpact.simulate._layout import (
     DONE,
     I_AUTONOMOUS,
     I_MAX_STEPS,
-    I_ORDER,
     IMPACTS_FULL,
     MAX_STEPS,
     NONFINITE,
@@ -81,15 +91,12 @@ def rate(t, s, v, p):  # pragma: no cover - replaced by the generated model modu
     return 0.0
 
 
-# Layout of the step output w: s1, v1, a1, error norm, then the m dense coefficients of s and
-# the m of v (m = 4 for DOPRI5, 7 for DOP853); the dense output of both methods is
-#   y(th) = y0 + th (c0 + (1-th) (c1 + th (c2 + (1-th) (c3 + ...))))
-W_DENSE = 4
-
-
 @njit(cache=True, error_model="numpy")
-def _step5(t, s, v, a, h, p, rtol, atol, w):
-    """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE)."""
+def _step5(t, s, v, a, h, p, rtol, atol, w, ks, kv):
+    """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE).
+
+    ``ks``, ``kv`` are unused (the signature of :func:`_step8`).
+    """
     ks1, kv1 = v, a
     s2 = s + h * PA[1, 0] * ks1
     v2 = v + h * PA[1, 0] * kv1
@@ -205,128 +212,6 @@ def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
 
 
 @njit(cache=True, error_model="numpy")
-def _store_dense(dco, n, w, m):
-    for k in range(2 * m):
-        dco[k, n] = w[W_DENSE + k]
-
-
-@njit(cache=True, error_model="numpy")
-def _dense(y0, w, off, m, th):
-    """Dense output at th in [0, 1] from the m coefficients w[off:off+m]."""
-    val = w[off + m - 1]
-    for i in range(m - 2, -1, -1):
-        f = (1.0 - th) if i % 2 == 0 else th
-        val = w[off + i] + f * val
-    return y0 + th * val
-
-
-@njit(cache=True, error_model="numpy")
-def _dense_deriv(w, off, m, th):
-    """d/dth of :func:`_dense` (divide by h for a time derivative)."""
-    val = w[off + m - 1]
-    dval = 0.0
-    for i in range(m - 2, -1, -1):
-        if i % 2 == 0:
-            f, df = 1.0 - th, -1.0
-        else:
-            f, df = th, 1.0
-        dval = df * val + f * dval
-        val = w[off + i] + f * val
-    return val + th * dval
-
-
-@njit(cache=True, error_model="numpy")
-def _root(kind, y0, w, off, m, target, lo, hi, flo, fhi):
-    """Root of ``dense(th) - target`` (kind 0) or ``dense_deriv(th)`` (kind 1) in [lo, hi].
-
-    Illinois (modified regula falsi) with a bisection safeguard; f(lo) and f(hi) of opposite
-    sign. Converges to a bracket of width ~1e-16 in th.
-    """
-    side = 0
-    for _ in range(200):
-        if hi - lo <= 4e-16 * max(1.0, abs(hi)):
-            break
-        if fhi != flo:
-            mid = (lo * fhi - hi * flo) / (fhi - flo)
-        else:
-            mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi):
-            mid = 0.5 * (lo + hi)
-        if kind == 0:
-            fm = _dense(y0, w, off, m, mid) - target
-        else:
-            fm = _dense_deriv(w, off, m, mid)
-        if fm == 0.0:
-            return mid
-        if (fm > 0.0) == (flo > 0.0):
-            lo, flo = mid, fm
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        else:
-            hi, fhi = mid, fm
-            if side == 1:
-                flo *= 0.5
-            side = 1
-    return 0.5 * (lo + hi) if flo != 0.0 else lo
-
-
-@njit(cache=True, error_model="numpy")
-def _first_contact(s0, v0, s1, v1, w, m, sign, pos):
-    """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
-
-    The velocity towards the stop changes sign at most once per step (steps are kept below
-    2 rad of the local motion, less than the pi between velocity zeros), so g is monotone on
-    each side of that zero; this catches the grazing case (both end points admissible,
-    interior minimum beyond the stop).
-    """
-    os_, ov = W_DENSE, W_DENSE + m
-    g1 = sign * (s1 - pos)
-    u0 = sign * v0  # > 0: moving away from the stop
-    u1 = sign * v1
-    lo = 0.0
-    hi = 1.0
-    if u0 < 0.0 and u1 >= 0.0:
-        # minimum of g inside: at the zero of the velocity interpolant
-        thv = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u1 > 0.0 else 1.0
-        gm = sign * (_dense(s0, w, os_, m, thv) - pos)
-        if gm >= 0.0:
-            return 2.0
-        hi = thv
-    elif u0 >= 0.0 and u1 < 0.0:
-        # apex of g inside; a crossing needs g1 < 0 and lies after the apex
-        if g1 >= 0.0:
-            return 2.0
-        lo = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u0 > 0.0 else 0.0
-    elif u0 >= 0.0 and u1 >= 0.0:
-        return 2.0
-    else:
-        if g1 >= 0.0:
-            return 2.0
-    glo = sign * (_dense(s0, w, os_, m, lo) - pos)
-    ghi = sign * (_dense(s0, w, os_, m, hi) - pos)
-    if glo <= 0.0:
-        return lo if lo > 0.0 else 2.0
-    if ghi > 0.0:
-        return 2.0
-    return _root(0, s0, w, os_, m, pos, lo, hi, sign * glo, sign * ghi)
-
-
-@njit(cache=True, error_model="numpy")
-def _first_slip(v0, a0, v1, a1, w, m, vlim):
-    """Earliest th in (0, 1] where v reaches vlim within the step, or 2.0."""
-    ov = W_DENSE + m
-    if v1 >= vlim:
-        return _root(0, v0, w, ov, m, vlim, 0.0, 1.0, v0 - vlim, v1 - vlim)
-    if a0 > 0.0 and a1 < 0.0:
-        thm = _root(1, 0.0, w, ov, m, 0.0, 0.0, 1.0, a0, a1)
-        vm = _dense(v0, w, ov, m, thm)
-        if vm >= vlim:
-            return _root(0, v0, w, ov, m, vlim, 0.0, thm, v0 - vlim, vm - vlim)
-    return 2.0
-
-
-@njit(cache=True, error_model="numpy")
 def _release_time(t, t_end, pos, sign, p, dt):
     """While resting on a stop: first time the contact force lets go (sign*F(t, pos, 0) > 0).
 
@@ -354,14 +239,22 @@ def _release_time(t, t_end, pos, sign, p, dt):
     return t_end
 
 
+# The method, fixed per generated module (codegen appends the DOP853 lines for order 8), so
+# that a kernel compiles one method only: the step, its dense coefficients per variable, its
+# right-hand side evaluations per step and the exponent of the step-size controller.
+_step = _step5
+M_DENSE, N_EVAL, EXPO = 4, 6, -0.2
+
+
 @njit(cache=True, error_model="numpy")
 def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
     """Integrate from ``state`` (t, s, v, h, stuck) to t_end with impacts; returns a status code.
 
     Arrays as in ``_layout``: ``p`` the parameter values, ``stops`` (position, sign, R) rows,
     ``fopt`` (t_end, v_limit, rtol, atol, h_max, chatter velocity), ``iopt`` (autonomous, step
-    budget, order 5 = DOPRI5 or 8 = DOP853). rec[0:5, n] = (t, s, v, a, rest) records (step
-    ends, both sides of impacts); imp[0:4, n] = (t, v-, v+, stop index); ``cnt`` counters.
+    budget, order: 5 = DOPRI5 or 8 = DOP853, the method this module was generated for).
+    rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
+    (t, v-, v+, stop index); ``cnt`` counters.
     ``state`` receives the final (t, s, v, h, stuck) so that a call ending with a full buffer
     can resume; ``state[4] >= 0`` on entry means the mass rests on that stop (sticking). If
     ``dco`` has columns, ``dco[:, n]`` receives the dense coefficients (s then v, see W_DENSE)
@@ -371,17 +264,17 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
     stop_pos, stop_sign, stop_R = stops[P_POS], stops[P_SIGN], stops[P_R]
     t_end, vlim, rtol, atol = fopt[O_T_END], fopt[O_VLIM], fopt[O_RTOL], fopt[O_ATOL]
     h_max, chatter_v = fopt[O_HMAX], fopt[O_CHATTER]
-    autonomous, max_steps, order = iopt[I_AUTONOMOUS] != 0, iopt[I_MAX_STEPS], iopt[I_ORDER]
+    autonomous, max_steps = iopt[I_AUTONOMOUS] != 0, iopt[I_MAX_STEPS]
     nstop = stop_pos.shape[0]
-    m = 7 if order == 8 else 4
+    m = M_DENSE
     w = np.empty(W_DENSE + 2 * m)
     ks = np.empty(16)
     kv = np.empty(16)
-    n_eval = 15 if order == 8 else 6
-    expo = -1.0 / 8.0 if order == 8 else -0.2
+    n_eval = N_EVAL
+    expo = EXPO
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
-    store_dense = dco.shape[1] > 0
+    keep_dense = dco.shape[1] > 0
     stuck = int(state[S_STUCK])
     # counters live in registers during the loop; written back to cnt on exit
     nrec, nimp, nsteps = cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS]
@@ -405,7 +298,7 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
             v = 0.0
             a = rhs(t, s, v, p) if t_rel < t_end else 0.0
             record(rec, nrec, t, s, v, a, 0.0 if t_rel < t_end else 1.0)
-            if store_dense:
+            if keep_dense:
                 dco[:, nrec] = 0.0
             nrec += 1
             if t_rel >= t_end:
@@ -429,10 +322,7 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
                 break
             status = STEP_TOO_SMALL
             break
-        if order == 8:
-            _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv)
-        else:
-            _step5(t, s, v, a, h, p, rtol, atol, w)
+        _step(t, s, v, a, h, p, rtol, atol, w, ks, kv)
         nrhs += n_eval
         err = w[3]
         if not is_finite(err):
@@ -454,12 +344,12 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
         th_ev = 2.0
         which = -1
         for i in range(nstop):
-            thi = _first_contact(s, v, s1, v1, w, m, stop_sign[i], stop_pos[i])
+            thi = first_contact(s, v, s1, v1, w, m, stop_sign[i], stop_pos[i])
             if thi < th_ev:
                 th_ev = thi
                 which = i
         if vlim < math.inf:
-            ths = _first_slip(v, a, v1, a1, w, m, vlim)
+            ths = first_slip(v, a, v1, a1, w, m, vlim)
             if ths < th_ev:
                 th_ev = ths
                 which = nstop
@@ -467,8 +357,8 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
             t += h
             s, v, a = s1, v1, a1
             record(rec, nrec, t, s, v, a, 0.0)
-            if store_dense:
-                _store_dense(dco, nrec, w, m)
+            if keep_dense:
+                store_dense(dco, nrec, w, m)
             nrec += 1
             h *= fac
             continue
@@ -478,17 +368,14 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
         # re-step exactly to the event (a shorter, hence accurate, step), then polish
         he = th_ev * h
         if he > 0.0:
-            if order == 8:
-                _step8(t, s, v, a, he, p, rtol, atol, w, ks, kv)
-            else:
-                _step5(t, s, v, a, he, p, rtol, atol, w)
+            _step(t, s, v, a, he, p, rtol, atol, w, ks, kv)
             nrhs += n_eval
             te, se, ve = t + he, w[0], w[1]
-            if store_dense:
-                _store_dense(dco, nrec, w, m)  # the interval up to the event record
+            if keep_dense:
+                store_dense(dco, nrec, w, m)  # the interval up to the event record
         else:
             te, se, ve = t, s, v
-            if store_dense:
+            if keep_dense:
                 dco[:, nrec] = 0.0
         if which == nstop:
             # slip limit: Newton on v = vlim with v' = a
@@ -528,7 +415,7 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
         a = rhs(t, s, v, p)
         nrhs += 2
         record(rec, nrec, t, s, v, a, 0.0)
-        if store_dense:
+        if keep_dense:
             dco[:, nrec] = 0.0
         nrec += 1
         # chatter: a geometric sequence of ever shorter flights ending at rest on the stop
@@ -539,7 +426,7 @@ def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
                 t = min(t + tacc, t_end)
                 s, v, a = pos, 0.0, 0.0
                 record(rec, nrec, t, s, v, 0.0, 1.0)
-                if store_dense:
+                if keep_dense:
                     dco[:, nrec] = 0.0
                 nrec += 1
                 stuck = which

@@ -76,18 +76,25 @@ def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def kernel_module(model: ImpactOscillator) -> ModuleType:
-    """The compiled kernel module for ``model`` (generated and imported once per process).
+#: the method lines appended to the template for each order (see ``_kernels.py``)
+_METHOD = {5: "_step = _step5\nM_DENSE, N_EVAL, EXPO = 4, 6, -0.2\n",
+           8: "_step = _step8\nM_DENSE, N_EVAL, EXPO = 7, 15, -1.0 / 8.0\n"}
 
-    Keyed by the symbolic structure (F and the parameter order), not by parameter values.
+
+def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
+    """The compiled kernel module for ``model`` and the method of ``order`` (5: DOPRI5,
+    8: DOP853), generated and imported once per process.
+
+    Keyed by the symbolic structure (F and the parameter order) and the method, not by
+    parameter values.
     """
-    return _kernel_module(model.F, model.param_names, model.name)
+    return _kernel_module(model.F, model.param_names, model.name, order)
 
 
 @functools.lru_cache(maxsize=128)
-def _kernel_module(F, param_names, name) -> ModuleType:
+def _kernel_module(F, param_names, name, order) -> ModuleType:
     body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(name) + "\n"
-    body += rhs_source(F, param_names)
+    body += rhs_source(F, param_names) + "\n\n" + _METHOD[order]
     key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
     with _LOCK:
         mod = _LOADED.get(key)
