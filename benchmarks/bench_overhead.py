@@ -4,9 +4,11 @@ Rows:
   call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1], no impact) of
          oscillator-stop (stitch) and of friction-stop (dopri5), kernels warm; best of rounds
          of the mean time per call
-  jit    a new model with a cold kernel cache: the first ``vi.simulate`` (dopri5) in a fresh
-         process and cache directory, i.e. code generation + numba compilation + disk write;
-         then "warm", the same in a second process that loads the cache
+  jit    a new model with a cold kernel cache: the first ``vi.simulate`` (dopri5) of
+         friction-stop in a fresh process and cache directory, i.e. code generation + numba
+         compilation + disk write, after another model (forced-stop) has been run once from the
+         same source tree (so that what is compiled once per installation is compiled); then
+         "warm", the same in a second process that loads the cache
   run    a long run of the compiled kernel on the same model (friction-stop, dopri5, rtol 1e-8,
          t in [0, 3000]), to show that the warm path did not get slower
 
@@ -51,10 +53,9 @@ print(json.dumps(out))
 """
 
 JIT = """
-import json, time
-t0 = time.perf_counter()
+import json, sys, time
 import vibroimpact as vi
-m = vi.model("friction-stop", h2=0.3)
+m = vi.model(sys.argv[1])
 t1 = time.perf_counter()
 vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
 t2 = time.perf_counter()
@@ -93,9 +94,10 @@ def main(argv=None):
         trees = {f"baseline {args.baseline}": base / "src", "current": tmp / "current" / "src"}
         res = {}
         for label, src in trees.items():
+            run(src, JIT, tmp / f"install-{len(res)}", "forced-stop")
             cache = tmp / f"cache-{len(res)}"
-            jit = run(src, JIT, cache)  # cold: a fresh cache directory
-            warm = run(src, JIT, cache)  # the same cache, now filled
+            jit = run(src, JIT, cache, "friction-stop")  # cold: a fresh cache directory
+            warm = run(src, JIT, cache, "friction-stop")  # the same cache, now filled
             call = run(src, CALL, cache, str(args.repeat))
             res[label] = (jit, warm, call)
     (bj, bw, bc), (cj, cw, cc) = res.values()

@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import weakref
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -216,7 +215,6 @@ class RungeKuttaBackend(KernelBackend):
         h = min(pb.h_max, 0.5 * pb.rtol ** q)  # first trial step
         return prep.par, iopt, n_cap, h
 
-
     def interpolant(self, t, s, v, a, rest, dco):
         return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
 
@@ -360,7 +358,13 @@ def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
 _STITCH = None  # (kernel, its modules), imported at first use
 _NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
 
-BACKENDS: dict[str, Any] = {"dopri5": lambda kind: RungeKuttaBackend(5),
-                            "dop853": lambda kind: RungeKuttaBackend(8),
-                            "stitch": StitchBackend,
-                            "scipy": lambda kind: ScipyBackend()}
+
+
+def backend(method: str, kind) -> Backend:
+    """The backend of ``method`` ("stitch" with the flight ``kind``, "dopri5", "dop853",
+    "scipy")."""
+    if method == "stitch":
+        return StitchBackend(kind)
+    if method == "scipy":
+        return ScipyBackend()
+    return RungeKuttaBackend(8 if method == "dop853" else 5)

@@ -18,19 +18,18 @@ from .methods import Status
 
 # state
 S_T, S_S, S_V, S_H, S_STUCK = range(5)
-N_STATE = 5
 # stops rows
 P_POS, P_SIGN, P_R = range(3)
 # float options
 O_T_END, O_VLIM, O_RTOL, O_ATOL, O_HMAX, O_CHATTER = range(6)
-N_FOPT = 6
-# int options: autonomous flag, step budget, order (5, 8) or flight kind (stitching)
+# int options: autonomous flag, step budget, and the order the kernel module was generated for
+# (5, 8; informative) or the flight kind (stitching)
 I_AUTONOMOUS, I_MAX_STEPS, I_ORDER = range(3)
 N_IOPT = 3
 I_KIND = I_ORDER
 # counters
-C_RECORDS, C_IMPACTS, C_STEPS, C_REJECTED, C_RHS, C_STICK_IMPACT = range(6)
-N_COUNTERS = 6
+C_RECORDS, C_IMPACTS, C_STEPS, C_REJECTED, C_RHS = range(5)
+N_COUNTERS = 5
 # stitching flight kinds
 KIND_OSCILLATOR = 0
 KIND_CONSTANT = 1

@@ -15,7 +15,7 @@ import time
 from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from ..results import Provenance
-from ._backends import BACKENDS, Problem, prepared
+from ._backends import Problem, backend, prepared
 from .methods import METHODS
 from .trajectory import Trajectory
 
@@ -64,7 +64,10 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     chatter_velocity : float, optional
         Rebound speed below which a chatter sequence (flights shrinking geometrically towards
         the stop, force pushing into it) is summed in closed form and the mass put at rest on
-        the stop (default ``max(1e-6 * scale, 10 * atol)``, scale = the initial |s|, |v|).
+        the stop (default ``max(1e-6 * scale, 10 * atol)``, scale = the largest of |s0|, |v0|,
+        the stop distances and 1e-3). It must be at least ``1e-9 * scale``: below that the
+        rebound speeds stop decaying at rounding noise, and the chatter would be followed
+        impact by impact (millions of them) to a wrong sticking time.
     max_impacts : int, optional
         Stop (status ``"max_impacts"``) after this many impacts.
     max_steps : int
@@ -98,7 +101,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     options = {"rtol": pb.rtol, "atol": pb.atol, "method": method, "max_step": pb.h_max,
                "chatter_velocity": pb.chatter_v}
     options.update(s0=pb.s0, v0=pb.v0, t0=pb.t0, t_end=pb.t_end)
-    return BACKENDS[method](kind).solve(pb, _provenance(model, method, options))
+    return backend(method, kind).solve(pb, _provenance(model, method, options))
 
 
 def _provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
@@ -112,13 +115,16 @@ def _provenance(model: ImpactOscillator, method: str, options: dict) -> Provenan
                       base.version, method, None, options, _now())
 
 
-def _now(_last=[-1, ""]) -> str:  # noqa: B006 - the memo of the last second formatted
+_CLOCK = [-1, ""]  # the last second formatted, and its text
+
+
+def _now() -> str:
     """The current UTC time to the second, ISO 8601 (formatted once per second)."""
     sec = int(time.time())
-    if sec != _last[0]:
-        _last[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
-        _last[0] = sec
-    return _last[1]
+    if sec != _CLOCK[0]:
+        _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
+        _CLOCK[0] = sec
+    return _CLOCK[1]
 
 
 def _problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,
