@@ -4,11 +4,12 @@ Rows:
   call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1], no impact) of
          oscillator-stop (stitch) and of friction-stop (dopri5), kernels warm; best of rounds
          of the mean time per call
-  jit    a new model with a cold kernel cache: the first ``vi.simulate`` (dopri5) of
-         friction-stop in a fresh process and cache directory, i.e. code generation + numba
-         compilation + disk write, after another model (forced-stop) has been run once from the
-         same source tree (so that what is compiled once per installation is compiled); then
-         "warm", the same in a second process that loads the cache
+  jit    a new model with a cold kernel cache: ``import vibroimpact`` (numba is imported at
+         the first simulation, no longer with the package) and the first ``vi.simulate``
+         (dopri5) of friction-stop in a fresh process and cache directory, i.e. code generation
+         + numba compilation + disk write, after another model (forced-stop) has been run once
+         from the same source tree (so that what is compiled once per installation is
+         compiled); then "warm", the same in later processes that load the cache (best of 3)
   run    a long run of the compiled kernel on the same model (friction-stop, dopri5, rtol 1e-8,
          t in [0, 3000]), to show that the warm path did not get slower
 
@@ -54,13 +55,13 @@ print(json.dumps(out))
 
 JIT = """
 import json, sys, time
+t1 = time.perf_counter()
 import vibroimpact as vi
 m = vi.model(sys.argv[1])
-t1 = time.perf_counter()
 vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
 t2 = time.perf_counter()
 best = float("inf")
-for _ in range(3):
+for _ in range(5):
     t3 = time.perf_counter()
     vi.simulate(m, 0.0, 0.1, 3000.0, method="dopri5", rtol=1e-8)
     best = min(best, time.perf_counter() - t3)
@@ -97,15 +98,17 @@ def main(argv=None):
             run(src, JIT, tmp / f"install-{len(res)}", "forced-stop")
             cache = tmp / f"cache-{len(res)}"
             jit = run(src, JIT, cache, "friction-stop")  # cold: a fresh cache directory
-            warm = run(src, JIT, cache, "friction-stop")  # the same cache, now filled
+            # the same cache, now filled: best of three processes (the machine may be shared)
+            warms = [run(src, JIT, cache, "friction-stop") for _ in range(3)]
+            warm = {k: min(w[k] for w in warms) for k in warms[0]}
             call = run(src, CALL, cache, str(args.repeat))
             res[label] = (jit, warm, call)
     (bj, bw, bc), (cj, cw, cc) = res.values()
     rows = [
         ("call: vi.simulate fixed cost, stitch [us]", 1e6 * bc["stitch"], 1e6 * cc["stitch"]),
         ("call: vi.simulate fixed cost, dopri5 [us]", 1e6 * bc["dopri5"], 1e6 * cc["dopri5"]),
-        ("jit: first call, new model, cold cache [s]", bj["first"], cj["first"]),
-        ("jit: first call, new model, warm cache [s]", bw["first"], cw["first"]),
+        ("jit: import + first call, new model, cold [s]", bj["first"], cj["first"]),
+        ("jit: import + first call, warm cache [s]", bw["first"], cw["first"]),
         ("run: friction-stop dopri5 1e-8, t <= 3000 [s]", min(bj["run"], bw["run"]),
          min(cj["run"], cw["run"])),
     ]
