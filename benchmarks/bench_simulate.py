@@ -1,6 +1,6 @@
 """Simulator speed and accuracy against scipy's solve_ivp, measured in the same run.
 
-Problems (the simulator issue):
+Problems:
   P1  s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5), t in [0, 200]
   P2  s'' + s = -(h1 s' + h2 s'^2 + h3 s'^3) for s < 0.05, R = 0.99,
       (h1, h2, h3) = (-0.02, -0.1, 0.05), (s0, v0) = (0, 0.1), t in [0, 3000]

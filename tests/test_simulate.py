@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import vibroimpact as vi
 from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym, t_sym, v_sym
 
-# P1 of the simulator issue: s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5)
+# P1 of benchmarks/bench_simulate.py: s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5)
 P1 = dict(beta=0.01, R=0.99, Delta=0.01)
 
 
@@ -63,12 +63,12 @@ def test_stitching_against_independent_high_accuracy_solve_ivp():
     ex = vi.simulate(m, 0.5, 0.5, 200.0, method="stitch")
     ref = vi.simulate(m, 0.5, 0.5, 200.0, method="scipy", scipy_method="DOP853", rtol=1e-13,
                       atol=1e-13)
-    assert len(ex.impacts) == len(ref.impacts) == 61  # the issue's count for P1 on [0, 200]
+    assert len(ex.impacts) == len(ref.impacts) == 61  # P1 on [0, 200]
     assert np.max(np.abs(ex.impacts.t - ref.impacts.t)) < 1e-8
 
 
 def test_p1_near_grazing_impacts_found_at_loose_tolerance():
-    # the issue: 89 impacts until t ~ 317, the last ones near grazing; every scipy method
+    # P1 to t = 320: 89 impacts until t ~ 317, the last ones near grazing; every scipy method
     # misses the last one at rtol 1e-6, the dopri5 kernel must not.
     m = vi.model("oscillator-stop", **P1)
     ex = vi.simulate(m, 0.5, 0.5, 320.0, method="stitch")
@@ -96,7 +96,7 @@ def test_integrators_converge_to_stitching(method, rtols):
 
 @pytest.mark.parametrize("method", ["dopri5", "dop853"])
 def test_numba_and_scipy_agree_on_friction_stop(method):
-    # P2 of the issue, shortened; scipy DOP853 at a tight tolerance is the independent check
+    # P2 of the benchmark, shortened; scipy DOP853 at a tight tolerance is the independent check
     m = vi.model("friction-stop")
     a = vi.simulate(m, 0.0, 0.1, 400.0, method=method, rtol=1e-11)
     b = vi.simulate(m, 0.0, 0.1, 400.0, method="scipy", scipy_method="DOP853", rtol=1e-12,
@@ -109,7 +109,7 @@ def test_numba_and_scipy_agree_on_friction_stop(method):
 @pytest.mark.slow
 @pytest.mark.ci
 def test_p2_impact_count():
-    # P2 of the issue: 913 impacts on [0, 3000]
+    # P2 of the benchmark: 913 impacts on [0, 3000]
     tr = vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 3000.0)
     assert tr.method == "dop853" and len(tr.impacts) == 913 and tr.status == "done"
     assert len(vi.simulate(vi.model("friction-stop"), 0.0, 0.1, 3000.0, method="dopri5",

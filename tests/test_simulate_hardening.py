@@ -1,6 +1,6 @@
 """Bad input and hostile conditions of the simulator: unbounded horizons, a chatter threshold at
-rounding noise, unwritable outputs, a damaged kernel cache. Each test reproduces the failure
-first (the run that used to crash, hang or mislead) and checks the clear outcome."""
+rounding noise, unwritable outputs, a damaged kernel cache. Each test runs the case that
+would crash, hang or mislead without its guard and checks the clear outcome."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def test_max_records_cuts_the_run_and_keeps_its_numbers(method):
 
 
 def test_default_max_records_bounds_the_memory_of_an_unbounded_horizon_cli():
-    # was: MemoryError (numpy's _ArrayMemoryError) asking for 40 GiB
+    # unbounded, this run dies with numpy's _ArrayMemoryError asking for 40 GiB
     code = LIMITED.format(extra=3 << 30) + textwrap.dedent("""
         from vibroimpact.cli import main
         sys.exit(main(["simulate", "oscillator-stop", "--s0", "0.5", "--v0", "0.5",
@@ -78,7 +78,7 @@ def test_default_max_records_bounds_the_memory_of_an_unbounded_horizon_cli():
 
 
 def test_max_records_bounds_the_memory_of_dopri5_on_a_long_horizon():
-    # was: 14.6 GiB asked for by t_end = 1e7 on the Duffing example with beta = 0, R = 1
+    # unbounded, t_end = 1e7 on the Duffing example with beta = 0, R = 1 asks for 14.6 GiB
     code = LIMITED.format(extra=1 << 30) + textwrap.dedent(f"""
         m = resolve_model({DUFFING!r}, {{"beta": 0.0, "R": 1.0}})
         tr = vi.simulate(m, 0.5, 0.5, 1e7, method="dopri5", max_records=200_000)
@@ -99,7 +99,7 @@ def test_bad_max_records(bad):
 
 @pytest.mark.parametrize("bad", [0.0, 1e-12, -1e-3])
 def test_chatter_velocity_at_rounding_noise_is_refused(bad):
-    # chatter_velocity = 0 used to follow the chatter impact by impact: 2.78 million impacts
+    # chatter_velocity = 0 would follow the chatter impact by impact: 2.78 million impacts
     # and a wrong sticking time, the rebound speeds no longer decaying below ~1e-10
     m = vi.model("oscillator-stop", beta=0.01, R=0.7, Delta=0.01)
     with pytest.raises(SimulationError,
@@ -155,7 +155,7 @@ def test_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
     first = _run_friction(tmp_path)
     assert first.returncode == 0 and "Warning" not in first.stderr, first.stderr
     models = tmp_path / "models"
-    # garbage numba cache files (was: UnpicklingError traceback on every later run)
+    # garbage numba cache files (unrepaired: an UnpicklingError traceback on every later run)
     nb = [f for f in models.rglob("*") if f.suffix in (".nbi", ".nbc")]
     assert nb
     for f in nb:
