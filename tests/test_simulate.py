@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import vibroimpact as vi
 from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym, t_sym, v_sym
 
-# P1 of benchmarks/bench_simulate.py: s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5)
+# P1 of the benchmark: s'' + 0.02 s' + s = 0 for s > -0.01, R = 0.99, (s0, v0) = (0.5, 0.5)
 P1 = dict(beta=0.01, R=0.99, Delta=0.01)
 
 
