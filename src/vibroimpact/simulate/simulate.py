@@ -11,13 +11,18 @@ from __future__ import annotations
 import datetime
 import math
 import time
+from typing import TYPE_CHECKING
 
 from ..errors import SimulationError, VibroImpactError, check_range
-from ..model import ImpactOscillator
-from ..results import Provenance
-from ._backends import Problem, backend, prepared
 from .methods import METHODS
-from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ..model import ImpactOscillator
+    from ..results import Provenance
+    from .trajectory import Trajectory
+
+# numpy, sympy (the model) and the kernels are imported at the first call, so that importing
+# this module (and the package, and the command line's parser) loads none of them
 
 #: default bound on the records of one run (t, s, v, a, rest and the dense coefficients: about
 #: 100 bytes each with dopri5, 150 with dop853, so ~1.5 GB at most)
@@ -87,6 +92,8 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     -------
     Trajectory
     """
+    from ._backends import backend, prepared
+
     pb, method = _problem(model, s0, v0, t_end, t0=t0, rtol=rtol, atol=atol, method=method,
                           max_step=max_step, chatter_velocity=chatter_velocity,
                           max_impacts=max_impacts, max_steps=max_steps, max_records=max_records,
@@ -107,6 +114,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
 def _provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
     """``Provenance.of(model, method=method, options=options)``, the model's part (equation
     text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
+    from ..results import Provenance
+    from ._backends import prepared
+
     memo = prepared(model).provenance
     base = memo.get(method)
     if base is None:
@@ -130,6 +140,9 @@ def _now() -> str:
 def _problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,
              max_impacts, max_steps, max_records, scipy_method, dense_output):
     """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
+    from ..model import ImpactOscillator
+    from ._backends import Problem
+
     if not isinstance(model, ImpactOscillator):
         raise SimulationError(f"model must be an ImpactOscillator (see vibroimpact.model), "
                               f"got {type(model).__name__}")
