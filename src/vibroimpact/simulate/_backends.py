@@ -16,18 +16,21 @@ loads neither numba nor the generated code.
 
 from __future__ import annotations
 
+import datetime
 import math
+import time
 import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SimulationError, VibroImpactError, check_range
 from ..model import ImpactOscillator
 from ..results import Provenance
 from . import _layout as L
 from ._cache import call_repairing_cache
 from ._interp import Hermite, LinearFlight, RKDense
-from .methods import Status
+from .methods import METHODS, Status
 from .trajectory import Impacts, Trajectory
 
 #: bytes per record of the buffers: (t, s, v, a, rest) plus the dense coefficients kept
@@ -368,3 +371,81 @@ def backend(method: str, kind) -> Backend:
     if method == "scipy":
         return ScipyBackend()
     return RungeKuttaBackend(8 if method == "dop853" else 5)
+
+
+#: smallest admissible ``chatter_velocity`` relative to the scale of the motion: below it the
+#: rebound speeds stop decaying at rounding noise and chatter is never summed
+CHATTER_REL_MIN = 1e-9
+
+
+def provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
+    """``Provenance.of(model, method=method, options=options)``, the model's part (equation
+    text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
+    memo = prepared(model).provenance
+    base = memo.get(method)
+    if base is None:
+        base = memo[method] = Provenance.of(model, method=method)
+    return Provenance(base.model, base.equation, dict(base.parameters), list(base.stops),
+                      base.version, method, None, options, _now())
+
+
+_CLOCK = [-1, ""]  # the last second formatted, and its text
+
+
+def _now() -> str:
+    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
+    sec = int(time.time())
+    if sec != _CLOCK[0]:
+        _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
+        _CLOCK[0] = sec
+    return _CLOCK[1]
+
+
+def problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,
+             max_impacts, max_steps, max_records, scipy_method, dense_output):
+    """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
+    if not isinstance(model, ImpactOscillator):
+        raise SimulationError(f"model must be an ImpactOscillator (see vibroimpact.model), "
+                              f"got {type(model).__name__}")
+    if method not in METHODS:
+        raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
+    s0 = check_range("s0", s0, error=SimulationError)
+    v0 = check_range("v0", v0, error=SimulationError)
+    t0 = check_range("t0", t0, error=SimulationError)
+    t_end = check_range("t_end", t_end, error=SimulationError)
+    if t_end <= t0:
+        raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
+    rtol = check_range("rtol", rtol, 1e-14, 1e-2, error=SimulationError)
+    atol = rtol if atol is None else check_range("atol", atol, 0.0, 1.0, low_open=True,
+                                                 error=SimulationError)
+    h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
+                                                          low_open=True, error=SimulationError)
+    try:
+        model.check_state(s0, v0)
+    except VibroImpactError as exc:
+        raise SimulationError(str(exc)) from None
+    num = model.numeric
+    if v0 >= num.v_limit:
+        raise SimulationError(f"v0 = {v0:g} must be below v_limit = {num.v_limit:g} (the "
+                              "model's law holds only while s' < v_limit)")
+    scale = max(abs(s0), abs(v0), *(abs(d) for d in num.pos), 1e-3)
+    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
+                 else check_range("chatter_velocity", chatter_velocity, CHATTER_REL_MIN * scale,
+                                  None, error=SimulationError))
+    max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
+    max_steps = _count("max_steps", max_steps, 1)
+    max_records = _count("max_records", max_records, 16)
+    return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
+                   max_steps, max_records, bool(dense_output), scipy_method), method
+
+
+def _count(name: str, value, low: int) -> int:
+    """``int(value)`` if it is an integer >= low, else a one-line SimulationError."""
+    try:
+        n = int(value)
+        ok = n == value
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or n < low:
+        raise SimulationError(f"{name} = {value!r} must be an integer >= {low}")
+    return n

@@ -1,24 +1,18 @@
 """``simulate(model, s0, v0, t_end)``: the event-driven reference simulation.
 
 A thin driver in the manner of scipy's ``OdeSolver``: the input is validated once into a
-:class:`~vibroimpact.simulate._backends.Problem`, a backend is picked by ``method`` (exact
-stitching, the compiled Runge-Kutta kernels, or scipy), and the backend builds the
-:class:`Trajectory`.
+``Problem``, a backend is picked by ``method`` (exact stitching, the compiled Runge-Kutta
+kernels, or scipy), and the backend builds the :class:`Trajectory` (see ``_backends``).
 """
 
 from __future__ import annotations
 
-import datetime
-import math
-import time
 from typing import TYPE_CHECKING
 
-from ..errors import SimulationError, VibroImpactError, check_range
-from .methods import METHODS
+from ..errors import SimulationError
 
 if TYPE_CHECKING:
     from ..model import ImpactOscillator
-    from ..results import Provenance
     from .trajectory import Trajectory
 
 # numpy, sympy (the model) and the kernels are imported at the first call, so that importing
@@ -28,9 +22,6 @@ if TYPE_CHECKING:
 #: 100 bytes each with dopri5, 150 with dop853, so ~1.5 GB at most)
 MAX_RECORDS = 10_000_000
 
-#: smallest admissible ``chatter_velocity`` relative to the scale of the motion: below it the
-#: rebound speeds stop decaying at rounding noise and chatter is never summed
-CHATTER_REL_MIN = 1e-9
 
 
 def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0: float = 0.0,
@@ -92,9 +83,9 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     -------
     Trajectory
     """
-    from ._backends import backend, prepared
+    from ._backends import backend, prepared, problem, provenance
 
-    pb, method = _problem(model, s0, v0, t_end, t0=t0, rtol=rtol, atol=atol, method=method,
+    pb, method = problem(model, s0, v0, t_end, t0=t0, rtol=rtol, atol=atol, method=method,
                           max_step=max_step, chatter_velocity=chatter_velocity,
                           max_impacts=max_impacts, max_steps=max_steps, max_records=max_records,
                           scipy_method=scipy_method, dense_output=dense_output)
@@ -108,86 +99,7 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     options = {"rtol": pb.rtol, "atol": pb.atol, "method": method, "max_step": pb.h_max,
                "chatter_velocity": pb.chatter_v}
     options.update(s0=pb.s0, v0=pb.v0, t0=pb.t0, t_end=pb.t_end)
-    return backend(method, kind).solve(pb, _provenance(model, method, options))
-
-
-def _provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
-    """``Provenance.of(model, method=method, options=options)``, the model's part (equation
-    text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
-    from ..results import Provenance
-    from ._backends import prepared
-
-    memo = prepared(model).provenance
-    base = memo.get(method)
-    if base is None:
-        base = memo[method] = Provenance.of(model, method=method)
-    return Provenance(base.model, base.equation, dict(base.parameters), list(base.stops),
-                      base.version, method, None, options, _now())
-
-
-_CLOCK = [-1, ""]  # the last second formatted, and its text
-
-
-def _now() -> str:
-    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
-    sec = int(time.time())
-    if sec != _CLOCK[0]:
-        _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
-        _CLOCK[0] = sec
-    return _CLOCK[1]
-
-
-def _problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,
-             max_impacts, max_steps, max_records, scipy_method, dense_output):
-    """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
-    from ..model import ImpactOscillator
-    from ._backends import Problem
-
-    if not isinstance(model, ImpactOscillator):
-        raise SimulationError(f"model must be an ImpactOscillator (see vibroimpact.model), "
-                              f"got {type(model).__name__}")
-    if method not in METHODS:
-        raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
-    s0 = check_range("s0", s0, error=SimulationError)
-    v0 = check_range("v0", v0, error=SimulationError)
-    t0 = check_range("t0", t0, error=SimulationError)
-    t_end = check_range("t_end", t_end, error=SimulationError)
-    if t_end <= t0:
-        raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
-    rtol = check_range("rtol", rtol, 1e-14, 1e-2, error=SimulationError)
-    atol = rtol if atol is None else check_range("atol", atol, 0.0, 1.0, low_open=True,
-                                                 error=SimulationError)
-    h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
-                                                          low_open=True, error=SimulationError)
-    try:
-        model.check_state(s0, v0)
-    except VibroImpactError as exc:
-        raise SimulationError(str(exc)) from None
-    num = model.numeric
-    if v0 >= num.v_limit:
-        raise SimulationError(f"v0 = {v0:g} must be below v_limit = {num.v_limit:g} (the "
-                              "model's law holds only while s' < v_limit)")
-    scale = max(abs(s0), abs(v0), *(abs(d) for d in num.pos), 1e-3)
-    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
-                 else check_range("chatter_velocity", chatter_velocity, CHATTER_REL_MIN * scale,
-                                  None, error=SimulationError))
-    max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
-    max_steps = _count("max_steps", max_steps, 1)
-    max_records = _count("max_records", max_records, 16)
-    return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
-                   max_steps, max_records, bool(dense_output), scipy_method), method
-
-
-def _count(name: str, value, low: int) -> int:
-    """``int(value)`` if it is an integer >= low, else a one-line SimulationError."""
-    try:
-        n = int(value)
-        ok = n == value
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok or n < low:
-        raise SimulationError(f"{name} = {value!r} must be an integer >= {low}")
-    return n
+    return backend(method, kind).solve(pb, provenance(model, method, options))
 
 
 __all__ = ["simulate", "MAX_RECORDS"]
