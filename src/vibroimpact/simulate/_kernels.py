@@ -1,13 +1,18 @@
-"""Event-driven Dormand-Prince 5(4) integrator for ``s'' = F(t, s, v; p)`` with rigid stops.
+"""Event-driven Dormand-Prince integrator (DOPRI5 or DOP853) for ``s'' = F(t, s, v; p)`` with
+rigid stops.
 
 numba only: float64 scalars and arrays in, no Python objects. This file is a *template*: the
 model's right-hand side ``rhs(t, s, v, p)`` is generated from its sympy form and appended to a
-copy of this text in the user's cache directory (see ``codegen.py``), so that the whole kernel is
-compiled and cached on disk once per model (a jitted function passed as an argument would be
-recompiled by every new process). The placeholder ``rhs`` below is replaced there.
+copy of this text in the user's cache directory (see ``codegen.py``), with the method (the
+lines after ``_step = _step5`` below, replaced for DOP853), so that the kernel is compiled and
+cached on disk once per model and method (a jitted function passed as an argument would be
+recompiled by every new process). The placeholders ``rhs`` and ``rate`` are replaced there. The
+event location on the dense output does not depend on the model: it is compiled once, in
+``_events.py``.
 
 Impacts are events ``g_i = sign_i (s - pos_i) = 0`` located on the dense output (Hairer's
-quartic continuous extension of DOPRI5), then re-stepped exactly to the root. Grazing: a step
+quartic continuous extension of DOPRI5, the 7th-order one of DOP853), then re-stepped exactly
+to the root. Grazing: a step
 whose end points are both admissible is still searched for an interior minimum of ``g_i`` at the
 zero of the velocity interpolant, so a touch-and-leave inside one step is not missed. What can
 still be missed: two separate excursions beyond a stop within one step; steps are limited by
@@ -26,40 +31,54 @@ from vibroimpact.simulate._dop853 import A as DA
 from vibroimpact.simulate._dop853 import B as DB
 from vibroimpact.simulate._dop853 import C as DC
 from vibroimpact.simulate._dop853 import D as DD
+from vibroimpact.simulate._dopri5 import A as PA
+from vibroimpact.simulate._dopri5 import B as PB
+from vibroimpact.simulate._dopri5 import C as PC
+from vibroimpact.simulate._dopri5 import D as PD
+from vibroimpact.simulate._dopri5 import E as PE
+from vibroimpact.simulate._events import (
+    W_DENSE,
+    first_contact,
+    first_slip,
+    store_dense,
+)
 from vibroimpact.simulate._impact import (
+    chatter_accumulation_time,
+    is_finite,
+    record,
+    record_impact,
+)
+from vibroimpact.simulate._layout import (
     C_IMPACTS,
     C_RECORDS,
     C_REJECTED,
     C_RHS,
     C_STEPS,
     DONE,
+    I_AUTONOMOUS,
+    I_MAX_STEPS,
     IMPACTS_FULL,
     MAX_STEPS,
     NONFINITE,
+    O_ATOL,
+    O_CHATTER,
+    O_HMAX,
+    O_RTOL,
+    O_T_END,
+    O_VLIM,
+    P_POS,
+    P_R,
+    P_SIGN,
     RECORDS_FULL,
+    S_H,
+    S_S,
+    S_STUCK,
+    S_T,
+    S_V,
     SLIP_LIMIT,
     STEP_TOO_SMALL,
     STICKING,
-    chatter_accumulation_time,
-    is_finite,
-    record,
-    record_impact,
 )
-
-# Dormand & Prince (1980) coefficients, as in Hairer, Norsett & Wanner, DOPRI5.
-A21 = 1.0 / 5.0
-A31, A32 = 3.0 / 40.0, 9.0 / 40.0
-A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
-A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
-A61, A62, A63 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0
-A64, A65 = 49.0 / 176.0, -5103.0 / 18656.0
-B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
-C2, C3, C4, C5 = 0.2, 0.3, 0.8, 8.0 / 9.0
-E1, E3, E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
-E5, E6, E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
-D1, D3 = -12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0
-D4, D5 = -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0
-D6, D7 = -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,36 +91,35 @@ def rate(t, s, v, p):  # pragma: no cover - replaced by the generated model modu
     return 0.0
 
 
-# Layout of the step output w: s1, v1, a1, error norm, then the m dense coefficients of s and
-# the m of v (m = 4 for DOPRI5, 7 for DOP853); the dense output of both methods is
-#   y(th) = y0 + th (c0 + (1-th) (c1 + th (c2 + (1-th) (c3 + ...))))
-W_DENSE = 4
-
-
 @njit(cache=True, error_model="numpy")
-def _step5(t, s, v, a, h, p, rtol, atol, w):
-    """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE)."""
+def _step5(t, s, v, a, h, p, rtol, atol, w, ks, kv):
+    """One DOPRI5 step from (s, v), s' = v, v' = a (FSAL); fills w (see W_DENSE).
+
+    ``ks``, ``kv`` are unused (the signature of :func:`_step8`).
+    """
     ks1, kv1 = v, a
-    s2 = s + h * A21 * ks1
-    v2 = v + h * A21 * kv1
-    ks2, kv2 = v2, rhs(t + C2 * h, s2, v2, p)
-    s3 = s + h * (A31 * ks1 + A32 * ks2)
-    v3 = v + h * (A31 * kv1 + A32 * kv2)
-    ks3, kv3 = v3, rhs(t + C3 * h, s3, v3, p)
-    s4 = s + h * (A41 * ks1 + A42 * ks2 + A43 * ks3)
-    v4 = v + h * (A41 * kv1 + A42 * kv2 + A43 * kv3)
-    ks4, kv4 = v4, rhs(t + C4 * h, s4, v4, p)
-    s5 = s + h * (A51 * ks1 + A52 * ks2 + A53 * ks3 + A54 * ks4)
-    v5 = v + h * (A51 * kv1 + A52 * kv2 + A53 * kv3 + A54 * kv4)
-    ks5, kv5 = v5, rhs(t + C5 * h, s5, v5, p)
-    s6 = s + h * (A61 * ks1 + A62 * ks2 + A63 * ks3 + A64 * ks4 + A65 * ks5)
-    v6 = v + h * (A61 * kv1 + A62 * kv2 + A63 * kv3 + A64 * kv4 + A65 * kv5)
+    s2 = s + h * PA[1, 0] * ks1
+    v2 = v + h * PA[1, 0] * kv1
+    ks2, kv2 = v2, rhs(t + PC[1] * h, s2, v2, p)
+    s3 = s + h * (PA[2, 0] * ks1 + PA[2, 1] * ks2)
+    v3 = v + h * (PA[2, 0] * kv1 + PA[2, 1] * kv2)
+    ks3, kv3 = v3, rhs(t + PC[2] * h, s3, v3, p)
+    s4 = s + h * (PA[3, 0] * ks1 + PA[3, 1] * ks2 + PA[3, 2] * ks3)
+    v4 = v + h * (PA[3, 0] * kv1 + PA[3, 1] * kv2 + PA[3, 2] * kv3)
+    ks4, kv4 = v4, rhs(t + PC[3] * h, s4, v4, p)
+    s5 = s + h * (PA[4, 0] * ks1 + PA[4, 1] * ks2 + PA[4, 2] * ks3 + PA[4, 3] * ks4)
+    v5 = v + h * (PA[4, 0] * kv1 + PA[4, 1] * kv2 + PA[4, 2] * kv3 + PA[4, 3] * kv4)
+    ks5, kv5 = v5, rhs(t + PC[4] * h, s5, v5, p)
+    s6 = s + h * (PA[5, 0] * ks1 + PA[5, 1] * ks2 + PA[5, 2] * ks3 + PA[5, 3] * ks4
+                  + PA[5, 4] * ks5)
+    v6 = v + h * (PA[5, 0] * kv1 + PA[5, 1] * kv2 + PA[5, 2] * kv3 + PA[5, 3] * kv4
+                  + PA[5, 4] * kv5)
     ks6, kv6 = v6, rhs(t + h, s6, v6, p)
-    s1 = s + h * (B1 * ks1 + B3 * ks3 + B4 * ks4 + B5 * ks5 + B6 * ks6)
-    v1 = v + h * (B1 * kv1 + B3 * kv3 + B4 * kv4 + B5 * kv5 + B6 * kv6)
+    s1 = s + h * (PB[0] * ks1 + PB[2] * ks3 + PB[3] * ks4 + PB[4] * ks5 + PB[5] * ks6)
+    v1 = v + h * (PB[0] * kv1 + PB[2] * kv3 + PB[3] * kv4 + PB[4] * kv5 + PB[5] * kv6)
     ks7, kv7 = v1, rhs(t + h, s1, v1, p)
-    es = h * (E1 * ks1 + E3 * ks3 + E4 * ks4 + E5 * ks5 + E6 * ks6 + E7 * ks7)
-    ev = h * (E1 * kv1 + E3 * kv3 + E4 * kv4 + E5 * kv5 + E6 * kv6 + E7 * kv7)
+    es = h * (PE[0] * ks1 + PE[2] * ks3 + PE[3] * ks4 + PE[4] * ks5 + PE[5] * ks6 + PE[6] * ks7)
+    ev = h * (PE[0] * kv1 + PE[2] * kv3 + PE[3] * kv4 + PE[4] * kv5 + PE[5] * kv6 + PE[6] * kv7)
     sc_s = atol + rtol * max(abs(s), abs(s1))
     sc_v = atol + rtol * max(abs(v), abs(v1))
     w[0] = s1
@@ -114,13 +132,13 @@ def _step5(t, s, v, a, h, p, rtol, atol, w):
     w[4] = ds
     w[5] = bs
     w[6] = ds - h * ks7 - bs
-    w[7] = h * (D1 * ks1 + D3 * ks3 + D4 * ks4 + D5 * ks5 + D6 * ks6 + D7 * ks7)
+    w[7] = h * (PD[0] * ks1 + PD[2] * ks3 + PD[3] * ks4 + PD[4] * ks5 + PD[5] * ks6 + PD[6] * ks7)
     dv = v1 - v
     bv = h * kv1 - dv
     w[8] = dv
     w[9] = bv
     w[10] = dv - h * kv7 - bv
-    w[11] = h * (D1 * kv1 + D3 * kv3 + D4 * kv4 + D5 * kv5 + D6 * kv6 + D7 * kv7)
+    w[11] = h * (PD[0] * kv1 + PD[2] * kv3 + PD[3] * kv4 + PD[4] * kv5 + PD[5] * kv6 + PD[6] * kv7)
 
 
 @njit(cache=True, error_model="numpy")
@@ -194,128 +212,6 @@ def _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv):
 
 
 @njit(cache=True, error_model="numpy")
-def _store_dense(dco, n, w, m):
-    for k in range(2 * m):
-        dco[k, n] = w[W_DENSE + k]
-
-
-@njit(cache=True, error_model="numpy")
-def _dense(y0, w, off, m, th):
-    """Dense output at th in [0, 1] from the m coefficients w[off:off+m]."""
-    val = w[off + m - 1]
-    for i in range(m - 2, -1, -1):
-        f = (1.0 - th) if i % 2 == 0 else th
-        val = w[off + i] + f * val
-    return y0 + th * val
-
-
-@njit(cache=True, error_model="numpy")
-def _dense_deriv(w, off, m, th):
-    """d/dth of :func:`_dense` (divide by h for a time derivative)."""
-    val = w[off + m - 1]
-    dval = 0.0
-    for i in range(m - 2, -1, -1):
-        if i % 2 == 0:
-            f, df = 1.0 - th, -1.0
-        else:
-            f, df = th, 1.0
-        dval = df * val + f * dval
-        val = w[off + i] + f * val
-    return val + th * dval
-
-
-@njit(cache=True, error_model="numpy")
-def _root(kind, y0, w, off, m, target, lo, hi, flo, fhi):
-    """Root of ``dense(th) - target`` (kind 0) or ``dense_deriv(th)`` (kind 1) in [lo, hi].
-
-    Illinois (modified regula falsi) with a bisection safeguard; f(lo) and f(hi) of opposite
-    sign. Converges to a bracket of width ~1e-16 in th.
-    """
-    side = 0
-    for _ in range(200):
-        if hi - lo <= 4e-16 * max(1.0, abs(hi)):
-            break
-        if fhi != flo:
-            mid = (lo * fhi - hi * flo) / (fhi - flo)
-        else:
-            mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi):
-            mid = 0.5 * (lo + hi)
-        if kind == 0:
-            fm = _dense(y0, w, off, m, mid) - target
-        else:
-            fm = _dense_deriv(w, off, m, mid)
-        if fm == 0.0:
-            return mid
-        if (fm > 0.0) == (flo > 0.0):
-            lo, flo = mid, fm
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        else:
-            hi, fhi = mid, fm
-            if side == 1:
-                flo *= 0.5
-            side = 1
-    return 0.5 * (lo + hi) if flo != 0.0 else lo
-
-
-@njit(cache=True, error_model="numpy")
-def _first_contact(s0, v0, s1, v1, w, m, sign, pos):
-    """Earliest th in (0, 1] where sign*(s - pos) reaches 0 within the step, or 2.0 if none.
-
-    The velocity towards the stop changes sign at most once per step (steps are kept below
-    2 rad of the local motion, less than the pi between velocity zeros), so g is monotone on
-    each side of that zero; this catches the grazing case (both end points admissible,
-    interior minimum beyond the stop).
-    """
-    os_, ov = W_DENSE, W_DENSE + m
-    g1 = sign * (s1 - pos)
-    u0 = sign * v0  # > 0: moving away from the stop
-    u1 = sign * v1
-    lo = 0.0
-    hi = 1.0
-    if u0 < 0.0 and u1 >= 0.0:
-        # minimum of g inside: at the zero of the velocity interpolant
-        thv = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u1 > 0.0 else 1.0
-        gm = sign * (_dense(s0, w, os_, m, thv) - pos)
-        if gm >= 0.0:
-            return 2.0
-        hi = thv
-    elif u0 >= 0.0 and u1 < 0.0:
-        # apex of g inside; a crossing needs g1 < 0 and lies after the apex
-        if g1 >= 0.0:
-            return 2.0
-        lo = _root(0, v0, w, ov, m, 0.0, 0.0, 1.0, v0, v1) if u0 > 0.0 else 0.0
-    elif u0 >= 0.0 and u1 >= 0.0:
-        return 2.0
-    else:
-        if g1 >= 0.0:
-            return 2.0
-    glo = sign * (_dense(s0, w, os_, m, lo) - pos)
-    ghi = sign * (_dense(s0, w, os_, m, hi) - pos)
-    if glo <= 0.0:
-        return lo if lo > 0.0 else 2.0
-    if ghi > 0.0:
-        return 2.0
-    return _root(0, s0, w, os_, m, pos, lo, hi, sign * glo, sign * ghi)
-
-
-@njit(cache=True, error_model="numpy")
-def _first_slip(v0, a0, v1, a1, w, m, vlim):
-    """Earliest th in (0, 1] where v reaches vlim within the step, or 2.0."""
-    ov = W_DENSE + m
-    if v1 >= vlim:
-        return _root(0, v0, w, ov, m, vlim, 0.0, 1.0, v0 - vlim, v1 - vlim)
-    if a0 > 0.0 and a1 < 0.0:
-        thm = _root(1, 0.0, w, ov, m, 0.0, 0.0, 1.0, a0, a1)
-        vm = _dense(v0, w, ov, m, thm)
-        if vm >= vlim:
-            return _root(0, v0, w, ov, m, vlim, 0.0, thm, v0 - vlim, vm - vlim)
-    return 2.0
-
-
-@njit(cache=True, error_model="numpy")
 def _release_time(t, t_end, pos, sign, p, dt):
     """While resting on a stop: first time the contact force lets go (sign*F(t, pos, 0) > 0).
 
@@ -343,29 +239,43 @@ def _release_time(t, t_end, pos, sign, p, dt):
     return t_end
 
 
-@njit(cache=True, error_model="numpy")
-def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, atol, h_max,
-              autonomous, chatter_v, max_steps, order, rec, imp, cnt, state, dco):
-    """Integrate from (t, s, v) to t_end with impacts; returns a status code.
+# The method, fixed per generated module (codegen appends the DOP853 lines for order 8), so
+# that a kernel compiles one method only: the step, its dense coefficients per variable, its
+# right-hand side evaluations per step and the exponent of the step-size controller.
+_step = _step5
+M_DENSE, N_EVAL, EXPO = 4, 6, -0.2
 
+
+@njit(cache=True, error_model="numpy")
+def integrate(state, p, stops, fopt, iopt, rec, imp, cnt, dco):
+    """Integrate from ``state`` (t, s, v, h, stuck) to t_end with impacts; returns a status code.
+
+    Arrays as in ``_layout``: ``p`` the parameter values, ``stops`` (position, sign, R) rows,
+    ``fopt`` (t_end, v_limit, rtol, atol, h_max, chatter velocity), ``iopt`` (autonomous, step
+    budget, order: 5 = DOPRI5 or 8 = DOP853, the method this module was generated for).
     rec[0:5, n] = (t, s, v, a, rest) records (step ends, both sides of impacts); imp[0:4, n] =
-    (t, v-, v+, stop index). ``cnt`` are counters (see ``_impact``); ``state`` receives the
-    final (t, s, v, h, stuck_stop) so that a call ending with a full buffer can resume.
-    ``state[4] >= 0`` on entry means the mass rests on that stop (sticking).
-    ``order`` 5: DOPRI5; 8: DOP853. If ``dco`` has columns, ``dco[:, n]`` receives the dense
-    coefficients (s then v, see W_DENSE) of the step that ends at record n.
+    (t, v-, v+, stop index); ``cnt`` counters.
+    ``state`` receives the final (t, s, v, h, stuck) so that a call ending with a full buffer
+    can resume; ``state[4] >= 0`` on entry means the mass rests on that stop (sticking). If
+    ``dco`` has columns, ``dco[:, n]`` receives the dense coefficients (s then v, see W_DENSE)
+    of the step that ends at record n.
     """
+    t, s, v, h = state[S_T], state[S_S], state[S_V], state[S_H]
+    stop_pos, stop_sign, stop_R = stops[P_POS], stops[P_SIGN], stops[P_R]
+    t_end, vlim, rtol, atol = fopt[O_T_END], fopt[O_VLIM], fopt[O_RTOL], fopt[O_ATOL]
+    h_max, chatter_v = fopt[O_HMAX], fopt[O_CHATTER]
+    autonomous, max_steps = iopt[I_AUTONOMOUS] != 0, iopt[I_MAX_STEPS]
     nstop = stop_pos.shape[0]
-    m = 7 if order == 8 else 4
+    m = M_DENSE
     w = np.empty(W_DENSE + 2 * m)
     ks = np.empty(16)
     kv = np.empty(16)
-    n_eval = 15 if order == 8 else 6
-    expo = -1.0 / 8.0 if order == 8 else -0.2
+    n_eval = N_EVAL
+    expo = EXPO
     nrec_max = rec.shape[1]
     nimp_max = imp.shape[1]
-    store_dense = dco.shape[1] > 0
-    stuck = int(state[4])
+    keep_dense = dco.shape[1] > 0
+    stuck = int(state[S_STUCK])
     # counters live in registers during the loop; written back to cnt on exit
     nrec, nimp, nsteps = cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS]
     nrej, nrhs = cnt[C_REJECTED], cnt[C_RHS]
@@ -388,7 +298,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             v = 0.0
             a = rhs(t, s, v, p) if t_rel < t_end else 0.0
             record(rec, nrec, t, s, v, a, 0.0 if t_rel < t_end else 1.0)
-            if store_dense:
+            if keep_dense:
                 dco[:, nrec] = 0.0
             nrec += 1
             if t_rel >= t_end:
@@ -412,10 +322,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 break
             status = STEP_TOO_SMALL
             break
-        if order == 8:
-            _step8(t, s, v, a, h, p, rtol, atol, w, ks, kv)
-        else:
-            _step5(t, s, v, a, h, p, rtol, atol, w)
+        _step(t, s, v, a, h, p, rtol, atol, w, ks, kv)
         nrhs += n_eval
         err = w[3]
         if not is_finite(err):
@@ -437,12 +344,12 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         th_ev = 2.0
         which = -1
         for i in range(nstop):
-            thi = _first_contact(s, v, s1, v1, w, m, stop_sign[i], stop_pos[i])
+            thi = first_contact(s, v, s1, v1, w, m, stop_sign[i], stop_pos[i])
             if thi < th_ev:
                 th_ev = thi
                 which = i
         if vlim < math.inf:
-            ths = _first_slip(v, a, v1, a1, w, m, vlim)
+            ths = first_slip(v, a, v1, a1, w, m, vlim)
             if ths < th_ev:
                 th_ev = ths
                 which = nstop
@@ -450,8 +357,8 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             t += h
             s, v, a = s1, v1, a1
             record(rec, nrec, t, s, v, a, 0.0)
-            if store_dense:
-                _store_dense(dco, nrec, w, m)
+            if keep_dense:
+                store_dense(dco, nrec, w, m)
             nrec += 1
             h *= fac
             continue
@@ -461,17 +368,14 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         # re-step exactly to the event (a shorter, hence accurate, step), then polish
         he = th_ev * h
         if he > 0.0:
-            if order == 8:
-                _step8(t, s, v, a, he, p, rtol, atol, w, ks, kv)
-            else:
-                _step5(t, s, v, a, he, p, rtol, atol, w)
+            _step(t, s, v, a, he, p, rtol, atol, w, ks, kv)
             nrhs += n_eval
             te, se, ve = t + he, w[0], w[1]
-            if store_dense:
-                _store_dense(dco, nrec, w, m)  # the interval up to the event record
+            if keep_dense:
+                store_dense(dco, nrec, w, m)  # the interval up to the event record
         else:
             te, se, ve = t, s, v
-            if store_dense:
+            if keep_dense:
                 dco[:, nrec] = 0.0
         if which == nstop:
             # slip limit: Newton on v = vlim with v' = a
@@ -511,7 +415,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
         a = rhs(t, s, v, p)
         nrhs += 2
         record(rec, nrec, t, s, v, a, 0.0)
-        if store_dense:
+        if keep_dense:
             dco[:, nrec] = 0.0
         nrec += 1
         # chatter: a geometric sequence of ever shorter flights ending at rest on the stop
@@ -522,7 +426,7 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
                 t = min(t + tacc, t_end)
                 s, v, a = pos, 0.0, 0.0
                 record(rec, nrec, t, s, v, 0.0, 1.0)
-                if store_dense:
+                if keep_dense:
                     dco[:, nrec] = 0.0
                 nrec += 1
                 stuck = which
@@ -531,9 +435,9 @@ def integrate(t, s, v, h, t_end, p, stop_pos, stop_sign, stop_R, vlim, rtol, ato
             h = max(he, 0.2 * h)
     cnt[C_RECORDS], cnt[C_IMPACTS], cnt[C_STEPS] = nrec, nimp, nsteps
     cnt[C_REJECTED], cnt[C_RHS] = nrej, nrhs
-    state[0] = t
-    state[1] = s
-    state[2] = v
-    state[3] = h
-    state[4] = stuck
+    state[S_T] = t
+    state[S_S] = s
+    state[S_V] = v
+    state[S_H] = h
+    state[S_STUCK] = stuck
     return status

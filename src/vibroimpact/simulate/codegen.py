@@ -6,6 +6,10 @@ beside it, so a second process (or a sweep worker) pays no JIT time. The hash co
 the generated code and the numba version, so a changed model or kernel never reuses stale code.
 Parameters enter through the flat array ``p`` in the order of ``model.parameters``: one compiled
 kernel serves every parameter value.
+
+A damaged cache repairs itself: a generated module whose text no longer matches its hash (a
+truncated write) is written again, and a numba cache file that cannot be loaded is removed and
+the kernel recompiled (``_cache.call_repairing_cache``); both with a ``RuntimeWarning``.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import os
 import sys
 import tempfile
 import threading
+import warnings
 from pathlib import Path
 from types import ModuleType
 
@@ -71,18 +76,25 @@ def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def kernel_module(model: ImpactOscillator) -> ModuleType:
-    """The compiled kernel module for ``model`` (generated and imported once per process).
+#: the method lines appended to the template for each order (see ``_kernels.py``)
+_METHOD = {5: "_step = _step5\nM_DENSE, N_EVAL, EXPO = 4, 6, -0.2\n",
+           8: "_step = _step8\nM_DENSE, N_EVAL, EXPO = 7, 15, -1.0 / 8.0\n"}
 
-    Keyed by the symbolic structure (F and the parameter order), not by parameter values.
+
+def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
+    """The compiled kernel module for ``model`` and the method of ``order`` (5: DOPRI5,
+    8: DOP853), generated and imported once per process.
+
+    Keyed by the symbolic structure (F and the parameter order) and the method, not by
+    parameter values.
     """
-    return _kernel_module(model.F, model.param_names, model.name)
+    return _kernel_module(model.F, model.param_names, model.name, order)
 
 
 @functools.lru_cache(maxsize=128)
-def _kernel_module(F, param_names, name) -> ModuleType:
+def _kernel_module(F, param_names, name, order) -> ModuleType:
     body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(name) + "\n"
-    body += rhs_source(F, param_names)
+    body += rhs_source(F, param_names) + "\n\n" + _METHOD[order]
     key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
     with _LOCK:
         mod = _LOADED.get(key)
@@ -91,7 +103,11 @@ def _kernel_module(F, param_names, name) -> ModuleType:
         folder = cache_dir() / "models"
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"vi_{key}.py"
-        if not path.exists():
+        if not _intact(path, key):
+            if path.exists():
+                warnings.warn(f"vibroimpact: the generated kernel {str(path)!r} was damaged "
+                              "(its text does not match its hash); it is written again",
+                              RuntimeWarning, stacklevel=4)
             # atomic write: concurrent workers may generate the same file
             fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
             with os.fdopen(fd, "w") as fh:
@@ -104,3 +120,12 @@ def _kernel_module(F, param_names, name) -> ModuleType:
         spec.loader.exec_module(mod)
         _LOADED[key] = mod
         return mod
+
+
+def _intact(path: Path, key: str) -> bool:
+    """Whether ``path`` exists and holds the text whose hash is ``key``."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError):
+        return False
+    return hashlib.sha1((text + numba.__version__).encode()).hexdigest()[:20] == key

@@ -1,0 +1,451 @@
+"""The backends of :func:`vibroimpact.simulate`: one small interface, three implementations.
+
+A backend takes a validated :class:`Problem` and returns a :class:`Trajectory`:
+
+- :class:`StitchBackend`: exact closed-form flights (``_stitching.stitch``),
+- :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel of the model
+  (``_kernels.integrate``, generated per model by ``codegen``),
+- :class:`ScipyBackend`: ``solve_ivp`` with terminal events (``reference``), for cross-checks.
+
+The two compiled kernels share one calling convention (packed arrays, see ``_layout``) and
+one driver, :meth:`KernelBackend.solve`, which owns the record buffers: it grows them when a
+kernel returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up
+to ``max_records`` records. The kernels are imported at first use, so that importing this module
+loads neither numba nor the generated code.
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SimulationError, VibroImpactError, check_range
+from ..model import ImpactOscillator
+from ..results import Provenance
+from . import _layout as L
+from ._cache import call_repairing_cache
+from ._interp import Hermite, LinearFlight, RKDense
+from .methods import METHODS, Status
+from .trajectory import Impacts, Trajectory
+
+#: bytes per record of the buffers: (t, s, v, a, rest) plus the dense coefficients kept
+REC_BYTES = 5 * 8
+DENSE_BYTES = {5: 8 * 8, 8: 14 * 8}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated simulation request (built by :func:`vibroimpact.simulate` only)."""
+
+    model: ImpactOscillator
+    s0: float
+    v0: float
+    t0: float
+    t_end: float
+    rtol: float
+    atol: float
+    h_max: float
+    chatter_v: float
+    max_impacts: int | None
+    max_steps: int
+    max_records: int
+    dense_output: bool
+    scipy_method: str
+
+
+class Backend:
+    """Interface: ``solve(problem, provenance) -> Trajectory``."""
+
+    name: str
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:  # pragma: no cover
+        raise NotImplementedError
+
+
+class ScipyBackend(Backend):
+    name = "scipy"
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
+        from .reference import simulate_scipy
+
+        return simulate_scipy(pb.model, pb.s0, pb.v0, pb.t0, pb.t_end, rtol=pb.rtol,
+                              atol=pb.atol, method=pb.scipy_method,
+                              max_impacts=pb.max_impacts, provenance=provenance)
+
+
+class KernelBackend(Backend):
+    """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``."""
+
+    m_dense = 0  # dense coefficients per variable kept per record (0: none)
+
+    def kernel(self, model):  # pragma: no cover - defined by the subclasses
+        """(the kernel, the modules whose numba cache it uses)."""
+        raise NotImplementedError
+
+    def setup(self, pb: Problem):
+        """(par, iopt, initial record capacity, first trial step)."""
+        raise NotImplementedError  # pragma: no cover
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        raise NotImplementedError  # pragma: no cover
+
+    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
+        model, t0, t_end, s0, v0 = pb.model, pb.t0, pb.t_end, pb.s0, pb.v0
+        prep = prepared(model)
+        kernel, modules = self.kernel(model)
+        par, iopt, n_cap, h = self.setup(pb)
+        fopt = np.array([t_end, prep.v_limit, pb.rtol, pb.atol, pb.h_max, pb.chatter_v])
+        # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
+        state = np.array([t0, s0, v0, 0.0, -1.0])
+        pre_impact = None
+        for i, (pos, sign, R) in enumerate(prep.stop_list):
+            if s0 == pos and sign * v0 <= 0.0:
+                a_away = sign * force(model, t0, pos)
+                if sign * v0 < 0.0:
+                    state[L.S_V] = -R * v0
+                    pre_impact = (t0, v0, state[L.S_V], i)
+                    break
+                if a_away < 0.0:
+                    state[L.S_STUCK] = i
+        imp_cap = pb.max_impacts if pb.max_impacts is not None else 1 << 62
+        max_rec = pb.max_records
+        n_cap = min(n_cap, max_rec)
+        # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
+        rec = np.empty((5, n_cap))
+        m = self.m_dense
+        if m and pb.dense_output:
+            # the kernel writes column n for every record n >= 1 it makes (0, 1: set here)
+            dco = np.empty((2 * m, n_cap))
+            dco[:, :2] = 0.0
+        else:
+            dco = _NO_DENSE[m]
+        imp = np.empty((4, min(256, imp_cap)))
+        cnt = np.zeros(L.N_COUNTERS, dtype=np.int64)
+        rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if state[L.S_STUCK] >= 0 else 0.0)
+        cnt[L.C_RECORDS] = 1
+        if pre_impact is not None:
+            rec[:, 1] = (t0, s0, state[L.S_V], 0.0, 0.0)
+            imp[:, 0] = pre_impact
+            cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
+        stops = prep.stops
+        while True:
+            state[L.S_H] = h
+            code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec, imp,
+                                        cnt, dco)
+            if code != L.RECORDS_FULL and code != L.IMPACTS_FULL:
+                status = Status(code)
+                break
+            h = state[L.S_H] if state[L.S_H] > 0 else h
+            done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
+            if code == L.RECORDS_FULL:
+                if rec.shape[1] >= max_rec:
+                    status = Status.MAX_RECORDS
+                    break
+                cap = min(_capacity(rec.shape[1], cnt[L.C_RECORDS], done), max_rec)
+                if dco.shape[1]:
+                    dco = _grow(dco, cnt[L.C_RECORDS], cap)
+                rec = _grow(rec, cnt[L.C_RECORDS], cap)
+            else:
+                if cnt[L.C_IMPACTS] >= imp_cap:
+                    status = Status.MAX_IMPACTS
+                    break
+                imp = _grow(imp, cnt[L.C_IMPACTS],
+                            int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
+        n, n_imp = int(cnt[L.C_RECORDS]), int(cnt[L.C_IMPACTS])
+        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+        if dco.shape[1]:
+            dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+        # accelerations at the initial record(s), before and after an impact at t0
+        for j in range(2 if pre_impact is not None else 1):
+            if rec[4, j] == 0.0:
+                rec[3, j] = force(model, rec[0, j], rec[1, j], rec[2, j])
+        imp = imp[:, :n_imp].copy()
+        impacts = Impacts(imp[0], imp[1], imp[2], imp[3].astype(int))
+        bytes_per_record = REC_BYTES + 8 * dco.shape[0]
+        message, sticking = describe(status, rec, impacts, model, pb, bytes_per_record)
+        counters = {"steps": int(cnt[L.C_STEPS]), "rejected": int(cnt[L.C_REJECTED]),
+                    "rhs_evaluations": int(cnt[L.C_RHS]), "impacts": n_imp, "records": n}
+        t, s, v, a, rest = rec
+        return Trajectory(t, s, v, a, impacts, status.label, message, self.name, counters,
+                          provenance, sticking, self.interpolant(t, s, v, a, rest, dco))
+
+
+class StitchBackend(KernelBackend):
+    name = "stitch"
+
+    def __init__(self, kind: tuple):
+        self.kind = kind
+
+    def kernel(self, model):
+        global _STITCH
+        if _STITCH is None:
+            from . import _impact, _stitching
+
+            _STITCH = _stitching.stitch, (_stitching, _impact)
+        return _STITCH
+
+    def setup(self, pb):
+        prep = prepared(pb.model)
+        return prep.lin, prep.stitch_iopt, 1024, 0.0
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        _, f0, k, c = self.kind
+        return LinearFlight(t, s, v, rest, f0, k, c)
+
+
+class RungeKuttaBackend(KernelBackend):
+    """DOPRI5 (order 5, quartic dense output) or DOP853 (order 8, dense output of order 7)."""
+
+    def __init__(self, order: int):
+        self.order = order
+        self.name = "dop853" if order == 8 else "dopri5"
+        self.m_dense = 7 if order == 8 else 4
+
+    def kernel(self, model):
+        mod = kernels(model, self.order)
+        return mod.integrate, (mod,)
+
+    def setup(self, pb):
+        prep = prepared(pb.model)
+        iopt = np.array([1 if prep.autonomous else 0, pb.max_steps, self.order], dtype=np.int64)
+        q = 0.125 if self.order == 8 else 0.2  # step ~ tolerance^(1/(order+1))
+        n_cap = int(min(1 << 22, (pb.t_end - pb.t0) / min(pb.h_max, 1.0, 2.0 * pb.rtol**q) + 64))
+        h = min(pb.h_max, 0.5 * pb.rtol ** q)  # first trial step
+        return prep.par, iopt, n_cap, h
+
+    def interpolant(self, t, s, v, a, rest, dco):
+        return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
+
+
+def stitch_kind(model: ImpactOscillator):
+    """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
+    lin = model.numeric.linear
+    if lin is None:
+        return None
+    f0, k, c = lin
+    if k == 0.0 and c == 0.0:
+        return L.KIND_CONSTANT, f0, k, c
+    if k > 0.0 and c * c < 4.0 * k * (1.0 - 1e-12):
+        return L.KIND_OSCILLATOR, f0, k, c
+    return None
+
+
+class Prepared:
+    """What the kernels need of a model, in their types, computed once per (immutable) model."""
+
+    __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
+                 "stitch_iopt", "pos_scale", "provenance", "kernels")
+
+    def __init__(self, model: ImpactOscillator):
+        num = model.numeric
+        n = len(num.pos)
+        #: (3, n) float64: stop positions, signs (+1: lower), restitution coefficients
+        self.stops = np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, n)
+        self.stop_list = tuple(zip(num.pos, num.sign, num.R, strict=True))
+        self.par = np.array(num.p, dtype=float)
+        self.v_limit = num.v_limit
+        self.autonomous = num.autonomous
+        self.kind = stitch_kind(model)
+        self.lin = np.array(self.kind[1:]) if self.kind is not None else None
+        self.stitch_iopt = np.zeros(L.N_IOPT, dtype=np.int64)
+        if self.kind is not None:
+            self.stitch_iopt[L.I_KIND] = self.kind[0]
+        self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
+        self.provenance: dict[str, Provenance] = {}  # the model's part, by method
+        self.kernels: dict = {}  # the compiled kernel modules by order, at first use
+
+
+# by id of a live model (a weak reference drops the entry with the model); not in the model's
+# __dict__, which must stay picklable for sweep workers
+_PREPARED: dict[int, Prepared] = {}
+
+
+def prepared(model: ImpactOscillator) -> Prepared:
+    """The :class:`Prepared` view of ``model``, computed once per instance."""
+    prep = _PREPARED.get(id(model))
+    if prep is None:
+        prep = _PREPARED[id(model)] = Prepared(model)
+        weakref.finalize(model, _PREPARED.pop, id(model), None)
+    return prep
+
+
+def _capacity(cap, n, done):
+    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
+    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
+    at least doubled (geometric growth when the rate rises), at most x16."""
+    want = 1.125 * n / done + 64 if done > 0.0 else math.inf
+    return int(min(max(want, 2 * cap), 16 * cap))
+
+
+def _grow(buf, n, cap):
+    """A larger copy of buf with its first n columns."""
+    new = np.empty((buf.shape[0], cap))
+    new[:, :n] = buf[:, :n]
+    return new
+
+
+def kernels(model, order: int = 5):
+    """The compiled kernel module of ``model`` for the method of ``order`` (5: DOPRI5,
+    8: DOP853), memoised for the (immutable) instance."""
+    prep = prepared(model)
+    mod = prep.kernels.get(order)
+    if mod is None:
+        from .codegen import kernel_module
+
+        mod = prep.kernels[order] = kernel_module(model, order)
+    return mod
+
+
+def force(model, t, s, v=0.0):
+    """F(t, s, v) of the model (the stitching kinds are linear: no compilation needed)."""
+    lin = model.numeric.linear
+    if lin is not None:
+        return lin[0] - lin[1] * s - lin[2] * v
+    prep = prepared(model)
+    mod = next(iter(prep.kernels.values())) if prep.kernels else kernels(model)
+    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v, prep.par))
+
+
+def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
+    """Message and sticking intervals of a run that ended with ``status``."""
+    t, t_end, vlim = rec[0], pb.t_end, model.numeric.v_limit
+    sticking = _rest_intervals(rec, model) if rec[4].any() else []
+    if status == Status.MAX_IMPACTS:
+        msg = f"stopped after max_impacts = {len(impacts)} impacts at t = {t[-1]:.6g}"
+    elif status == Status.MAX_RECORDS:
+        msg = (f"stopped after max_records = {pb.max_records} records at t = {t[-1]:.6g} of "
+               f"t_end = {t_end:g} ({len(impacts)} impacts): raise max_records (about "
+               f"{bytes_per_record} bytes each) or shorten t_end")
+        if bytes_per_record > REC_BYTES:
+            msg += f", or pass dense_output=False ({REC_BYTES} bytes per record)"
+    elif status == Status.DONE:
+        msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
+        if sticking:
+            msg += f"; rested on a stop during {len(sticking)} interval(s)"
+    elif status == Status.STICKING:
+        t0s, _, k = sticking[-1]
+        msg = (f"chatter accumulated at t = {t0s:.10g}: the mass rests on stop {k} "
+               f"(s = {rec[1, -1]:g}) from then until t_end = {t_end:g}, the force pressing it "
+               "against the stop")
+    elif status == Status.SLIP_LIMIT:
+        msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
+               f"{model.name!r} holds only for pure slip (s' < v_b); stick-slip is not modelled, "
+               "so the simulation ends here")
+    elif status == Status.MAX_STEPS:
+        msg = f"step budget exhausted at t = {t[-1]:.6g}; raise max_steps or loosen rtol"
+    elif status == Status.STEP_TOO_SMALL:
+        msg = (f"step size underflow at t = {t[-1]:.10g}: the equation is too stiff or singular "
+               "there")
+    else:
+        msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
+    return msg, sticking
+
+
+def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
+    """(t_start, t_end, stop) of each run of resting records (rest flag = rec[4])."""
+    t = rec[0]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], (rec[4] > 0).astype(np.int8), [0]])))
+    out = []
+    pos = np.asarray(model.numeric.pos)
+    for j, k in zip(edges[::2], edges[1::2] - 1, strict=True):
+        end = t[k + 1] if k + 1 < t.shape[0] else t[k]
+        out.append((float(t[j]), float(end), int(np.argmin(np.abs(pos - rec[1, j])))))
+    return out
+
+
+_STITCH = None  # (kernel, its modules), imported at first use
+_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
+
+
+
+def backend(method: str, kind) -> Backend:
+    """The backend of ``method`` ("stitch" with the flight ``kind``, "dopri5", "dop853",
+    "scipy")."""
+    if method == "stitch":
+        return StitchBackend(kind)
+    if method == "scipy":
+        return ScipyBackend()
+    return RungeKuttaBackend(8 if method == "dop853" else 5)
+
+
+#: smallest admissible ``chatter_velocity`` relative to the scale of the motion: below it the
+#: rebound speeds stop decaying at rounding noise and chatter is never summed
+CHATTER_REL_MIN = 1e-9
+
+
+def provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
+    """``Provenance.of(model, method=method, options=options)``, the model's part (equation
+    text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
+    memo = prepared(model).provenance
+    base = memo.get(method)
+    if base is None:
+        base = memo[method] = Provenance.of(model, method=method)
+    return Provenance(base.model, base.equation, dict(base.parameters), list(base.stops),
+                      base.version, method, None, options, _now())
+
+
+_CLOCK = [-1, ""]  # the last second formatted, and its text
+
+
+def _now() -> str:
+    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
+    sec = int(time.time())
+    if sec != _CLOCK[0]:
+        _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
+        _CLOCK[0] = sec
+    return _CLOCK[1]
+
+
+def problem(model, s0, v0, t_end, *, t0, rtol, atol, method, max_step, chatter_velocity,
+             max_impacts, max_steps, max_records, scipy_method, dense_output):
+    """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
+    if not isinstance(model, ImpactOscillator):
+        raise SimulationError(f"model must be an ImpactOscillator (see vibroimpact.model), "
+                              f"got {type(model).__name__}")
+    if method not in METHODS:
+        raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
+    s0 = check_range("s0", s0, error=SimulationError)
+    v0 = check_range("v0", v0, error=SimulationError)
+    t0 = check_range("t0", t0, error=SimulationError)
+    t_end = check_range("t_end", t_end, error=SimulationError)
+    if t_end <= t0:
+        raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
+    rtol = check_range("rtol", rtol, 1e-14, 1e-2, error=SimulationError)
+    atol = rtol if atol is None else check_range("atol", atol, 0.0, 1.0, low_open=True,
+                                                 error=SimulationError)
+    h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
+                                                          low_open=True, error=SimulationError)
+    try:
+        model.check_state(s0, v0)
+    except VibroImpactError as exc:
+        raise SimulationError(str(exc)) from None
+    num = model.numeric
+    if v0 >= num.v_limit:
+        raise SimulationError(f"v0 = {v0:g} must be below v_limit = {num.v_limit:g} (the "
+                              "model's law holds only while s' < v_limit)")
+    scale = max(abs(s0), abs(v0), *(abs(d) for d in num.pos), 1e-3)
+    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
+                 else check_range("chatter_velocity", chatter_velocity, CHATTER_REL_MIN * scale,
+                                  None, error=SimulationError))
+    max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
+    max_steps = _count("max_steps", max_steps, 1)
+    max_records = _count("max_records", max_records, 16)
+    return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
+                   max_steps, max_records, bool(dense_output), scipy_method), method
+
+
+def _count(name: str, value, low: int) -> int:
+    """``int(value)`` if it is an integer >= low, else a one-line SimulationError."""
+    try:
+        n = int(value)
+        ok = n == value
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or n < low:
+        raise SimulationError(f"{name} = {value!r} must be an integer >= {low}")
+    return n
