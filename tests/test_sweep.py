@@ -21,7 +21,8 @@ import vibroimpact as vi
 from vibroimpact.cli import main
 from vibroimpact.sweep import SweepError, SweepInterrupted, SweepResult, sweep
 
-sweep_mod = importlib.import_module("vibroimpact.sweep")  # vibroimpact.sweep is the function
+sweep_mod = importlib.import_module("vibroimpact.sweep")
+task_mod = importlib.import_module("vibroimpact.sweep.task")
 pd = pytest.importorskip("pandas")
 
 VOLATILE = ["elapsed", "worker"]  # differ between runs by nature (timing, process id)
@@ -73,7 +74,7 @@ def nap(model, x, **_):
 
 
 def frame(res: SweepResult):
-    return res.frame.drop(columns=VOLATILE)
+    return res.to_frame().drop(columns=VOLATILE)
 
 
 # ---------------------------------------------------------------------------- executors agree
@@ -88,22 +89,22 @@ def test_serial_and_processes_give_identical_rows():
     assert b.executor == "processes (2 workers)"
     assert len(a) == 6 and a.status_counts == {"ok": 6}
     # grid order: the last name varies fastest
-    assert list(a.frame["Delta"]) == [0.5, 1.0, 2.0] * 2
+    assert list(a.to_frame()["Delta"]) == [0.5, 1.0, 2.0] * 2
     # R = 1: stationary at the initial speed, omega = pi v / (2 Delta) (flights 2 Delta / v)
-    el = a.frame[a.frame["R"] == 1.0]
+    el = a.to_frame()[a.to_frame()["R"] == 1.0]
     assert np.allclose(el["sim_impact_speed"], 0.7, rtol=1e-12)
     assert np.allclose(el["sim_frequency"], math.pi * 0.7 / (2 * el["Delta"]), rtol=1e-12)
     assert el["sim_stationary"].all()
     # R < 1: the speed decays geometrically, never stationary
-    assert set(a.frame[a.frame["R"] == 0.9]["sim_status"]) <= {"not_stationary", "no_impacts",
+    assert set(a.to_frame()[a.to_frame()["R"] == 0.9]["sim_status"]) <= {"not_stationary", "no_impacts",
                                                                 "too_few_impacts"}
-    assert not a.frame[a.frame["R"] == 0.9]["sim_stationary"].any()
+    assert not a.to_frame()[a.to_frame()["R"] == 0.9]["sim_stationary"].any()
 
 
 def test_user_function_rows_and_failures_processes():
     res = sweep(poly, {"x": [0, 1, 2, 3], "y": [0.5, 1.5]}, executor="processes", workers=2,
                 progress=False)
-    df = res.frame.set_index(["x", "y"])
+    df = res.to_frame().set_index(["x", "y"])
     assert res.status_counts == {"ok": 6, "error": 2}
     assert df.loc[(1, 1.5), "f"] == 1 + 15
     bad = df.loc[2]
@@ -111,7 +112,7 @@ def test_user_function_rows_and_failures_processes():
     assert bad["message"].str.contains("ValueError: x = 2 is not allowed here").all()
     assert bad["f"].isna().all()
     assert df.loc[(3, 0.5), "h"] == 1.0 and math.isnan(df.loc[(0, 0.5), "h"])
-    assert "failures" in res.summary() and "x = 2 is not allowed" in res.summary()
+    assert "failures" in res.text() and "x = 2 is not allowed" in res.text()
 
 
 def test_builtin_task_failures_recorded_not_fatal():
@@ -127,17 +128,21 @@ def test_builtin_task_failures_recorded_not_fatal():
     assert res.rows[0]["status"] == "ok" and res.rows[0]["sim_status"] == "slip_limit"
 
 
-def test_stationary_unavailable_is_an_error_status_per_point(monkeypatch):
-    monkeypatch.setattr(sweep_mod, "_stationary_function", lambda: (None, "ImportError: x"))
+def test_stationary_failure_is_an_error_status_per_point(monkeypatch):
+    def broken(model, order):
+        raise ImportError("x")
+
+    monkeypatch.setattr(task_mod, "stationary", broken)
     res = sweep("both", {"Delta": [0.05, 0.1]}, model="friction-stop", executor="serial",
                 progress=False, options={"orders": (1, 2), "t_max": 1500.0})
     for r in res.rows:
         assert r["status"] == "partial" and r["sim_status"] == "stationary"
-        assert r["order1_status"] == r["order2_status"] == "unavailable"
-        assert "vibroimpact.stationary is not available" in r["message"]
+        assert r["order1_status"] == r["order2_status"] == "error"
+        assert "order 1: ImportError: x" in r["message"]
+    assert res.status == "partial"
     res = sweep("stationary", {"Delta": [0.05]}, model="friction-stop", executor="serial",
                 progress=False)
-    assert res.rows[0]["status"] == "error"
+    assert res.rows[0]["status"] == "error" and res.status == "error"
 
 
 def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
@@ -156,7 +161,7 @@ def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
             raise ZeroDivisionError("float division by zero")
         return NS(solutions=sols, status="ok", message="ok")
 
-    monkeypatch.setattr(sweep_mod, "_stationary_function", lambda: (fake, None))
+    monkeypatch.setattr(task_mod, "stationary", fake)
     res = sweep("stationary", {"Delta": [0.05, 0.08, 0.2]}, model="friction-stop",
                 executor="serial", progress=False)
     a, b, c = res.rows
@@ -170,7 +175,9 @@ def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
 
 
 def test_stationary_task_first_order_closed_form():
-    assert sweep_mod._stationary_function()[0] is not None  # the stationary task is wired
+    from vibroimpact.analysis.stationary import stationary
+
+    assert task_mod.stationary is stationary  # the stationary task is wired
     res = sweep("stationary", {"Delta": [0.02, 0.05]}, model="friction-stop",
                 executor="serial", progress=False, options={"orders": (1,)})
     # Eq. (38)/(40) at the Fig. 9 parameters: A1inf = sqrt(-8 beta_hat / (3 h3)), independent
@@ -211,7 +218,7 @@ def test_resume_after_interruption(tmp_path):
                 progress=False)
     assert sorted(calls) == [3, 4, 5]  # only the missing points
     assert res.n_resumed == 3 and res.n_computed == 3 and res.status_counts == {"ok": 6}
-    assert list(res.frame["f"]) == [0.0, 3.0, 6.0, 9.0, 12.0, 15.0]
+    assert list(res.to_frame()["f"]) == [0.0, 3.0, 6.0, 9.0, 12.0, 15.0]
     # the file holds every point once, and reads back as the same rows
     df = pd.read_csv(out, comment=None, skiprows=1)
     assert sorted(df["x"]) == [0, 1, 2, 3, 4, 5]
@@ -242,15 +249,15 @@ def test_process_worker_killed_mid_sweep(tmp_path):
                 executor="processes", workers=2, progress=False)
     assert (tmp_path / "crashed-3").exists()  # the worker did exit
     assert res.status_counts == {"ok": 8}
-    assert list(res.frame["f"]) == [2.0 * x for x in range(8)]
-    assert res.frame.loc[3, "attempts"] == 2
-    assert res.frame.loc[3, "pid"] != int((tmp_path / "crashed-3").read_text())
+    assert list(res.to_frame()["f"]) == [2.0 * x for x in range(8)]
+    assert res.to_frame().loc[3, "attempts"] == 2
+    assert res.to_frame().loc[3, "pid"] != int((tmp_path / "crashed-3").read_text())
 
 
 def test_point_that_always_kills_its_worker_is_an_error_the_others_complete():
     res = sweep(crash_always, {"x": [0, 1, 2, 3, 4, 5]}, executor="processes", workers=2,
                 progress=False, max_attempts=2)
-    df = res.frame
+    df = res.to_frame()
     assert res.status_counts == {"ok": 5, "error": 1}
     assert df.loc[1, "status"] == "error" and "worker died 2 times" in df.loc[1, "message"]
     assert list(df.loc[df["status"] == "ok", "f"]) == [0.5, 2.5, 3.5, 4.5, 5.5]
@@ -274,8 +281,8 @@ def test_task_the_workers_cannot_import_is_an_error_per_point(monkeypatch):
     res = sweep(local, {"x": [0, 1, 2]}, executor="processes", workers=2, progress=False)
     assert res.status_counts == {"error": 3}
     assert all("could not be loaded in the worker" in m and "vi_sweep_only_here" in m
-               for m in res.frame["message"])
-    assert list(res.frame["attempts"]) == [1, 1, 1]  # not retried: it cannot work
+               for m in res.to_frame()["message"])
+    assert list(res.to_frame()["attempts"]) == [1, 1, 1]  # not retried: it cannot work
 
 
 def test_workers_load_kernels_from_the_disk_cache():
@@ -284,7 +291,7 @@ def test_workers_load_kernels_from_the_disk_cache():
                 progress=False)
     assert res.status_counts == {"ok": 4}, res.rows[0]["message"]
     # every worker process loaded the machine code from the cache: no compilation there
-    assert (res.frame["hits"] >= 1).all() and (res.frame["misses"] == 0).all()
+    assert (res.to_frame()["hits"] >= 1).all() and (res.to_frame()["misses"] == 0).all()
 
 
 # ------------------------------------------------------------------------------------- dask
@@ -315,11 +322,11 @@ def test_dask_worker_killed_mid_sweep(tmp_path):
         by_address = sweep(poly, {"x": [0, 1]}, scheduler=cluster.scheduler_address,
                            progress=False)
         assert by_address.executor == f"dask ({cluster.scheduler_address})"
-        assert list(by_address.frame["f"]) == [0.0, 1.0]
+        assert list(by_address.to_frame()["f"]) == [0.0, 1.0]
     assert (tmp_path / "crashed-3").exists()
     assert res.status_counts == {"ok": 8}
-    assert list(res.frame["f"]) == [2.0 * x for x in range(8)]
-    assert res.frame.loc[3, "pid"] != int((tmp_path / "crashed-3").read_text())
+    assert list(res.to_frame()["f"]) == [2.0 * x for x in range(8)]
+    assert res.to_frame().loc[3, "pid"] != int((tmp_path / "crashed-3").read_text())
 
 
 # ------------------------------------------------------------------------- API and CLI checks
@@ -345,8 +352,8 @@ def test_result_frame_dataset_and_initial_states(monkeypatch):
     import xarray as xr  # in the [test] and [dask] extras: this branch runs in CI
 
     res = sweep(poly, {"x": [0, 1], "y": [0.0, 1.0, 2.0]}, executor="serial", progress=False)
-    assert res.frame.shape[0] == 6
-    ds = res.dataset
+    assert res.to_frame().shape[0] == 6
+    ds = res.to_xarray()
     assert isinstance(ds, xr.Dataset)
     assert dict(ds.sizes) == {"x": 2, "y": 3}
     assert list(ds["x"].values) == [0, 1] and list(ds["y"].values) == [0.0, 1.0, 2.0]
@@ -356,9 +363,8 @@ def test_result_frame_dataset_and_initial_states(monkeypatch):
     assert (ds["status"].values == "ok").all() and "index" not in ds
     assert ds.attrs["task"] == res.task and res.task.endswith("test_sweep.poly")
     assert ds.attrs["fixed"] == "{}" and ds.attrs["model"] == ""
-    # without xarray: .dataset is None, to_xarray() says what to install
+    # without xarray: to_xarray() says what to install
     monkeypatch.setitem(sys.modules, "xarray", None)
-    assert res.dataset is None
     with pytest.raises(vi.VibroImpactError, match="pip install xarray"):
         res.to_xarray()
     monkeypatch.undo()

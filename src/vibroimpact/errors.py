@@ -60,3 +60,28 @@ def format_interval(low: float | None, high: float | None, low_open: bool = Fals
     left = "(" if low_open or low is None else "["
     right = ")" if high_open or high is None else "]"
     return f"{left}{lo}, {hi}{right}"
+
+
+class SweepError(VibroImpactError, ValueError):
+    """A sweep cannot start: bad grid, unknown option, unusable executor or output file."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by Ctrl-C (SIGINT): a ``KeyboardInterrupt`` saying what was kept.
+
+    Attributes: ``done`` (points with a row, resumed ones included), ``total`` (grid points),
+    ``out`` (the CSV holding the finished rows, or None).
+    """
+
+    def __init__(self, done: int, total: int, out: str | None):
+        self.done, self.total, self.out = done, total, out
+        if out is not None:
+            kept = (f"the finished rows are in {out}; run the same sweep again (same output "
+                    "file) to resume")
+        else:
+            kept = ("nothing was saved (give an output file, --out or out=, to make a sweep "
+                    "resumable)")
+        super().__init__(f"the sweep stopped with {done} of {total} points done; {kept}")
+
+    def __reduce__(self):
+        return type(self), (self.done, self.total, self.out)

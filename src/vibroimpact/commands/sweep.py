@@ -12,16 +12,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
 from .._json import dumps
-from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, number
+from .common import EXIT_ERROR, EXIT_OK, add_model_arguments, check_output, number
 
 _WHAT = ("both", "simulate", "stationary")
 
 
-def _vary(text: str) -> tuple[str, list[float]]:
-    """``NAME=START:STOP:NUM[:log]``, ``NAME=V1,V2,...`` or ``NAME=V`` -> (name, values)."""
+def _vary(text: str) -> tuple[str, tuple]:
+    """``NAME=START:STOP:NUM[:log]``, ``NAME=V1,V2,...`` or ``NAME=V`` -> (name, axis), the
+    axis ``("range", start, stop, num, log)`` or ``("values", [v1, ...])``: a range is built
+    in :func:`run`, after its size is checked against the limit of points."""
     name, sep, spec = text.partition("=")
     name, spec = name.strip(), spec.strip()
     if not sep or not name or not spec:
@@ -37,15 +37,11 @@ def _vary(text: str) -> tuple[str, list[float]]:
             a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
             if n < 1:
                 raise ValueError
-            if log:
-                if a <= 0 or b <= 0:
-                    raise argparse.ArgumentTypeError(
-                        f"a log-spaced range needs positive ends, got {text!r}")
-                values = np.geomspace(a, b, n)
-            else:
-                values = np.linspace(a, b, n)
-            return name, [float(v) for v in values]
-        return name, [float(v) for v in spec.split(",")]
+            if log and (a <= 0 or b <= 0):
+                raise argparse.ArgumentTypeError(
+                    f"a log-spaced range needs positive ends, got {text!r}")
+            return name, ("range", a, b, n, log)
+        return name, ("values", [float(v) for v in spec.split(",")])
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"cannot read the values of {name} in {text!r}: use START:STOP:NUM (NUM >= 1 "
@@ -124,15 +120,21 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    from ..errors import SweepError
     from ..sweep import sweep
+    from ..sweep.grid import check_size, decimal_axis
 
-    varied: dict[str, list[float]] = {}
-    for name, values in args.vary:
-        if name in varied:
-            from ..sweep import SweepError
-
+    # every output checked before the first point runs: no result is lost at the end
+    check_output(args.out, "--out")
+    check_output(args.plot, "--plot", plot=True)
+    counts: dict[str, int] = {}
+    for name, axis in args.vary:
+        if name in counts:
             raise SweepError(f"--vary {name} given twice; give each parameter once")
-        varied[name] = values
+        counts[name] = axis[3] if axis[0] == "range" else len(axis[1])
+    check_size(counts)  # before a range of 10^9 values is built
+    varied = {name: (decimal_axis(*axis[1:], name=name) if axis[0] == "range" else axis[1])
+              for name, axis in args.vary}
     options: dict[str, object] = {}
     if args.what != "simulate":
         options["orders"] = tuple(args.order)
@@ -146,21 +148,15 @@ def run(args) -> int:
                 workers=args.workers, scheduler=args.scheduler, out=args.out,
                 progress=not args.no_progress, options=options,
                 retry_failed=args.retry_failed)
-    files = [args.out] if args.out else []
     if args.plot:
         plot_sweep(res, args.plot)
-        files.append(args.plot)
     if args.json:
-        print(dumps({"task": res.task, "model": res.model, "varied": list(res.varied),
-                          "fixed": res.fixed, "status_counts": res.status_counts,
-                          "n_computed": res.n_computed, "n_resumed": res.n_resumed,
-                          "elapsed": res.elapsed, "executor": res.executor, "files": files,
-                          "rows": res.rows}, indent=2))
+        print(dumps(res.to_dict(), indent=2))
     else:
-        print(res.summary())
+        print(res.text())
         if args.plot:
             print(f"wrote {args.plot}")
-    if res.rows and res.n_failed == len(res.rows):
+    if res.status == "error":
         print("vibroimpact: error: every point of the sweep failed: "
               f"{res.rows[0].get('message')}", file=sys.stderr)
         return EXIT_ERROR
@@ -170,6 +166,7 @@ def run(args) -> int:
 def plot_sweep(res, path: str) -> None:
     """Measured (circles) and predicted (order 1 solid, order 2 dotted) impact speed and
     frequency against the first varied parameter, one curve per value of the others."""
+    import numpy as np
     from matplotlib.figure import Figure
 
     from ..plotting import save_figure
