@@ -96,9 +96,9 @@ def test_serial_and_processes_give_identical_rows():
     assert np.allclose(el["sim_frequency"], math.pi * 0.7 / (2 * el["Delta"]), rtol=1e-12)
     assert el["sim_stationary"].all()
     # R < 1: the speed decays geometrically, never stationary
-    assert set(a.to_frame()[a.to_frame()["R"] == 0.9]["sim_status"]) <= {"not_stationary", "no_impacts",
-                                                                "too_few_impacts"}
-    assert not a.to_frame()[a.to_frame()["R"] == 0.9]["sim_stationary"].any()
+    lossy = a.to_frame()[a.to_frame()["R"] == 0.9]
+    assert set(lossy["sim_status"]) <= {"not_stationary", "no_impacts", "too_few_impacts"}
+    assert not lossy["sim_stationary"].any()
 
 
 def test_user_function_rows_and_failures_processes():

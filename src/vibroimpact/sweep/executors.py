@@ -34,8 +34,10 @@ __all__ = ["Executor", "Serial", "Processes", "Dask", "EXECUTORS", "make_executo
 
 EXECUTORS = ("processes", "serial", "dask")
 
-#: consecutive pool replacements without a finished point, before the sweep gives up
-MAX_POOL_RESTARTS = 3
+#: consecutive pool replacements without a finished point, before the sweep gives up; the
+#: n-th waits 0.05 * 2**(n-1) s first (3 s in all): a forkserver killed with its workers is
+#: seen dead (and restarted by ``forkserver.ensure_running``) only once the kernel has reaped it
+MAX_POOL_RESTARTS = 6
 
 
 class Executor(Protocol):
@@ -231,6 +233,7 @@ class Processes:
                              f"({MAX_POOL_RESTARTS} times in a row without a finished point: "
                              f"{describe(exc)})") from None
         self.pool.shutdown(wait=False, cancel_futures=True)
+        time.sleep(0.05 * 2 ** (self.restarts - 1))
         self.pool = self._new_pool()
         self.generation += 1
 

@@ -172,9 +172,12 @@ class CsvLog:
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError as exc:
-            line = data[:exc.start].count(b"\n") + 1
-            self._refuse(line, f"not text (byte {exc.start} is not UTF-8): this is not a "
-                         "vibroimpact sweep file")
+            bad = exc.start
+        else:
+            bad = None
+        if bad is not None:
+            self._refuse(data[:bad].count(b"\n") + 1, f"not text (byte {bad} is not UTF-8): "
+                         "this is not a vibroimpact sweep file")
         cut = not text.endswith("\n")
         if cut:  # a last line cut by an interrupted write: dropped
             text = text[:text.rfind("\n") + 1]
@@ -182,12 +185,13 @@ class CsvLog:
         if not lines or not lines[0].startswith(META_PREFIX):
             self._refuse(1, f"not a vibroimpact sweep file (its first line should start with "
                          f"{META_PREFIX.strip()!r})")
+        why = "the sweep header is not a JSON object"
         try:
             meta = json.loads(lines[0][len(META_PREFIX):])
-            if not isinstance(meta, dict):
-                raise ValueError("not an object")
         except ValueError as exc:
-            self._refuse(1, f"unreadable sweep header ({exc})")
+            meta, why = None, f"unreadable sweep header ({exc})"
+        if not isinstance(meta, dict):
+            self._refuse(1, why)
         for key in IDENTITY:
             if meta.get(key) != self.meta.get(key):
                 raise SweepError(
