@@ -3,7 +3,7 @@
 Sweep: friction-stop (Sec. 4.3, Eq. 33), h1 = -0.02, h2 = -0.1, h3 = 0.05, R = 0.99, Delta from
 0.0025 to 0.2 (N = 100 values); at each point the simulation to stationarity (from the Fig. 9
 initial state (0, 0.1), measured over the last 50 impacts) and the stationary predictions of
-orders 1 and 2 (task "both"; "simulate" alone when vibroimpact.stationary is not available).
+orders 1 and 2 (task "both", the default; or "simulate" alone).
 
 Rows (best of --repeat rounds each, serial and parallel rounds interleaved):
   serial, warm      this process, its per-process state warm (numba kernels loaded, the
@@ -72,11 +72,9 @@ def main(argv=None):
     ap.add_argument("--points", type=int, default=100)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--what", choices=("both", "simulate"), default=None)
+    ap.add_argument("--what", choices=("both", "simulate"), default="both")
     args = ap.parse_args(argv)
-    what = args.what
-    if what is None:
-        what = "both" if sweep_mod._stationary_function()[0] is not None else "simulate"
+    what = args.what or "both"
     deltas = np.linspace(0.0025, 0.2, args.points)
     grid = {"Delta": deltas}
     print(f"Fig. 10 sweep: friction-stop {FIG10}, Delta in [0.0025, 0.2], {args.points} "
@@ -125,7 +123,7 @@ def main(argv=None):
         pool.shutdown()
     print(f"  serial, warm                          {t_serial:7.2f} s   "
           f"({1e3 * t_serial / args.points:.1f} ms/point)")
-    busy = float(res_p.frame["elapsed"].sum())
+    busy = float(res_p.to_frame()["elapsed"].sum())
     print(f"  {args.workers} procs, warm                         {t_par:7.2f} s   "
           f"(time in tasks {busy:.2f} s = {busy / (args.workers * t_par):.0%} of "
           f"{args.workers} x wall)")
@@ -135,7 +133,7 @@ def main(argv=None):
           f"{c_par:.2f} s -> {c_ser / c_par:.2f} x available now "
           f"(load average {open('/proc/loadavg').read().split()[0]})")
 
-    a, b = res_s.frame, res_p.frame
+    a, b = res_s.to_frame(), res_p.to_frame()
     cols = [c for c in a.columns if c not in ("elapsed", "worker")]
     same = a[cols].equals(b[cols])
     print(f"  serial and parallel rows identical: {same}; statuses {res_p.status_counts}")

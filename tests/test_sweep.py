@@ -560,3 +560,49 @@ def test_cli_sigint_stops_promptly_without_traceback_and_resumes(tmp_path, capsy
                  "--out", str(out), "--no-progress"])
     text = capsys.readouterr().out
     assert code == 0 and f"0 computed, {n} resumed" in text, text
+
+
+# ---------------------------------------------------------------------- result convention
+def test_result_follows_the_convention(capsys):
+    import json
+
+    from vibroimpact.results import PROVENANCE_KEYS, Result
+
+    res = sweep(poly, {"x": [0, 1, 2, 3]}, {"y": 0.5}, executor="serial", progress=False)
+    assert isinstance(res, Result)
+    assert res.status == "partial"  # x = 2 fails, the others do not
+    assert res.message.startswith("4 points (1 error, 3 ok)")
+    assert "point 2: ValueError: x = 2 is not allowed here" in res.message
+    d = json.loads(res.to_json())
+    assert list(d)[:4] == ["type", "status", "message", "provenance"]
+    assert d["type"] == "SweepResult" and tuple(d["provenance"]) == PROVENANCE_KEYS
+    prov = d["provenance"]
+    assert prov["model"] is None and prov["method"] == res.task and prov["order"] is None
+    assert prov["options"]["varied"] == {"x": [0, 1, 2, 3]}
+    assert prov["options"]["fixed"] == {"y": 0.5} and prov["options"]["executor"] == "serial"
+    assert d["varied"] == {"x": [0, 1, 2, 3]} and d["status_counts"] == {"ok": 3, "error": 1}
+    assert [r["f"] for r in d["rows"]] == [5.0, 6.0, None, 14.0]  # NaN as null
+    assert "params" not in json.dumps(d)
+    assert res.to_frame().shape == (4, len(res.columns))
+    ok = sweep("stationary", {"Delta": [0.02]}, model="friction-stop", executor="serial",
+               progress=False, options={"orders": (1,)})
+    assert ok.status == "ok" and ok.provenance.model == "friction-stop"
+    assert ok.provenance.method == "stationary" and ok.provenance.order == 1
+    assert ok.provenance.options["options"] == {"orders": [1]}
+    # the CLI's --json is exactly to_dict()
+    argv = ["sweep", "mass-clearance", "--vary", "Delta=0.5,1", "--set", "R=1", "--what",
+            "simulate", "--executor", "serial", "--v0", "0.5", "--t-max", "300", "--window",
+            "20", "--json", "--no-progress"]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    again = sweep("simulate", {"Delta": [0.5, 1.0]}, {"R": 1.0}, model="mass-clearance",
+                  executor="serial", progress=False,
+                  options={"v0": 0.5, "t_max": 300.0, "window": 20})
+    expected = json.loads(again.to_json())
+    for x in (data, expected):  # differ between runs by nature
+        x.pop("elapsed")
+        x["provenance"].pop("created")
+        for r in x["rows"]:
+            for k in VOLATILE:
+                r.pop(k)
+    assert data == expected

@@ -85,7 +85,7 @@ def test_a_grid_beyond_the_limit_is_refused_before_it_is_built():
     # 10^9 points from three small axes, and one axis of 10^9 values: neither is materialised
     with pytest.raises(SweepError, match=f"limit of {MAX_POINTS} points.*MAX_POINTS"):
         sweep(poly, {"x": range(1000), "y": range(1000), "z": range(1000)}, executor="serial")
-    with pytest.raises(SweepError, match="1000000000 points.*about 2 TB"):
+    with pytest.raises(SweepError, match="1000000000 points.*about 2.5 TB"):
         sweep(poly, {"x": range(10**9)}, executor="serial")
     with pytest.raises(SweepError, match="more than 1000000 values"):
         sweep(poly, {"x": iter(range(10**9))}, executor="serial")
@@ -358,6 +358,16 @@ def test_binary_file_is_refused_not_a_traceback(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1 and "not text" in err and "Traceback" not in err
     assert out.read_bytes() == data
+
+
+def test_api_out_into_a_missing_directory(tmp_path):
+    out = tmp_path / "a" / "b" / "s.csv"
+    res = sweep(poly, {"x": [0, 1]}, executor="serial", out=out, progress=False)
+    assert res.out == str(out) and sorted(pd.read_csv(out, skiprows=1)["x"]) == [0, 1]
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(SweepError, match="cannot create the directory"):
+        sweep(poly, {"x": [0, 1]}, executor="serial", out=blocker / "s.csv", progress=False)
 
 
 def test_resume_over_another_grid_of_the_same_sweep(tmp_path):

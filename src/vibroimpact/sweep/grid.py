@@ -21,8 +21,9 @@ __all__ = ["Grid", "MAX_POINTS", "ROW_BYTES", "value_key", "decimal_axis", "chec
 
 #: the most points one sweep takes (its rows are kept in memory and in the result)
 MAX_POINTS = 1_000_000
-#: memory of one row of the built-in ``"both"`` task in the result, roughly (measured ~1.5 kB)
-ROW_BYTES = 2_000
+#: memory of one point while the sweep runs: a row of the built-in ``"both"`` task (34
+#: columns, ~1.2 kB measured with tracemalloc) and its copy in the result
+ROW_BYTES = 2_500
 
 
 def value_key(v) -> Any:

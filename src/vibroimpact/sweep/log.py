@@ -120,7 +120,13 @@ class CsvLog:
 
     # ---------------------------------------------------------------- lock and I/O
     def _open_locked(self) -> int:
-        """A descriptor of the file (created if missing) holding its exclusive lock."""
+        """A descriptor of the file (created if missing, and its directory) holding its
+        exclusive lock."""
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise SweepError(f"{self.path}: cannot create the directory {self.path.parent} "
+                             f"({exc.strerror or exc})") from None
         for _ in range(100):
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
