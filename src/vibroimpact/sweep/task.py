@@ -29,17 +29,20 @@ import pickle
 import socket
 import time
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..analysis.measure import simulate_to_stationarity
-from ..analysis.stationary import Stationary, StationarySolution, stationary
+from ..analysis.stationary import stationary
 from ..catalog import model as catalog_model
 from ..catalog import models as catalog_models
 from ..errors import ModelError, SweepError, VibroImpactError
 from ..model import ImpactOscillator
 from ..model_file import resolve_model as resolve_model_file
+
+if TYPE_CHECKING:
+    from ..analysis.stationary import Stationary, StationarySolution
 
 __all__ = ["TASKS", "SIMULATE_DEFAULTS", "STATIONARY_DEFAULTS", "STATIONARY_ORDERS",
            "default_initial_state", "run_point", "describe", "task_name", "resolve_model",
