@@ -226,7 +226,7 @@ class CsvLog:
                              "this sweep")
             row = {k: parse(v, k) for k, v in zip(self.columns, rec, strict=True) if v != ""}
             self._check_row(row, line, same_grid, seen)
-        if not same_grid:
+        if not same_grid and (self.rows or self._other):
             # rows of several grids now: the index no longer identifies a point of one grid
             self.meta["grid"] = None
         if cut or meta.get("grid") != self.meta["grid"]:
