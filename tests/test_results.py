@@ -70,8 +70,8 @@ def results(tmp_path_factory):
             vi.validate_response(frc, exact=5)]
     out.append(vi.periodic_orbits(fm.with_params(Omega=1.98))[0])
     out.append(clearance_orbits(vi.model("forced-clearance"), 1)[0])
-    res = vi.sweep("stationary", varied={"Delta": [0.01, 0.02]}, fixed={"order": 1},
-                   model="oscillator-stop", executor="serial", progress=False)
+    res = vi.sweep.sweep("stationary", varied={"Delta": [0.01, 0.02]}, fixed={"order": 1},
+                         model="oscillator-stop", executor="serial", progress=False)
     out.append(res)
     out.append(compute("fig8"))
     out.append(reproduce(tmp_path_factory.mktemp("fig"), ["fig8"], progress=False))

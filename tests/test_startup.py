@@ -12,8 +12,6 @@ import subprocess
 import sys
 import textwrap
 
-import pytest
-
 HEAVY = ("sympy", "numba", "matplotlib", "pandas", "dask", "scipy", "numpy")
 
 
@@ -83,8 +81,5 @@ def test_models_listing_needs_no_model_built():
     assert "sympy" not in _imported_after(code)
 
 
-@pytest.mark.xfail(strict=True, reason="commands.simulate imports vibroimpact.simulate in "
-                   "add_parser; commands.average imports sympy, commands.sweep and "
-                   "commands.response numpy at their top level")
 def test_parser_imports_no_science():
     assert _imported_after("from vibroimpact.cli import build_parser; build_parser()") == []

@@ -67,8 +67,9 @@ _STAGES: tuple[tuple[str, dict[str, str]], ...] = (
     }),
     ("sweep", {
         "sweep": "vibroimpact.sweep",
-        "SweepResult": "vibroimpact.sweep",
-        "SweepError": "vibroimpact.sweep",
+        "SweepResult": "vibroimpact.sweep.result",
+        "SweepError": "vibroimpact.errors",
+        "SweepInterrupted": "vibroimpact.errors",
     }),
     ("results", {
         "Provenance": "vibroimpact.results",
@@ -85,6 +86,9 @@ _STAGES: tuple[tuple[str, dict[str, str]], ...] = (
     }),
 )
 
+#: public names that are subpackages, not functions: ``vibroimpact.sweep.sweep(...)`` runs one
+_PACKAGES = frozenset({"sweep"})
+
 _WHERE: dict[str, str] = {name: module for _, names in _STAGES for name, module in names.items()}
 
 __all__ = ["__version__", *_WHERE]
@@ -96,7 +100,9 @@ def __getattr__(name: str):
         module = _WHERE[name]
     except KeyError:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
+    mod = importlib.import_module(module)
+    # a subpackage of the face (``sweep``) is itself the public name
+    value = mod if module == f"{__name__}.{name}" and name in _PACKAGES else getattr(mod, name)
     globals()[name] = value
     return value
 
@@ -108,7 +114,7 @@ def __dir__() -> list[str]:
 class _Face(types.ModuleType):
     """The package module, which keeps a public function over a submodule of the same name.
 
-    ``simulate``, ``transform``, ``model`` and ``sweep`` are both functions of the face and
+    ``simulate``, ``transform`` and ``model`` are both functions of the face and
     modules of the package. Importing such a module binds its name on the package; here that
     binding is dropped, so ``vibroimpact.simulate`` stays the function (the module is
     ``sys.modules["vibroimpact.simulate"]``, and ``from vibroimpact.simulate import ...``
@@ -116,7 +122,7 @@ class _Face(types.ModuleType):
     """
 
     def __setattr__(self, name: str, value) -> None:
-        if name in _WHERE and isinstance(value, types.ModuleType):
+        if name in _WHERE and name not in _PACKAGES and isinstance(value, types.ModuleType):
             return
         super().__setattr__(name, value)
 
