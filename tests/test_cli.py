@@ -142,10 +142,18 @@ def test_errors_are_one_line(capsys, argv, code, fragments):
     assert out == ""
 
 
-def test_unwritable_output_is_one_line(capsys, tmp_path):
+def test_missing_output_directory_is_created(capsys, tmp_path):
     target = tmp_path / "missing-dir" / "traj.csv"
     got, _, err = run(capsys, [*P1, "--out", str(target)])
-    assert_one_line_error(got, err, 1, "missing-dir")
+    assert got == 0, err
+    assert target.stat().st_size > 0
+
+
+def test_unwritable_output_is_one_line(capsys, tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    got, _, err = run(capsys, [*P1, "--out", str(blocker / "traj.csv")])
+    assert_one_line_error(got, err, 2, "a-file")
 
 
 def test_version_in_subprocess():

@@ -35,7 +35,7 @@ def test_response_non_resonant_exit_code(capsys):
 def test_response_errors(capsys):
     assert main(["response", "forced-stop", "--omega", "2:1"]) == 2
     assert "LO:HI:NUM" in capsys.readouterr().err
-    assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10", "--order", "2"]) == 1
+    assert main(["response", "forced-clearance", "--omega", "1.4:1.6:10", "--order", "2"]) == 2
     assert "first order only" in capsys.readouterr().err
     assert main(["response", "forced-stop", "--omega", "1.9:2:10", "--set", "R=2"]) == 2
     assert "R" in capsys.readouterr().err
@@ -92,11 +92,11 @@ def test_response_refuses_unbounded_frequency_grids_before_any_work(capsys, tmp_
         assert "0..20000" in capsys.readouterr().err
     # a bad --plot path or format is refused before the response is computed
     assert main(["response", "forced-stop", "--omega", "1.8:2.2:10", "--plot",
-                 str(tmp_path / "f.xyz")]) == 1
+                 str(tmp_path / "f.xyz")]) == 2
     err = capsys.readouterr().err
     assert "--plot" in err and ".xyz" in err and err.count("\n") == 1
     assert main(["response", "forced-stop", "--omega", "1.8:2.2:10", "--plot",
-                 str(tmp_path)]) == 1
+                 str(tmp_path)]) == 2
     assert "is a directory" in capsys.readouterr().err
     assert time.perf_counter() - t < 5   # nothing averaged, nothing continued
 

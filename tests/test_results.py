@@ -54,23 +54,25 @@ def results(tmp_path_factory):
     traj = vi.simulate(m, 0.5, 0.5, 50.0)
     tr = vi.transform(m)
     flow = vi.average(tr.standard_form, 1)
-    st = vi.stationary(m, 1)
     pred = vi.predict(m, 0.5, 0.5, np.linspace(0, 50, 201), order=1)
-    meas = vi.measure(vi.simulate(m, 0.5, 0.5, 400.0))
+    # a self-excited stationary motion (Sec. 4.3, Fig. 9): a nontrivial stationary solution
+    fr = vi.model("friction-stop")
+    st = vi.stationary(fr, 1)
+    _, meas = vi.simulate_to_stationarity(fr, 0.05, -0.6, t_chunk=500.0, t_max=6000.0)
     out += [traj, tr, tr.standard_form, flow,
             flow.integrate([0.5, 0.0], (0.0, 10.0), eps=1.0,
                            params={"beta": 0.01, "R": 0.99, "Delta": 0.01}),
             st, st.nontrivial[0], pred, vi.compare(pred, traj), meas,
             vi.compare_stationary(st, meas),
-            stationary_report(m, orders=(1,))]
+            stationary_report(fr, orders=(1,))]
     fm = vi.model("forced-stop")
     out.append(forced_standard_form(fm, 2))
     frc = vi.frequency_response(fm, omega=(1.9, 2.1, 21))
     out += [frc, frc.branches[0], frc.folds[0] if frc.folds else None,
             vi.validate_response(frc, exact=5)]
-    out.append(vi.periodic_orbits(fm.with_params(Omega=1.98))[0])
+    out.append(vi.periodic_orbits(fm.with_params(Omega=1.95))[0])
     out.append(clearance_orbits(vi.model("forced-clearance"), 1)[0])
-    res = vi.sweep.sweep("stationary", varied={"Delta": [0.01, 0.02]}, fixed={"order": 1},
+    res = vi.sweep.sweep("stationary", varied={"Delta": [0.01, 0.02]}, fixed={"orders": (1,)},
                          model="oscillator-stop", executor="serial", progress=False)
     out.append(res)
     out.append(compute("fig8"))

@@ -48,7 +48,7 @@ def test_public_names_are_all_there_and_load_on_first_use():
         assert callable(vi.model) and vi.model.__module__ == "vibroimpact.catalog"
         assert vi.simulate.__module__ == "vibroimpact.simulate.simulate"
         assert vi.transform.__module__ == "vibroimpact.transform.chain"
-        assert vi.sweep.__module__ == "vibroimpact.sweep"
+        assert vi.sweep.__name__ == "vibroimpact.sweep" and callable(vi.sweep.sweep)
         assert sys.modules["vibroimpact.simulate"].__name__ == "vibroimpact.simulate"
         try:
             vi.no_such_name

@@ -397,7 +397,7 @@ def test_cli_sweep(tmp_path, capsys):
     assert code == 0 and data["status_counts"] == {"ok": 2} and len(data["rows"]) == 2
     assert main(["sweep", "mass-clearance", "--vary", "Delta=0.5:1"]) == 2  # usage error
     assert main(["sweep", "mass-clearance", "--vary", "Delta=1", "--set", "R=1",
-                 "--vary", "Delta=2", "--no-progress"]) == 1
+                 "--vary", "Delta=2", "--no-progress"]) == 2  # bad input: Delta twice
 
 
 def test_orders_are_1_and_or_2_in_the_cli(capsys):

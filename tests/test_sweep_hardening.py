@@ -108,7 +108,7 @@ def test_cli_huge_range_refused_in_one_line_under_an_address_space_limit(tmp_pat
             "--order", "1", "--executor", "serial", "--no-progress"]
     huge = subprocess.run([*base, "--vary", "Delta=0.01:0.1:1000000000"], env=env,
                           capture_output=True, text=True, timeout=120)
-    assert huge.returncode == 1, huge.stderr
+    assert huge.returncode == 2, huge.stderr
     lines = huge.stderr.strip().splitlines()
     assert len(lines) == 1 and "limit of 1000000 points" in lines[0], huge.stderr
     assert "Traceback" not in huge.stderr and "MemoryError" not in huge.stderr
@@ -116,7 +116,7 @@ def test_cli_huge_range_refused_in_one_line_under_an_address_space_limit(tmp_pat
     prod = subprocess.run([*base, "--vary", "Delta=0.01:0.1:10000", "--vary",
                            "R=0.9:0.99:10000"], env=env, capture_output=True, text=True,
                           timeout=120)
-    assert prod.returncode == 1 and "100000000 points" in prod.stderr, prod.stderr
+    assert prod.returncode == 2 and "100000000 points" in prod.stderr, prod.stderr
     small = subprocess.run([*base, "--vary", "Delta=0.01:0.05:3"], env=env,
                            capture_output=True, text=True, timeout=300)
     assert small.returncode == 0, small.stderr
@@ -128,17 +128,17 @@ def test_bad_plot_path_or_format_refused_before_any_point(tmp_path, capsys):
     out = tmp_path / "s.csv"
     argv = ["sweep", "mass-clearance", "--vary", "Delta=0.5:1.5:3", "--set", "R=1", "--what",
             "simulate", "--executor", "serial", "--no-progress", "--out", str(out)]
-    for plot, why in ((tmp_path / "s.xyz", "unsupported plot format"),
+    for plot, why in ((tmp_path / "s.xyz", "unsupported format"),
                       (tmp_path, "is a directory")):
         t0 = time.monotonic()
-        assert main([*argv, "--plot", str(plot)]) == 1
+        assert main([*argv, "--plot", str(plot)]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "--plot" in err and why in err, err
         assert not out.exists()  # nothing was computed
         assert time.monotonic() - t0 < 5.0
     blocker = tmp_path / "file"
     blocker.write_text("")
-    assert main([*argv[:-1], str(blocker / "s.csv")]) == 1
+    assert main([*argv[:-1], str(blocker / "s.csv")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out" in err and "cannot create the directory" in err
 
@@ -356,7 +356,7 @@ def test_binary_file_is_refused_not_a_traceback(tmp_path, capsys):
     code = main(["sweep", "mass-clearance", "--vary", "Delta=1", "--set", "R=1", "--what",
                  "simulate", "--executor", "serial", "--no-progress", "--out", str(out)])
     err = capsys.readouterr().err
-    assert code == 1 and err.count("\n") == 1 and "not text" in err and "Traceback" not in err
+    assert code == 2 and err.count("\n") == 1 and "not text" in err and "Traceback" not in err
     assert out.read_bytes() == data
 
 

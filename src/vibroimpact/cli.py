@@ -29,10 +29,10 @@ from collections.abc import Sequence
 from types import ModuleType
 
 from .commands.common import EXIT_ERROR, EXIT_OK, EXIT_USAGE, PROG, Parser, UsageError
-from .errors import ModelError, SimulationError, VibroImpactError
+from .errors import InputError, VibroImpactError
 
 #: Library errors that mean bad input (exit code 2) rather than a failed run (exit code 1).
-INPUT_ERRORS = (ModelError, SimulationError)
+INPUT_ERRORS = (InputError,)
 
 EXIT_INTERRUPTED = 130
 

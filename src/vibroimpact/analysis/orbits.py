@@ -190,19 +190,28 @@ class PeriodicOrbit(Result):
     message: str = ""
     provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
 
+    #: the numbers of ``to_dict()`` and ``to_frame()``
+    KEYS = ("t0", "phase", "v_plus", "v_minus", "period", "amplitude", "s_max", "A_psi",
+            "chi_psi", "multipliers", "stable", "admissible")
+
     def to_dict(self) -> dict:
-        return {**self._base_dict(),
-                **{k: jsonable(getattr(self, k)) for k in _ORBIT_KEYS}}
+        return orbit_dict(self)
 
     def to_frame(self):
         """One row: the orbit's numbers (multipliers as their moduli)."""
-        row = {k: getattr(self, k) for k in _ORBIT_KEYS if k != "multipliers"}
-        row["max_multiplier"] = float(np.max(np.abs(self.multipliers)))
-        return frame([row])
+        return orbit_frame(self)
 
 
-_ORBIT_KEYS = ("t0", "phase", "v_plus", "v_minus", "period", "amplitude", "s_max", "A_psi",
-               "chi_psi", "multipliers", "stable", "admissible")
+def orbit_dict(orbit) -> dict:
+    """``to_dict()`` of an orbit result: the base keys and the numbers named by ``KEYS``."""
+    return {**orbit._base_dict(), **{k: jsonable(getattr(orbit, k)) for k in orbit.KEYS}}
+
+
+def orbit_frame(orbit):
+    """``to_frame()`` of an orbit result: one row, the multipliers as their largest modulus."""
+    row = {k: getattr(orbit, k) for k in orbit.KEYS if k != "multipliers"}
+    row["max_multiplier"] = float(np.max(np.abs(orbit.multipliers)))
+    return frame([row])
 
 
 class _Shooter:
@@ -397,18 +406,15 @@ class ClearanceOrbit(Result):
     message: str = ""
     provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
 
+    #: the numbers of ``to_dict()`` and ``to_frame()``
+    KEYS = ("t0", "phase", "v_plus", "amplitude", "multipliers", "stable", "admissible")
+
     def to_dict(self) -> dict:
-        return {**self._base_dict(),
-                **{k: jsonable(getattr(self, k)) for k in _CLEARANCE_KEYS}}
+        return orbit_dict(self)
 
     def to_frame(self):
         """One row: the orbit's numbers (multipliers as their moduli)."""
-        row = {k: getattr(self, k) for k in _CLEARANCE_KEYS if k != "multipliers"}
-        row["max_multiplier"] = float(np.max(np.abs(self.multipliers)))
-        return frame([row])
-
-
-_CLEARANCE_KEYS = ("t0", "phase", "v_plus", "amplitude", "multipliers", "stable", "admissible")
+        return orbit_frame(self)
 
 
 def clearance_orbits(model: ImpactOscillator, n: int = 1, *, samples: int = 720):
