@@ -262,19 +262,17 @@ def test_user_model_file_upper_stop_and_nonlinear_flight(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.ci
-@pytest.mark.xfail(raises=AssertionError, strict=False,
-                   reason="the order-3 forced slow flow (analysis.resonance.slow_flow via the "
-                   "embedded (A, cos chi, sin chi) form) gives errors of O(eps^2), not eps^3: "
-                   "measured slopes 1.0-2.5 (A) and 1.3-3.6 (chi)")
 @pytest.mark.parametrize("kappa", [5.0, 8.0])
 def test_third_order_errors_scale_with_eps_cubed(kappa):
     """Order 3: beta, q, 1 - R, Delta and the detuning 2 - Omega scaled together by eps; the
     error of the stationary points (both branches) against the exact period-1 orbits
     (psi-means A_psi, chi_psi, which are A1, chi1 of the zero-mean gauge) shrinks like eps^3
-    (the averaging theorem at order 3), and is below the second-order error."""
+    (the averaging theorem at order 3), and is below the second-order error.  The slope is fitted
+    where the eps^4 terms no longer show (eps <= 0.01; from eps = 0.02 the fitted slope of the
+    stable branch at kappa = 5 is 2.68, from eps = 0.01 it is 2.86)."""
     from vibroimpact.analysis.validation import exact_errors
 
-    eps_values = (0.02, 0.01, 0.005)
+    eps_values = (0.01, 0.005, 0.0025)
     errs, errs2 = [], []
     for eps in eps_values:
         m = _scaled(eps)
