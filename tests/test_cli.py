@@ -66,7 +66,8 @@ def test_models_one(capsys):
 
 
 def test_simulate_json_p1_has_61_impacts(capsys):
-    # Reference: the exact stitching reference of the issue, "P1 ... t in [0, 200] (61 impacts)"
+    # Reference: P1 by exact closed-form stitching (benchmarks/bench_simulate.py), 61 impacts on
+    # [0, 200]; the same count from scipy DOP853 in tests/test_simulate.py
     code, out, err = run(capsys, [*P1, "--json"])
     assert code == 0, err
     summ = json.loads(out)
@@ -287,9 +288,9 @@ def test_ctrl_c_while_the_science_is_imported():
 
 
 @pytest.mark.parametrize("change, fragments", [
-    # a parameter named like a function once crashed averaging inside lambdify
+    # a parameter named like a function would shadow it inside lambdify
     (("beta", "sin"), ["key 'parameters.sin'", "parameter name 'sin' is reserved"]),
-    # a name with a carriage return once rewrote the terminal line
+    # a carriage return in a name could rewrite the terminal line
     (('name = "mine"', 'name = "ok\\rvibroimpact: all fine"'),
      ["key 'name'", "control character '\\r'"]),
 ])

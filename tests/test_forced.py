@@ -1,4 +1,4 @@
-"""Forced oscillator with a stop (issue 7): slow phase, resonances, averaged equations, response.
+"""Forced oscillator with a stop: slow phase, resonances, averaged equations, response.
 
 Reference values: the averaged equations are checked against an independent numerical average
 (quadrature of the unfolded model's own F, not of the transform's expressions); closed forms

@@ -63,7 +63,9 @@ def test_model_must_be_an_impact_oscillator(model):
     for f in (frequency_response, periodic_orbits):
         with pytest.raises(VibroImpactError,
                            match=r"model must be an ImpactOscillator \(see vibroimpact.model\), "
-                           f"got {type(model).__name__}"):
+                           f"got {type(model).__name__}"
+                           + (r"; for a catalogue name use vibroimpact.model\('forced-stop'\)"
+                              if isinstance(model, str) else "") + "$"):
             f(model)
 
 
@@ -173,7 +175,7 @@ def test_shared_helpers_replace_the_copies():
     sources = {m.__name__: inspect.getsource(m) for m in
                (clearance_flow, forced_flow, orbits, response, response_curves, validation)}
     every = "".join(sources.values())
-    assert every.count("stab[i] != stab[start]") == 1
+    assert every.count("stab[i] != stab[start]") == 1 and every.count("branches_of(") == 4
     # slow-flow stability only through stationary.stability (eigvals: the exact multipliers)
     assert all("linalg.eigvals" not in src for name, src in sources.items()
                if name != orbits.__name__)

@@ -254,7 +254,7 @@ def test_model_name_with_control_characters_names_the_key(name, tmp_path):
 
 
 def test_error_keys_come_from_the_model_not_from_words_in_the_message():
-    # a model named "...stop" once had every construction error attributed to [[stops]]
+    # the error key comes from the model, not from words in its name ("my-stop")
     text = FORCED.replace('name = "my-forced"', 'name = "my-stop"').replace("cos(W*t)",
                                                                             "cos(1.5*W*t)")
     with pytest.raises(ModelError, match=r"f.toml: line 3: key 'forcing_frequency': model "

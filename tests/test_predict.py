@@ -81,7 +81,7 @@ OS = vi.model("oscillator-stop")  # Delta = 0.01, beta = 0.01, R = 0.99
 
 @pytest.mark.parametrize("t", [[np.nan], [0.0, np.inf], [1.0, np.nan]])
 def test_non_finite_times_are_rejected_fast(t):
-    with pytest.raises(vi.SimulationError, match="finite times"):  # was: a hang in solve_ivp
+    with pytest.raises(vi.SimulationError, match="finite times"):  # refused, never a hang
         predict(OS, 0.5, 0.0, t)
 
 
@@ -94,7 +94,7 @@ def test_bad_initial_state_values_are_rejected(s0, v0, name):
 
 def test_horizon_far_beyond_t_star_is_refused_or_flagged():
     with pytest.raises(vi.SimulationError, match=r"far beyond the horizon of validity t\*"):
-        predict(OS, 0.5, 0.0, [1e6])                     # was: s = v = nan, no message
+        predict(OS, 0.5, 0.0, [1e6])                     # refused with the reason
     p = predict(OS, 0.5, 0.0, np.linspace(0.0, 2000.0, 5))  # 20 t*: A1 reaches 0 on the way
     assert p.status == "warning"
     if not np.all(np.isfinite(p.s)):
@@ -201,7 +201,7 @@ def test_fit_order_slope():
 
 def test_energy_form_leaving_its_domain_is_reported_not_raised():
     # damping wins (h1 > 0): the energy decays to the grazing energy, impacts stop; the slow
-    # flow's quadratures leave their domain there (was: a ValueError from deep inside)
+    # flow's quadratures leave their domain there, which is reported as validity
     m = vi.model("friction-clearance", h1=0.02, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
     t = np.linspace(0.0, 100.0, 2001)
     p = predict(m, 0.0, 1.6, t, order=1)
@@ -228,7 +228,7 @@ def test_energy_form_from_below_the_grazing_energy_is_refused_at_once():
     import time
 
     # s0 = v0 = 0.5 inside the clearance |s| < 1: E = 0.617 < V(stop) = pi^2/8, no impacts
-    # (was: minutes of quadrature of a slow flow that does not apply there)
+    # (refused at once: the slow flow does not apply there)
     m = vi.model("friction-clearance", h1=-0.05)
     t0 = time.perf_counter()
     with pytest.raises(vi.SimulationError, match=r"gives E = 0.61685, not above the grazing "
@@ -243,7 +243,7 @@ def test_energy_form_from_below_the_grazing_energy_is_refused_at_once():
     ({}, 1.02),              # E = 1.28, just above the grazing energy pi^2/8 = 1.2337
 ])
 def test_energy_form_order_two_predicts_every_impacting_state(params, v0):
-    # (was: "outside the domain" refused these states; only the grazing energy bounds the form)
+    # only the grazing energy bounds the order-2 energy form
     m = vi.model("friction-clearance", **params)
     t = np.linspace(0.0, 20.0, 401)
     sim = vi.simulate(m, 0.0, v0, 20.0)
@@ -259,8 +259,8 @@ def test_energy_form_order_two_leaving_its_domain_ends_at_once():
     import time
 
     # damping wins: the energy decays to the grazing energy (as in the order-1 test above);
-    # the numeric order-2 flow is NaN below it (was: solve_ivp shrank its step against NaN
-    # for minutes, each evaluation a quadrature near grazing)
+    # the numeric order-2 flow is NaN below it: the prediction must end there promptly, not
+    # let solve_ivp shrink its step against NaN
     m = vi.model("friction-clearance", h1=0.02, R=0.99, h2=0.0, h3=0.0, Delta=1.0)
     t = np.linspace(0.0, 100.0, 2001)
     start = time.perf_counter()

@@ -401,7 +401,7 @@ def test_cli_sweep(tmp_path, capsys):
 
 
 def test_orders_are_1_and_or_2_in_the_cli(capsys):
-    from vibroimpact.commands.sweep import _orders
+    from vibroimpact.commands.sweep import parse_orders
 
     for what, order in (("stationary", "3"), ("both", "7"), ("both", "1,3"), ("both", "0")):
         code = main(["sweep", "friction-stop", "--vary", "Delta=0.01:0.02:2", "--what", what,
@@ -409,7 +409,7 @@ def test_orders_are_1_and_or_2_in_the_cli(capsys):
         err = capsys.readouterr().err
         assert code == 2, (what, order, err)  # refused up front, as `vibroimpact stationary`
         assert err.count("\n") == 1 and "orders must be 1 and/or 2" in err, err
-    assert _orders("2") == (2,) and _orders("2,1,2") == (2, 1)
+    assert parse_orders("2") == (2,) and parse_orders("2,1,2") == (2, 1)
 
 
 def test_orders_are_validated_by_the_api():

@@ -12,13 +12,12 @@ import threading
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from vibroimpact.cli import main
 from vibroimpact.sweep import MAX_POINTS, SweepError, sweep
 from vibroimpact.sweep.grid import Grid, decimal_axis
-
-pd = pytest.importorskip("pandas")
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 

@@ -139,6 +139,6 @@ def test_average_forced_user_model_names_its_own_slow_phase(tmp_path, capsys):
 
 
 def test_average_resonance_index_bounded(capsys):
-    assert main(["average", "forced-stop", "--n", "13"]) == 1
+    assert main(["average", "forced-stop", "--n", "13"]) == 2
     err = capsys.readouterr().err
     assert "--n must be an integer in 1..12" in err and err.count("\n") == 1

@@ -1,5 +1,6 @@
-"""Analysis of slow flows and motions: stationary solutions, predicted time histories, their
-comparison with simulation, and the measurement of simulated stationary motions."""
+"""Analysis of slow flows and motions: stationary solutions, predicted time histories,
+frequency responses and exact periodic orbits of forced models, their comparison with
+simulation, and the measurement of simulated stationary motions."""
 
 from .compare import Comparison, StationaryComparison, compare, compare_stationary, fit_order
 from .measure import Measurement, measure, simulate_to_stationarity

@@ -352,7 +352,7 @@ class _Chunked:
         for j in np.unique(k):
             sel = k == j
             c = self.chunks[int(j)]
-            sj, vj = c._interp(np.clip(tq[sel], c.t[0], c.t[-1]))
+            sj, vj = c(np.clip(tq[sel], c.t[0], c.t[-1]))
             s[sel], v[sel] = sj, vj
         return s, v
 

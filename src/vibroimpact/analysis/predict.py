@@ -388,7 +388,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                 "energy slow flow (Eq. 54) does not apply; use vibroimpact.simulate")
     x10 = sl.initial_condition(x0, phi0, params=params) if order > 1 and sl.u else x0
     fn = sl.lambdify()
-    pvec = sl._param_args(params)
+    pvec = sl.param_args(params)
     from scipy.integrate import solve_ivp
 
     # beyond t* the slow flow may leave its domain (A1 -> 0, NaN): that is detected and
@@ -593,7 +593,7 @@ def predict_stationary(model, result, t, *, t_impact: float = 0.0, which: int = 
         raise VibroImpactError("predict_stationary() needs the van der Pol form (one stop)")
     sol = result.nontrivial[which]
     params = {s.name: float(model.values[s.name]) for s in sl.parameters}
-    pv = sl._param_args(params)
+    pv = sl.param_args(params)
     fn = sl.lambdify()
     A = sol.x["A"]
     rate = float(fn(0.0, np.array([A, 0.0]), 1.0, *pv)[1])

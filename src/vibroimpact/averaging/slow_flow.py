@@ -217,7 +217,9 @@ class SlowFlow(Result):
         branches[-1] = (branches[-1][0], True)
         return sp.Piecewise(*branches)
 
-    def _param_args(self, params):
+    def param_args(self, params) -> tuple:
+        """The parameter values in the order of :attr:`parameters`, from a mapping by name or
+        symbol; a missing one raises :class:`~vibroimpact.errors.AveragingError`."""
         params = {} if params is None else dict(params)
         byname = {s.name: s for s in self.parameters}
         vals = {}
@@ -297,7 +299,7 @@ class SlowFlow(Result):
             raise AveragingError(f"only {len(self.u)} near-identity terms are available")
         x1 = np.asarray(x1, dtype=float)
         phi = np.asarray(phi, dtype=float)
-        p = self._param_args(params)
+        p = self.param_args(params)
         sf = self.standard_form
         phi0 = float(sf.jump_phase)
         red = phi0 + np.mod(phi - phi0, 2 * np.pi)
@@ -361,7 +363,7 @@ class SlowFlow(Result):
         """
         from scipy.integrate import solve_ivp
 
-        p = self._param_args(params)
+        p = self.param_args(params)
         fn = self.lambdify()
         span = (float(span[0]), float(span[1]))
         if t_eval is None:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 
 from .._json import dumps
-from .common import EXIT_OK, add_model_arguments
+from .common import EXIT_OK, UsageError, add_model_arguments
 
 
 def _order(text: str) -> int:
@@ -151,7 +151,7 @@ def _index(m, n):
     W = float(c * m.values[P.name])
     if n is not None:
         if n > MAX_INDEX:
-            raise TransformError(f"--n must be an integer in 1..{MAX_INDEX}, got {n}")
+            raise UsageError(f"--n must be an integer in 1..{MAX_INDEX}, got {n}")
         if not resonances_at(m, n):
             raise TransformError(f"model {m.name!r}: Omega ~ {n} is not a first-order resonance "
                                  "(the averaged forcing vanishes there)")

@@ -48,7 +48,7 @@ def _vary(text: str) -> tuple[str, tuple]:
             "points, ends included), START:STOP:NUM:log, or a comma-separated list") from None
 
 
-def _orders(text: str) -> tuple[int, ...]:
+def parse_orders(text: str) -> tuple[int, ...]:
     """``1``, ``2`` or ``1,2`` (as ``vibroimpact stationary --order``)."""
     try:
         orders = tuple(int(x) for x in text.split(",") if x.strip())
@@ -84,7 +84,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--what", choices=_WHAT, default="both",
                    help="simulate (to stationarity, measured), stationary (predictions) or "
                    "both (default)")
-    p.add_argument("--order", type=_orders, default=(1, 2), metavar="K[,K]",
+    p.add_argument("--order", type=parse_orders, default=(1, 2), metavar="K[,K]",
                    help="orders of the stationary predictions (default 1,2)")
     p.add_argument("--executor", choices=("processes", "serial", "dask"), default=None,
                    help="where points run (default processes; dask with --scheduler)")

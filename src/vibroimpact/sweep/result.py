@@ -128,12 +128,9 @@ class SweepResult(Result):
                 "rows": jsonable(list(self.rows))}
 
     def to_frame(self):
-        """The rows as a :class:`pandas.DataFrame` (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:  # pragma: no cover - pandas is in the [test], [dask] extras
-            raise VibroImpactError("SweepResult.to_frame() needs pandas: pip install "
-                                   "pandas") from exc
+        """The rows as a :class:`pandas.DataFrame`."""
+        import pandas as pd
+
         return pd.DataFrame(list(self.rows), columns=list(self.columns) or None)
 
     def to_xarray(self):
