@@ -6,7 +6,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vibroimpact.averaging.piecewise import NotTrigPolynomial, TrigBackend
+from vibroimpact.averaging.piecewise import TrigBackend
+from vibroimpact.errors import NotTrigPolynomial
 
 phi, x, a = sp.symbols("phi x a")
 B = TrigBackend(phi, [x, a])

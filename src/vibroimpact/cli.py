@@ -28,8 +28,8 @@ import sys
 from collections.abc import Sequence
 from types import ModuleType
 
-from .commands.common import EXIT_ERROR, EXIT_OK, EXIT_USAGE, PROG, Parser, UsageError
-from .errors import InputError, VibroImpactError
+from .commands.common import EXIT_ERROR, EXIT_OK, EXIT_USAGE, PROG, Parser
+from .errors import InputError, UsageError, VibroImpactError
 
 #: Library errors that mean bad input (exit code 2) rather than a failed run (exit code 1).
 INPUT_ERRORS = (InputError,)

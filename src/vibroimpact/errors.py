@@ -115,3 +115,34 @@ class SweepInterrupted(KeyboardInterrupt):
 
     def __reduce__(self):
         return type(self), (self.done, self.total, self.out)
+
+
+class UsageError(InputError):
+    """A bad command line (unknown option, malformed value); exit code 2."""
+
+
+# Signals between the layers of one computation, caught where they are raised to choose another
+# route; a user never sees them.
+class NotTrigPolynomial(Exception):
+    """An expression is not a trigonometric polynomial in phi with rational coefficients (the
+    structured averaging backend hands over to the next one)."""
+
+
+class IntegrationFailed(Exception):
+    """``sympy.integrate`` left an unevaluated integral (the generic averaging backend hands
+    over to quadrature)."""
+
+
+class PoolFailure(Exception):
+    """The process pool of a sweep broke on submission (a worker or the forkserver died); it
+    has been replaced."""
+
+
+class LeftDomain(Exception):
+    """A slow flow was evaluated outside its domain (below the grazing energy): the prediction
+    ends there."""
+
+
+class OutOfRange(Exception):
+    """The slow variable left the interval of an interpolated scalar slow flow: it is rebuilt."""
+

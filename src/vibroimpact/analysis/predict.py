@@ -25,7 +25,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import IntegrationWarning
 
-from ..errors import SimulationError, VibroImpactError, check_range
+from ..errors import LeftDomain, OutOfRange, SimulationError, VibroImpactError, check_range
 from ..results import Provenance, Result, frame
 from .validity import (
     check_model,
@@ -78,14 +78,6 @@ def kind_of(tr) -> str:
 
 
 # ---------------------------------------------------------------------------- prediction
-class _LeftDomain(Exception):
-    """The slow flow was evaluated outside its domain (below the grazing energy)."""
-
-
-class _OutOfRange(Exception):
-    """The slow variable left the interval of a :class:`_ScalarFlow`."""
-
-
 #: trailing Chebyshev coefficients of a :class:`_ScalarFlow` below this (relative) are round-off
 CHEB_TOL = 1e-13
 
@@ -148,10 +140,10 @@ class _ScalarFlow:
         """Barycentric weights (rows: points x) of the interpolant in E (Berrut & Trefethen)."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
         if not np.all(np.isfinite(x)):
-            raise _LeftDomain
+            raise LeftDomain
         slack = 1e-12 * abs(self.hi)
         if np.any(x < self.lo - slack) or np.any(x > self.hi + slack):
-            raise _OutOfRange(float(np.min(x)), float(np.max(x)))
+            raise OutOfRange(float(np.min(x)), float(np.max(x)))
         d = x[:, None] - self.nodes[None, :]
         hit = d == 0.0
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -164,9 +156,9 @@ class _ScalarFlow:
         """dE/dz at E = y[0] (shape (1,), as the slow flow's right-hand side)."""
         e = float(y[0])
         if not math.isfinite(e):
-            raise _LeftDomain
+            raise LeftDomain
         if not self.lo - 1e-12 * abs(self.hi) <= e <= self.hi + 1e-12 * abs(self.hi):
-            raise _OutOfRange(e, e)
+            raise OutOfRange(e, e)
         d = e - self.nodes
         hit = np.flatnonzero(d == 0.0)
         if hit.size:
@@ -450,9 +442,9 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                 try:
                     out = fn(zz, yy, 1.0, *pvec)
                 except (ValueError, ZeroDivisionError):
-                    raise _LeftDomain from None
+                    raise LeftDomain from None
                 if not np.all(np.isfinite(out)):
-                    raise _LeftDomain
+                    raise LeftDomain
                 return out
 
             def to_x(x1, zz, key=None):
@@ -467,7 +459,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                     sol = solve_ivp(slow, (z, edge), y, method="DOP853", rtol=rtol,
                                     atol=1e-12, dense_output=True)
                     if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
-                        raise _LeftDomain
+                        raise LeftDomain
                     # the end nodes sit on the jumps, where to_x takes u on the far side of
                     # the rounded jump phase (phi reduced modulo 2 pi): evaluate the rate a
                     # few ulps inside, the one-sided limits of this segment (the shift changes
@@ -480,7 +472,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                     # key the parity of the impact at its start
                     full = abs(edge - z - np.pi) < 1e-9
                     xn = to_x(x1n, zn, round((z + np.pi / 2) / np.pi) % 2 if full else None)
-                except _OutOfRange as out:
+                except OutOfRange as out:
                     # a new interpolant from this segment's start, towards the value that left
                     # the old one and twice as wide; where it cannot reach that value (near
                     # grazing) the flow itself from here on
@@ -491,7 +483,7 @@ def predict(model, s0: float, v0: float, t, order: int = 1, *, t0: float = 0.0,
                     if flow is not None and not flow.lo <= far <= flow.hi:
                         flow = None
                     continue  # the segment again
-                except _LeftDomain:
+                except LeftDomain:
                     left_domain = True  # the slow flow left its domain: NaN from here on
                     break
                 rn = np.asarray(tr.rate(xn, zn), dtype=float).reshape(-1)

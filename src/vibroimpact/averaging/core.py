@@ -6,13 +6,12 @@ from functools import lru_cache
 
 import sympy as sp
 
-from vibroimpact.errors import AveragingError
-
+from ..errors import AveragingError, IntegrationFailed, NotTrigPolynomial
 from ..forms import StandardForm
-from .generic import GenericBackend, IntegrationFailed
+from .generic import GenericBackend
 from .nth_order import GAUGES, average_recursion
 from .numeric import numeric_average, numeric_first_order
-from .piecewise import NotTrigPolynomial, TrigBackend
+from .piecewise import TrigBackend
 from .slow_flow import SlowFlow
 
 __all__ = ["average", "clear_cache", "MAX_ORDER", "check_order", "estimate_seconds",

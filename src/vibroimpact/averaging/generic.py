@@ -11,11 +11,9 @@ from __future__ import annotations
 
 import sympy as sp
 
-__all__ = ["GenericBackend", "IntegrationFailed"]
+from ..errors import IntegrationFailed
 
-
-class IntegrationFailed(Exception):
-    """``sympy.integrate`` left an unevaluated integral."""
+__all__ = ["GenericBackend"]
 
 
 class GenericBackend:

@@ -27,14 +27,12 @@ import sympy as sp
 from sympy import QQ
 from sympy.polys.fields import FracField
 
-__all__ = ["NotTrigPolynomial", "TrigBackend"]
+from ..errors import NotTrigPolynomial
+
+__all__ = ["TrigBackend"]
 
 PI_SYMBOL = sp.Symbol("_vi_pi", positive=True)
 """Placeholder generator for pi inside the fraction field (pi is transcendental, so exact)."""
-
-
-class NotTrigPolynomial(Exception):
-    """An expression is not a trigonometric polynomial in phi with rational coefficients."""
 
 
 # A trigonometric polynomial is a dict {(p, m, s): coeff}: phi**p * cos(m phi) (s = 0) or

@@ -13,7 +13,8 @@ from __future__ import annotations
 import argparse
 
 from .._json import dumps
-from .common import EXIT_OK, UsageError, add_model_arguments
+from ..errors import UsageError
+from .common import EXIT_OK, add_model_arguments
 
 
 def _order(text: str) -> int:

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import UsageError
+
 PROG = "vibroimpact"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
-
-
-class UsageError(Exception):
-    """A bad command line (unknown option, malformed value); exit code 2."""
 
 
 class Parser(argparse.ArgumentParser):

@@ -25,12 +25,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..errors import SweepError
+from ..errors import PoolFailure, SweepError
 from .task import describe
 
 __all__ = ["Executor", "Serial", "Processes", "Dask", "EXECUTORS", "make_executor",
            "check_executor", "is_dask_client", "process_context", "ignore_sigint",
-           "SigintIgnored", "cpu_count", "PoolFailure"]
+           "SigintIgnored", "cpu_count"]
 
 EXECUTORS = ("processes", "serial", "dask")
 
@@ -69,11 +69,6 @@ class Executor(Protocol):
 
     def close(self, cancel: bool = False) -> None:
         """Release the workers the sweep started; with ``cancel``, without waiting for them."""
-
-
-class PoolFailure(Exception):
-    """The process pool broke on submission (a worker or the forkserver died); it has been
-    replaced."""
 
 
 def cpu_count() -> int:

@@ -10,10 +10,9 @@ from collections import defaultdict
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any
 
-from ..errors import SweepError, SweepInterrupted
+from ..errors import PoolFailure, SweepError, SweepInterrupted
 from ..results import Provenance
 from .executors import (
-    PoolFailure,
     Processes,
     Serial,
     SigintIgnored,
