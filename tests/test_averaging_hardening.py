@@ -77,6 +77,6 @@ def test_orders_above_the_maximum_are_refused_unless_asked_for(capsys):
 def test_cli_refuses_a_long_order_in_one_line(capsys):
     from vibroimpact.cli import main
 
-    assert main(["average", "oscillator-stop", "--order", "7"]) == 1
+    assert main(["average", "oscillator-stop", "--order", "7"]) == 2  # bad input
     err = capsys.readouterr().err
     assert "maximum order 6" in err and "--force" in err and err.count("\n") == 1

@@ -62,3 +62,14 @@ def test_reproduce_everything_within_two_minutes(tmp_path):
         assert f"## Fig. {k[3:]}:" in rep
     assert "fitted slope" in rep
     assert len(files) >= 3 * len(keys()) + 1
+
+
+def test_out_that_is_a_file_is_refused_before_any_figure(tmp_path, capsys):
+    from vibroimpact.cli import main
+
+    f = tmp_path / "a-file"
+    f.write_text("")
+    assert main(["reproduce", "fig1", "--out", str(f), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "is a file; give a directory" in err and err.count("\n") == 1
+    assert f.read_text() == ""

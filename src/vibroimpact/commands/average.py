@@ -220,12 +220,15 @@ def _run_forced(m, args) -> int:
 
 def run(args) -> int:
     from ..averaging import average, check_order
-    from ..errors import TransformError
+    from ..errors import AveragingError, TransformError
     from ..model import t_sym
     from ..model_file import resolve_model
     from ..transform import transform
 
-    check_order(args.order, allow_long=args.force)  # before the transformation to that order
+    try:  # before the transformation to that order
+        check_order(args.order, allow_long=args.force)
+    except AveragingError as exc:
+        raise UsageError(f"--order: {exc}") from None
     m = resolve_model(args.model, dict(args.params))
     if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
         return _run_forced(m, args)

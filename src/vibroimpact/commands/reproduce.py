@@ -25,8 +25,15 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    from pathlib import Path
+
+    from ..errors import InputError
     from ..figures import reproduce
 
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {args.out!r} is a file; give a directory (it is created when "
+                         "missing)")
     figs = [*args.figures, *(args.only or [])]
     command = "vibroimpact reproduce " + " ".join([*figs, "--out", args.out])
     res = reproduce(args.out, figs or None, progress=not args.no_progress, command=command)
