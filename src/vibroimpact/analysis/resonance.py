@@ -14,9 +14,9 @@ import sympy as sp
 
 from ..averaging import average
 from ..errors import TransformError
-from ..forms import StandardForm, chi_sym
+from ..forms import StandardForm, chi_sym, psi_sym
 from ..model import ImpactOscillator
-from ..transform.forced import C_sym, S_sym, forced_standard_form, model_key
+from ..transform.forced import C_sym, S_sym, forced_standard_form, model_key, nu_sym
 
 __all__ = ["MAX_INDEX", "Resonance", "first_order", "resonances", "resonances_at", "slow_flow"]
 
@@ -51,18 +51,108 @@ class Resonance:
 
 
 _RES: dict = {}
+_SCAN: dict = {}
 
 
 def _resonance(model, n):
     """The :class:`Resonance` at index n, or None when the averaged forcing vanishes."""
     key = (model_key(model), n)
     if key not in _RES:
-        ff = forced_standard_form(model, n, order=1)
-        E1 = first_order(ff.standard_form)
-        forcing = tuple(_chi_part(e) for e in E1)
-        _RES[key] = (Resonance(n, float(sp.Integer(n) / ff.omega_factor), E1, forcing)
+        scan = _scan(model)
+        if scan is None:  # the general route: the standard form of this n, averaged
+            ff = forced_standard_form(model, n, order=1)
+            E1, c = first_order(ff.standard_form), ff.omega_factor
+            forcing = tuple(_chi_part(e) for e in E1)
+        else:
+            E1, forcing, c = scan(n)
+        _RES[key] = (Resonance(n, float(sp.Integer(n) / c), E1, forcing)
                      if any(f != 0 for f in forcing) else None)
     return _RES[key]
+
+
+def _scan(model):
+    """E_1 as a function of n from the form of n = 1, or None when it does not apply.
+
+    With ``Omega t = psi - chi_1`` (n = 1) and ``Omega t = n psi - chi`` (index n), the exact
+    right-hand sides of index n are those of n = 1 with ``chi_1 = chi - (n - 1) psi``, provided
+    Omega itself does not appear in A', theta' (only through Omega t): then
+    ``f_1 = (A', nu + n theta')`` at first order (see ``slow_phase``).  Averaging splits into
+    the chi-free part, ``E_1(1)`` with the theta' share of E_chi scaled by n, and the chi part:
+    on each piece ``psi in (0, pi), (pi, 2 pi)`` (where ``sgn(sin psi) = +-1``) it is a sum
+    ``c e^{i s chi_1} e^{i m psi}``, whose average after the shift is the exact integral of
+    ``e^{i (m - s (n - 1)) psi}`` over the piece.
+    """
+    key = model_key(model)
+    if key not in _SCAN:
+        _SCAN[key] = _build_scan(model)
+    return _SCAN[key]
+
+
+_PIECES = ((sp.Integer(0), sp.pi, 1), (sp.pi, 2 * sp.pi, -1))
+
+
+def _build_scan(model):
+    ff = forced_standard_form(model, 1, order=1)
+    sf = ff.standard_form
+    if ff.omega in (ff.A_dot.free_symbols | ff.theta_dot.free_symbols) or len(sf.f) != 1:
+        return None
+    fA, fC = sf.f[0]
+    E1A, E1C = first_order(sf)
+    free = (E1A - _chi_part(E1A), E1C - _chi_part(E1C) - nu_sym)  # nu_sym: the detuning term
+    if _chi_part(free[0]) != 0 or sp.expand(fC - _chi_part(fC)).coeff(nu_sym) != 1:
+        return None
+    sin, absin = sp.sign(sp.sin(psi_sym)), sp.Abs(sp.sin(psi_sym))
+    parts = []  # per component: [(a, b, {(s, m): coefficient})] over the pieces
+    for f in (_chi_part(fA), _chi_part(fC)):
+        pieces = []
+        for a, b, sg in _PIECES:
+            e = f.xreplace({sin: sg, absin: sg * sp.sin(psi_sym)})
+            terms = _exponentials(e)
+            if terms is None:
+                return None
+            pieces.append((a, b, terms))
+        parts.append(pieces)
+    c = ff.omega_factor
+
+    def at(n):
+        chi = []
+        for k, pieces in enumerate(parts):
+            total = sp.S.Zero
+            for a, b, terms in pieces:
+                for (s, m), coef in terms.items():
+                    j = m - s * (n - 1)  # psi frequency after chi_1 = chi - (n - 1) psi
+                    integral = (b - a) if j == 0 else (sp.exp(sp.I * j * b)
+                                                       - sp.exp(sp.I * j * a)) / (sp.I * j)
+                    total += coef * integral * (n if k == 1 else 1) * sp.exp(sp.I * s * chi_sym)
+            chi.append(sp.expand(sp.expand(total / (2 * sp.pi)).rewrite(sp.cos), complex=True))
+        E1 = (sp.expand(free[0] + chi[0]), sp.expand(nu_sym + n * free[1] + chi[1]))
+        return E1, tuple(chi), c
+
+    return at
+
+
+def _exponentials(e):
+    """``{(s, m): c}`` with ``e = sum c e^{i s chi} e^{i m psi}`` (c free of psi, chi), or None
+    when e is not a trigonometric polynomial in psi, chi."""
+    out: dict = {}
+    for term in sp.Add.make_args(sp.expand(sp.expand(e).rewrite(sp.exp))):
+        s = m = 0
+        coef = sp.S.One
+        for fac in sp.Mul.make_args(term):
+            base, ex = fac.as_base_exp()
+            if isinstance(base, sp.exp) or base == sp.E:
+                arg = sp.expand((base.args[0] if base != sp.E else 1) * ex / sp.I)
+                ks, km = arg.coeff(chi_sym), arg.coeff(psi_sym)
+                if sp.expand(arg - ks * chi_sym - km * psi_sym) != 0 or not (
+                        ks.is_integer and km.is_integer):
+                    return None
+                s, m = s + int(ks), m + int(km)
+            elif fac.has(psi_sym, chi_sym):
+                return None
+            else:
+                coef *= fac
+        out[(s, m)] = out.get((s, m), sp.S.Zero) + coef
+    return out
 
 
 def _resonances_cached(model, max_index):
