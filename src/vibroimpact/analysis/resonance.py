@@ -97,9 +97,7 @@ def _build_scan(model):
     if ff.omega in (ff.A_dot.free_symbols | ff.theta_dot.free_symbols) or len(sf.f) != 1:
         return None
     fA, fC = sf.f[0]
-    E1A, E1C = first_order(sf)
-    free = (E1A - _chi_part(E1A), E1C - _chi_part(E1C) - nu_sym)  # nu_sym: the detuning term
-    if _chi_part(free[0]) != 0 or sp.expand(fC - _chi_part(fC)).coeff(nu_sym) != 1:
+    if sp.expand(fC - _chi_part(fC)).coeff(nu_sym) != 1:
         return None
     sin, absin = sp.sign(sp.sin(psi_sym)), sp.Abs(sp.sin(psi_sym))
     parts = []  # per component: [(a, b, {(s, m): coefficient})] over the pieces
@@ -114,8 +112,8 @@ def _build_scan(model):
         parts.append(pieces)
     c = ff.omega_factor
 
-    def at(n):
-        chi = []
+    def chi_part(n):
+        out = []
         for k, pieces in enumerate(parts):
             total = sp.S.Zero
             for a, b, terms in pieces:
@@ -123,10 +121,25 @@ def _build_scan(model):
                     j = m - s * (n - 1)  # psi frequency after chi_1 = chi - (n - 1) psi
                     integral = (b - a) if j == 0 else (sp.exp(sp.I * j * b)
                                                        - sp.exp(sp.I * j * a)) / (sp.I * j)
-                    total += coef * integral * (n if k == 1 else 1) * sp.exp(sp.I * s * chi_sym)
-            chi.append(sp.expand(sp.expand(total / (2 * sp.pi)).rewrite(sp.cos), complex=True))
+                    total += coef * integral * sp.exp(sp.I * s * chi_sym)
+            # E_chi holds n theta' (f_chi = nu + n theta')
+            total *= n if k == 1 else 1
+            out.append(sp.expand(sp.expand(total / (2 * sp.pi)).rewrite(sp.cos), complex=True))
+        return tuple(out)
+
+    # the chi-free part of E_1(1): the engine's average minus the chi part (chi-free once the
+    # products of cos chi, sin chi are reduced); theta' scaled by n in E_chi
+    E1A, E1C = first_order(sf)
+    chi1 = chi_part(1)
+    free = tuple(sp.expand(sp.expand_trig(e - x)) for e, x in zip((E1A, E1C - nu_sym), chi1,
+                                                                  strict=True))
+    if any(f.has(chi_sym, psi_sym) for f in free):
+        return None
+
+    def at(n):
+        chi = chi_part(n)
         E1 = (sp.expand(free[0] + chi[0]), sp.expand(nu_sym + n * free[1] + chi[1]))
-        return E1, tuple(chi), c
+        return E1, chi, c
 
     return at
 
