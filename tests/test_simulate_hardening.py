@@ -44,7 +44,7 @@ LIMITED = textwrap.dedent("""
 """)
 
 
-@pytest.mark.parametrize("method", ["stitch", "dopri5", "dop853"])
+@pytest.mark.parametrize("method", ["stitch", "dopri5", "dop853", "scipy"])
 def test_max_records_cuts_the_run_and_keeps_its_numbers(method):
     # no decay (beta = 0, R = 1): impacts for ever, so a long horizon means unbounded records
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
@@ -89,6 +89,41 @@ def test_max_records_bounds_the_memory_of_dopri5_on_a_long_horizon():
     assert p.returncode == 0, p.stderr
     status, n = p.stdout.split()
     assert status == "max_records" and int(n) <= 200_000
+
+
+def test_max_records_bounds_the_memory_of_scipy_on_an_unbounded_horizon():
+    # the scipy backend keeps every step: unbounded, t_end = 1e300 grows until the memory is gone
+    code = LIMITED.format(extra=1 << 29) + textwrap.dedent("""
+        m = vi.model("oscillator-stop", beta=0.0, R=1.0)
+        tr = vi.simulate(m, 0.5, 0.5, 1e300, method="scipy", rtol=1e-6, max_records=100_000)
+        print(tr.status, tr.t.shape[0], tr.message)
+    """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=_env(), timeout=600)
+    assert p.returncode == 0, p.stderr
+    status, n, message = p.stdout.split(maxsplit=2)
+    assert status == "max_records" and 99_990 <= int(n) <= 100_000
+    assert message.startswith("stopped after max_records = 100000 records at t = ")
+
+
+def test_max_impacts_is_the_same_bound_in_every_backend():
+    # the same status, count and message; impact times of the exact stitching to the
+    # tolerance of each integrator (stitch and scipy end at the last impact, the Runge-Kutta
+    # kernels at their last step end before the next one)
+    m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
+    runs = {method: vi.simulate(m, 0.5, 0.5, 1e6, method=method, max_impacts=7, rtol=1e-10)
+            for method in ("stitch", "dopri5", "dop853", "scipy")}
+    for method, tr in runs.items():
+        assert tr.status == "max_impacts", method
+        assert len(tr.impacts) == 7 and tr.impacts.t[-1] <= tr.t[-1] < tr.impacts.t[-1] + 3.2
+        assert tr.message == f"stopped after max_impacts = 7 impacts at t = {tr.t[-1]:.6g}"
+        assert np.allclose(tr.impacts.t, runs["stitch"].impacts.t, rtol=0, atol=1e-6), method
+
+
+def test_bad_scipy_method():
+    with pytest.raises(SimulationError, match="scipy_method = 'Euler' is not one of RK45"):
+        vi.simulate(vi.model("oscillator-stop"), 0.5, 0.5, 10.0, method="scipy",
+                    scipy_method="Euler")
 
 
 @pytest.mark.parametrize("bad", [0, -1, 2.5, "many", 15])

@@ -73,9 +73,7 @@ class ScipyBackend(Backend):
     def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
         from .reference import simulate_scipy
 
-        return simulate_scipy(pb.model, pb.s0, pb.v0, pb.t0, pb.t_end, rtol=pb.rtol,
-                              atol=pb.atol, method=pb.scipy_method,
-                              max_impacts=pb.max_impacts, provenance=provenance)
+        return simulate_scipy(pb, provenance, describe)
 
 
 class KernelBackend(Backend):

@@ -1,19 +1,31 @@
-"""A scipy ``solve_ivp`` backend: terminal events, restart after each impact (cross-checks only).
+"""A scipy backend: terminal events, restart after each impact (cross-checks only).
 
-This is the textbook event-driven scheme (as MATLAB's ode23 with events in the paper, Sec. 4.1).
-It inherits solve_ivp's event detection, which looks for sign changes at step ends only, so it
-can miss a near-grazing impact inside a step; vibroimpact's own kernels do not.
+This is the textbook event-driven scheme (as MATLAB's ode23 with events in the paper, Sec. 4.1),
+stepped with scipy's own solvers (``scipy.integrate.RK45``, ``DOP853``, ...) and located as
+``solve_ivp`` locates terminal events: a sign change of the event function at a step end, then
+``brentq`` on the step's dense output. So it can miss a near-grazing impact inside a step;
+vibroimpact's own kernels do not. The loop is ``solve_ivp``'s, written out so that the records
+are counted and bounded by ``max_records`` as in the compiled backends.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
+import scipy.integrate
+from scipy.optimize import brentq
 
-from ..results import Provenance
+from ..errors import SimulationError
 from ._interp import Hermite
 from .methods import Status
 from .trajectory import Impacts, Trajectory
+
+#: the ``scipy_method`` values: scipy's explicit and implicit OdeSolver classes
+SCIPY_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+#: bytes per record kept: t, s, v, a and the rest flag
+REC_BYTES = 5 * 8
+
+EPS = float(np.finfo(float).eps)
 
 
 def _numeric_rhs(model):
@@ -26,10 +38,25 @@ def _numeric_rhs(model):
     return sp.lambdify((t_sym, s_sym, v_sym), F, modules="math")
 
 
-def simulate_scipy(model, s0, v0, t0, t_end, *, rtol: float, atol: float,
-                   provenance: Provenance, method: str = "RK45",
-                   max_impacts: int | None = None) -> Trajectory:
-    """Event-driven simulation with ``scipy.integrate.solve_ivp`` (see module docstring)."""
+def simulate_scipy(pb, provenance, describe) -> Trajectory:
+    """Event-driven simulation of the problem ``pb`` with scipy's ``pb.scipy_method``.
+
+    Parameters
+    ----------
+    pb : vibroimpact.simulate._backends.Problem
+        The validated request (model, initial state, horizon, tolerances, ``max_impacts``,
+        ``max_records``).
+    provenance : Provenance
+    describe : callable
+        The backends' message of a status, ``describe(status, rec, impacts, model, pb,
+        bytes_per_record) -> (message, sticking)``: the same text for the same outcome (passed
+        in, as the backends module imports this one).
+    """
+    model, method = pb.model, pb.scipy_method
+    if method not in SCIPY_METHODS:
+        raise SimulationError(f"scipy_method = {method!r} is not one of "
+                              f"{', '.join(SCIPY_METHODS)}")
+    solver_class = getattr(scipy.integrate, method)
     F = _numeric_rhs(model)
     pos = [model.stop_position(i) for i in range(len(model.stops))]
     sign = [st.sign for st in model.stops]
@@ -39,63 +66,93 @@ def simulate_scipy(model, s0, v0, t0, t_end, *, rtol: float, atol: float,
     def fun(t, y):
         return (y[1], F(t, y[0], y[1]))
 
-    events = []
-    for i in range(len(pos)):
-        def ev(t, y, i=i):
-            return sign[i] * (y[0] - pos[i])
-        ev.terminal = True
-        ev.direction = -1
-        events.append(ev)
-    if vlim < np.inf:
-        def slip(t, y):
-            return y[1] - vlim
-        slip.terminal = True
-        slip.direction = 1
-        events.append(slip)
-    ts, ss, vs, imps = [], [], [], []
-    t, y = t0, np.array([s0, v0])
+    # event values g (terminal, crossing direction): a stop reached moving into it (g falls
+    # through 0), then the slip limit (g = s' - v_limit rises through 0)
+    def events(y):
+        g = [sign[i] * (y[0] - pos[i]) for i in range(len(pos))]
+        return g + [y[1] - vlim] if vlim < np.inf else g
+
+    direction = np.array([-1.0] * len(pos) + ([1.0] if vlim < np.inf else []))
+
+    max_rec, max_imp = pb.max_records, pb.max_impacts
+    rec = np.empty((3, min(4096, max_rec)))  # t, s, v per record (a is added at the end)
+    n = 0
+
+    def put(t, y):
+        nonlocal rec, n
+        if n == rec.shape[1]:
+            grown = np.empty((3, min(2 * n, max_rec)))
+            grown[:, :n] = rec
+            rec = grown
+        rec[:, n] = (t, y[0], y[1])
+        n += 1
+
+    t, y, t_end = pb.t0, np.array([pb.s0, pb.v0]), pb.t_end
+    put(t, y)
+    imps = []
     nfev = nsteps = 0
     status, message = Status.DONE, ""
-    while t < t_end:
-        sol = solve_ivp(fun, (t, t_end), y, method=method, rtol=rtol, atol=atol, events=events)
-        nfev += sol.nfev
-        nsteps += max(len(sol.t) - 1, 0)
-        ts.append(sol.t)
-        ss.append(sol.y[0])
-        vs.append(sol.y[1])
-        if sol.status != 1:
-            if sol.status < 0:
-                status, message = Status.FAILED, sol.message
+    while status == Status.DONE and t < t_end:
+        solver = solver_class(fun, t, y, t_end, rtol=pb.rtol, atol=pb.atol)
+        g = np.array(events(y))
+        active = np.empty(0, dtype=int)
+        while True:
+            if n >= max_rec:
+                status = Status.MAX_RECORDS
+                break
+            step_message = solver.step()
+            nsteps += 1
+            if solver.status == "failed":
+                status, message = Status.FAILED, f"scipy {method}: {step_message}"
+                break
+            t_old, t, y = solver.t_old, solver.t, solver.y
+            g_new = np.array(events(y))
+            # solve_ivp's find_active_events: a crossing in the event's direction
+            up, down = (g <= 0) & (g_new >= 0), (g >= 0) & (g_new <= 0)
+            active = np.flatnonzero((up & (direction > 0)) | (down & (direction < 0)))
+            if active.size:
+                sol = solver.dense_output()
+                roots = [brentq(lambda tt, k=k, sol=sol: events(sol(tt))[k], t_old, t,
+                                xtol=4 * EPS, rtol=4 * EPS) for k in active]
+                j = int(np.argmin(roots))
+                k, te = int(active[j]), roots[j]
+                ye = sol(te)
+                break
+            g = g_new
+            put(t, y)
+            if solver.status == "finished":
+                break
+        nfev += solver.nfev
+        if status != Status.DONE or not active.size:
             break
-        hit = [k for k, te in enumerate(sol.t_events) if len(te)]
-        k = hit[0]
-        te, ye = sol.t_events[k][0], sol.y_events[k][0]
         if k == len(pos):
+            put(te, ye)
+            t = te
             status = Status.SLIP_LIMIT
-            message = f"s' reached v_limit = {vlim:g} at t = {te:.10g}"
             break
+        if n + 2 > max_rec:
+            status = Status.MAX_RECORDS
+            break
+        # the impact: both sides recorded at te, the mass restarted from the stop
         vp = -R[k] * ye[1]
         imps.append((te, ye[1], vp, k))
-        ts.append(np.array([te]))
-        ss.append(np.array([pos[k]]))
-        vs.append(np.array([vp]))
+        put(te, ye)
         t, y = te, np.array([pos[k], vp])
-        if max_impacts is not None and len(imps) >= max_impacts:
+        put(t, y)
+        if max_imp is not None and len(imps) >= max_imp:
             status = Status.MAX_IMPACTS
-            message = f"stopped after max_impacts = {len(imps)} impacts at t = {te:.6g}"
-            break
-        if abs(vp) < 1e-12:
+        elif abs(vp) < 1e-12:
             status = Status.STICKING
             message = f"impact velocity vanished at t = {te:.10g} (no chatter handling in scipy)"
-            break
-    t_arr, s_arr, v_arr = np.concatenate(ts), np.concatenate(ss), np.concatenate(vs)
+    t_arr, s_arr, v_arr = rec[:, :n]
     a_arr = np.array([F(a, b, c) for a, b, c in zip(t_arr, s_arr, v_arr, strict=True)])
     imp = np.array(imps, dtype=float).reshape(-1, 4)
     impacts = Impacts(imp[:, 0], imp[:, 1], imp[:, 2], imp[:, 3].astype(int))
-    if not message:
-        message = f"reached t_end = {t_end:g} with {len(impacts)} impacts (scipy {method})"
     rest = np.zeros_like(t_arr)
+    if not message:
+        full = np.array([t_arr, s_arr, v_arr, a_arr, rest])
+        message = describe(status, full, impacts, model, pb, REC_BYTES)[0]
     return Trajectory(t_arr, s_arr, v_arr, a_arr, impacts, status.label, message, f"scipy-{method}",
                       {"steps": nsteps, "rejected": 0, "rhs_evaluations": nfev,
-                       "impacts": len(impacts), "records": len(t_arr)},
+                       "impacts": len(impacts), "records": n},
                       provenance, [], Hermite(t_arr, s_arr, v_arr, a_arr, rest))
