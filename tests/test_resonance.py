@@ -17,7 +17,7 @@ import sympy as sp
 from scipy.integrate import quad
 
 import vibroimpact as vi
-from vibroimpact.analysis.resonance import first_order, resonances, resonances_at
+from vibroimpact.analysis.resonance import MAX_SCAN_INDEX, first_order, resonances, resonances_at
 from vibroimpact.forms import A_sym, chi_sym
 from vibroimpact.model import ImpactOscillator, Parameter, Stop, s_sym, t_sym, v_sym
 from vibroimpact.transform.forced import forced_standard_form
@@ -121,7 +121,8 @@ def test_other_forcings_agree_with_the_engine(case):
     assert by_n  # some n resonate
 
 
-@pytest.mark.parametrize("bad", [0, -1, 2.5, True, "8"])
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True, "8", MAX_SCAN_INDEX + 1, 10**9])
 def test_bad_max_index(stop, bad):
-    with pytest.raises(vi.TransformError, match="max_index must be an integer >= 1"):
+    # a documented bound: 10**9 indices would run for days
+    with pytest.raises(vi.TransformError, match=r"max_index must be an integer in \[1, 256\]"):
         resonances(stop, max_index=bad)

@@ -2,8 +2,9 @@
 
 The standard form in (A, chi) comes from :func:`vibroimpact.transform.forced.forced_standard_form`
 (the chain unfold -> van der Pol -> slow phase); Omega ~ n is a resonance when the slow phase chi
-survives in E_1 (the averaged forcing is nonzero).  Every order is the exact structured average
-of that form (chi enters through cos chi, sin chi only).
+survives in E_1 (the averaged forcing is nonzero).  The scan over n averages one form, that of
+n = 1, and shifts its chi part to each n (exact integrals, see ``_scan``).  Every order is the
+exact structured average of the form of n (chi enters through cos chi, sin chi only).
 """
 
 from __future__ import annotations
@@ -18,10 +19,13 @@ from ..forms import StandardForm, chi_sym, psi_sym
 from ..model import ImpactOscillator
 from ..transform.forced import C_sym, S_sym, forced_standard_form, model_key, nu_sym
 
-__all__ = ["MAX_INDEX", "Resonance", "first_order", "resonances", "resonances_at", "slow_flow"]
+__all__ = ["MAX_INDEX", "MAX_SCAN_INDEX", "Resonance", "first_order", "resonances",
+           "resonances_at", "slow_flow"]
 
 #: the highest resonance index accepted anywhere (``average --n``, the response of a forced model)
 MAX_INDEX = 12
+#: the highest ``max_index`` of :func:`resonances` (about 10 ms per index)
+MAX_SCAN_INDEX = 256
 
 _FIRST: dict = {}
 _SLOW: dict = {}
@@ -76,9 +80,10 @@ def _scan(model):
     With ``Omega t = psi - chi_1`` (n = 1) and ``Omega t = n psi - chi`` (index n), the exact
     right-hand sides of index n are those of n = 1 with ``chi_1 = chi - (n - 1) psi``, provided
     Omega itself does not appear in A', theta' (only through Omega t): then
-    ``f_1 = (A', nu + n theta')`` at first order (see ``slow_phase``).  Averaging splits into
-    the chi-free part, ``E_1(1)`` with the theta' share of E_chi scaled by n, and the chi part:
-    on each piece ``psi in (0, pi), (pi, 2 pi)`` (where ``sgn(sin psi) = +-1``) it is a sum
+    ``f_1 = (A', nu + n theta')`` at first order
+    (:func:`vibroimpact.transform.forced.slow_phase`).  Averaging splits into the chi-free
+    part, ``E_1(1)`` with the theta' share of E_chi scaled by n, and the chi part: on each
+    piece ``psi in (0, pi), (pi, 2 pi)`` (where ``sgn(sin psi) = +-1``) it is a sum
     ``c e^{i s chi_1} e^{i m psi}``, whose average after the shift is the exact integral of
     ``e^{i (m - s (n - 1)) psi}`` over the piece.
     """
@@ -99,12 +104,12 @@ def _build_scan(model):
     fA, fC = sf.f[0]
     if sp.expand(fC - _chi_part(fC)).coeff(nu_sym) != 1:
         return None
-    sin, absin = sp.sign(sp.sin(psi_sym)), sp.Abs(sp.sin(psi_sym))
+    sgn, absin = sp.sign(sp.sin(psi_sym)), sp.Abs(sp.sin(psi_sym))
     parts = []  # per component: [(a, b, {(s, m): coefficient})] over the pieces
     for f in (_chi_part(fA), _chi_part(fC)):
         pieces = []
         for a, b, sg in _PIECES:
-            e = f.xreplace({sin: sg, absin: sg * sp.sin(psi_sym)})
+            e = f.xreplace({sgn: sg, absin: sg * sp.sin(psi_sym)})
             terms = _exponentials(e)
             if terms is None:
                 return None
@@ -188,13 +193,22 @@ def _chi_part(e):
 def resonances(model: ImpactOscillator, *, max_index: int = 8) -> tuple[Resonance, ...]:
     """All first-order resonances ``n <= max_index`` of a forced one-stop model.
 
-    For each n the standard form is averaged; n is resonant when the slow phase chi survives
-    in E_1 (the averaged forcing is nonzero).  For ``forced-stop`` this finds n = 2, 4, 6, ...:
-    the unfolding multiplies the forcing by sgn z, and ``sgn(sin psi) cos psi`` has only even
-    harmonics.
+    n is resonant when the slow phase chi survives in E_1 (the averaged forcing is nonzero);
+    ``Resonance.E1`` equals the first-order average of ``forced_standard_form(model, n)``.  For
+    ``forced-stop`` this finds n = 2, 4, 6, ...: the unfolding multiplies the forcing by sgn z,
+    and ``sgn(sin psi) cos psi`` has only even harmonics.  Cached per model structure
+    (equation, stops, parameter declarations), not per parameter value.
+
+    Parameters
+    ----------
+    max_index : int
+        Highest index scanned, 1 <= max_index <= :data:`MAX_SCAN_INDEX` (``MAX_INDEX`` is the
+        limit of the command line and of the response).
     """
-    if isinstance(max_index, bool) or not isinstance(max_index, int) or max_index < 1:
-        raise TransformError(f"max_index must be an integer >= 1, got {max_index!r}")
+    if (isinstance(max_index, bool) or not isinstance(max_index, int)
+            or not 1 <= max_index <= MAX_SCAN_INDEX):
+        raise TransformError(f"max_index must be an integer in [1, {MAX_SCAN_INDEX}], got "
+                             f"{max_index!r}")
     return _resonances_cached(model, max_index)
 
 
