@@ -24,8 +24,15 @@ stationary points at the model's Omega (:func:`stationary_points`) are classifie
 their continuation in Omega.
 
 The amplitude that a simulation can measure is the one at the impacts, A(psi = j pi-) =
-|s'-| (z = 0 there): :attr:`StationarySolution.impact_speed` is x1 + eps x2(x1, j pi-) at second
-order and x1 at first order.
+|s'-| (z = 0 there): :attr:`StationarySolution.impact_speed` is x1 at first order; at second
+order, with x1 = A11 + eps A12 + O(eps^2), the O(eps^2)-consistent value
+A11 + eps A12 + eps x2(A11, j pi-) (``observables="consistent"``, the default: the near-identity
+term at the first-order amplitude) or x1 + eps x2(x1, j pi-) (``observables="at_amplitude"``); the
+two differ at O(eps^2) (see docs/reproduction.md for which is nearer the simulation).
+
+At second order the first-order roots are those of ``stationary(model, 1)`` (E1 is the same
+function at both orders), and the root of E1 + eps E2 is bracketed around the perturbative
+estimate (an expanding bracket, then Brent's method), the grid scan being the fallback.
 """
 
 from __future__ import annotations
@@ -97,7 +104,9 @@ class StationarySolution(Result):
         impact per period of psi, Eq. 42; 2 pi/omega for the two-stop form, Eq. 57).
     impact_speed : float
         |s'-| at the impacts predicted for this solution (van der Pol: A(j pi-); energy:
-        (2 Delta / pi) sqrt(2 (E - V(pi/2)))).
+        (2 Delta / pi) sqrt(2 (E - V(pi/2)))); at order 2 with the near-identity term x2 at
+        the first-order amplitude (``observables="consistent"``) or at x
+        (``observables="at_amplitude"``).
     valid : bool
     conditions : tuple of str
         Validity conditions that fail or are marginal.
@@ -205,6 +214,34 @@ def _roots_1d(fun, lo, hi, n=400, logscale=True):
     return out
 
 
+def _root_near(fun, x0, a_ref, lo, hi):
+    """The root of ``fun`` nearest ``a_ref`` found by expanding a bracket around ``x0`` in
+    [lo, hi] (Brent's method once the sign changes), or None when no sign change is found.
+
+    The half-width starts at 1% of |x0 - a_ref| (the second-order root is O(eps^2) from the
+    perturbative estimate x0, which is O(eps) from the first-order root a_ref) and grows by 4
+    until it reaches both ends of [lo, hi]."""
+    from scipy.optimize import brentq
+
+    f0 = fun(x0)
+    if not np.isfinite(f0):
+        return None
+    if f0 == 0:
+        return float(x0)
+    h = 0.01 * abs(x0 - a_ref) + 1e-9 * abs(x0)
+    while True:
+        a, b = max(lo, x0 - h), min(hi, x0 + h)
+        fa, fb = fun(a), fun(b)
+        found = [(a, x0) for fx in (fa,) if np.isfinite(fx) and fx * f0 <= 0]
+        found += [(x0, b) for fx in (fb,) if np.isfinite(fx) and fx * f0 <= 0]
+        if found:
+            roots = [float(brentq(fun, u, v, xtol=1e-14, rtol=1e-13)) for u, v in found]
+            return min(roots, key=lambda r: abs(r - a_ref))
+        if a <= lo and b >= hi:
+            return None
+        h *= 4.0
+
+
 def _check_order(order) -> None:
     if isinstance(order, bool) or order not in (1, 2):
         raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
@@ -250,6 +287,7 @@ def _trivial_note(model, lam: float) -> str:
 
 
 def stationary(model, order: int | None = None, *, second_order: str = "perturbative",
+               observables: str = "consistent",
                domain: tuple[float, float] | None = None, params=None,
                transformation=None, n: int | None = None) -> Stationary:
     """Every stationary solution of the model's slow flow of ``order`` on the valid domain.
@@ -266,6 +304,11 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         Default 1 for a model, the slow flow's order for a slow flow.
     second_order : {"perturbative", "root"}
         How the second-order amplitude is formed (Eq. 81-84 or the root of E1 + eps E2).
+    observables : {"consistent", "at_amplitude"}
+        Second order: where the near-identity term x2 of the impact speed is evaluated, at the
+        first-order amplitude A11 (the O(eps^2)-consistent expansion
+        A11 + eps A12 + eps x2(A11, j pi-)) or at the second-order amplitude x
+        (x + eps x2(x, j pi-)).
     domain : (low, high), optional
         Search interval of the amplitude (van der Pol: default (1e-3, 50); energy: (V(pi/2), the
         slip limit of Eq. 49).
@@ -339,6 +382,10 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     if second_order not in ("perturbative", "root"):
         raise VibroImpactError("second_order must be 'perturbative' or 'root', "
                                f"got {second_order!r}")
+    if observables not in ("consistent", "at_amplitude"):
+        raise VibroImpactError("observables must be 'consistent' (x2 at the first-order "
+                               "amplitude) or 'at_amplitude' (x2 at the second-order "
+                               f"amplitude), got {observables!r}")
     if domain is not None:
         domain = _check_domain(domain)
     if not isinstance(model, SlowFlow):
@@ -409,24 +456,39 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         lo, hi = domain or (vmax * (1 + 1e-9), top)
     phi_imp = float(sl.standard_form.jump_phase) + np.pi - 1e-9  # just before an impact
 
-    def impact_speed(xs1):
+    def impact_speed(xs1, a11):
         if tr is None:
             return math.nan
         xx = xs1.reshape(n, 1)
         if order == 2 and sl.u:
-            xx = sl.to_x(xx, np.array([phi_imp]), params=params)
+            if observables == "consistent":
+                # A11 + eps A12 + eps x2(A11): x2 at the first-order amplitude, the rest of
+                # x1 - A11 (= eps A12 + O(eps^2)) added outside the near-identity term
+                base = xx.copy()
+                base[ia, 0] = a11
+                xx = sl.to_x(base, np.array([phi_imp]), params=params)
+                xx[ia, 0] += xs1[ia] - a11
+            else:
+                xx = sl.to_x(xx, np.array([phi_imp]), params=params)
         _, _, v = tr.to_original(xx, np.array([phi_imp]))
         return abs(float(np.ravel(v)[0]))
 
     sols = []
-    probe = np.geomspace(lo, hi, 25)
-    if all(abs(E1(a)) <= 1e-14 * max(1.0, a) for a in probe):
-        raise VibroImpactError(
-            "the first-order amplitude equation vanishes identically (E1 = 0: no dissipation "
-            "and no energy input to first order, e.g. beta = 0 and R = 1), so every amplitude is "
-            "stationary: there is no isolated stationary solution to report; give the model "
-            "some damping or restitution loss")
-    first_roots = _roots_1d(E1, lo, hi)
+    if order == 2 and not isinstance(model, SlowFlow):
+        # E1 is the same function at both orders: the first-order roots are those of
+        # stationary(model, 1), whose E1 is a cheaper quadrature than the order-2 flow's (which
+        # also carries E2) and is cached
+        first = stationary(oscillator, 1, domain=(lo, hi))
+        first_roots = [s.x_first[str(xs[ia])] for s in first.nontrivial]
+    else:
+        probe = np.geomspace(lo, hi, 25)
+        if all(abs(E1(a)) <= 1e-14 * max(1.0, a) for a in probe):
+            raise VibroImpactError(
+                "the first-order amplitude equation vanishes identically (E1 = 0: no "
+                "dissipation and no energy input to first order, e.g. beta = 0 and R = 1), so "
+                "every amplitude is stationary: there is no isolated stationary solution to "
+                "report; give the model some damping or restitution loss")
+        first_roots = _roots_1d(E1, lo, hi)
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
         a0 = 1e-9
@@ -447,7 +509,12 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             e2 = Ek[1](a11, *pv)
             # Eq. (84); a double root of E1 (d1 = 0) has no perturbative correction
             x_pert = {name: a11 - e2 / d1} if d1 != 0.0 else None
-            rr = _roots_1d(Etot, max(lo, 0.5 * a11), min(hi, 2 * a11), n=200)
+            # the root of E1 + eps E2 nearest A11 in [A11/2, 2 A11]: bracketed around the
+            # perturbative estimate (O(eps^2) from it), the grid scan when no sign change is found
+            w_lo, w_hi = max(lo, 0.5 * a11), min(hi, 2 * a11)
+            x0 = x_pert[name] if x_pert is not None and w_lo < x_pert[name] < w_hi else a11
+            r = _root_near(Etot, x0, a11, w_lo, w_hi)
+            rr = [r] if r is not None else _roots_1d(Etot, w_lo, w_hi, n=200)
             if rr:
                 x_root = {name: min(rr, key=lambda r: abs(r - a11))}
             if second_order == "perturbative" and x_pert is not None or x_root is None:
@@ -476,7 +543,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             T = quad(rate, z0, z0 + np.pi, limit=200)[0] \
                 + quad(rate, z0 + np.pi, z0 + 2 * np.pi, limit=200)[0]
             omega = 2 * np.pi / T
-        imp = impact_speed(x)
+        imp = impact_speed(x, a11)
         conds = list(tr.validity(x.reshape(n, 1))) if tr is not None else []
         conds += not_small  # a warning: the solution exists, its error bound does not hold
         valid = not any("fails" in c or "no impacts" in c for c in conds)
@@ -490,7 +557,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         status, msgs = "none", ["no nontrivial stationary solution on the domain "
                                 f"[{lo:.3g}, {hi:.3g}]", *not_small]
     prov = Provenance.of(oscillator, method="averaging", order=order,
-                         options={"second_order": second_order, "domain": [lo, hi]},
+                         options={"second_order": second_order, "observables": observables,
+                                  "domain": [lo, hi]},
                          parameters=dict(values))
     sols = [replace(s, provenance=prov, status=_solution_status(s),
                     message="; ".join(s.conditions) or "ok") for s in sols]
