@@ -30,9 +30,10 @@ A11 + eps A12 + eps x2(A11, j pi-) (``observables="consistent"``, the default: t
 term at the first-order amplitude) or x1 + eps x2(x1, j pi-) (``observables="at_amplitude"``); the
 two differ at O(eps^2) (see docs/reproduction.md for which is nearer the simulation).
 
-At second order the first-order roots are those of ``stationary(model, 1)`` (E1 is the same
-function at both orders), and the root of E1 + eps E2 is bracketed around the perturbative
-estimate (an expanding bracket, then Brent's method), the grid scan being the fallback.
+At second order the first-order roots are searched with the first-order slow flow (E1 is the
+same function at both orders, and its quadrature is the cheaper one), and the root of
+E1 + eps E2 is bracketed around the perturbative estimate (an expanding bracket, then Brent's
+method), the grid scan being the fallback.
 """
 
 from __future__ import annotations
@@ -474,21 +475,29 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         return abs(float(np.ravel(v)[0]))
 
     sols = []
+    E1_first = E1
     if order == 2 and not isinstance(model, SlowFlow):
-        # E1 is the same function at both orders: the first-order roots are those of
-        # stationary(model, 1), whose E1 is a cheaper quadrature than the order-2 flow's (which
-        # also carries E2) and is cached
-        first = stationary(oscillator, 1, domain=(lo, hi))
-        first_roots = [s.x_first[str(xs[ia])] for s in first.nontrivial]
-    else:
-        probe = np.geomspace(lo, hi, 25)
-        if all(abs(E1(a)) <= 1e-14 * max(1.0, a) for a in probe):
-            raise VibroImpactError(
-                "the first-order amplitude equation vanishes identically (E1 = 0: no "
-                "dissipation and no energy input to first order, e.g. beta = 0 and R = 1), so "
-                "every amplitude is stationary: there is no isolated stationary solution to "
-                "report; give the model some damping or restitution loss")
-        first_roots = _roots_1d(E1, lo, hi)
+        # E1 is the same function at both orders: its roots are searched with the first-order
+        # slow flow (cached), whose E1 is a cheaper quadrature than the order-2 flow's (which
+        # also carries E2)
+        sl1 = average(transformed(model, 1).standard_form, 1)
+        key1 = ("stationary E1", ia, tuple(phase))
+        if key1 not in sl1._cache:
+            zero = {sl1.x[i]: 0 for i in phase}
+            sl1._cache[key1] = sp.lambdify((sl1.x[ia], *sl1.parameters),
+                                           sl1.E[0][ia].xreplace(zero), "math")
+        pv1 = [float(values[q.name]) for q in sl1.parameters]
+
+        def E1_first(a, _f=sl1._cache[key1]):
+            return _f(a, *pv1)
+    probe = np.geomspace(lo, hi, 25)
+    if all(abs(E1_first(a)) <= 1e-14 * max(1.0, a) for a in probe):
+        raise VibroImpactError(
+            "the first-order amplitude equation vanishes identically (E1 = 0: no dissipation "
+            "and no energy input to first order, e.g. beta = 0 and R = 1), so every amplitude is "
+            "stationary: there is no isolated stationary solution to report; give the model "
+            "some damping or restitution loss")
+    first_roots = _roots_1d(E1_first, lo, hi)
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
         a0 = 1e-9
