@@ -110,3 +110,16 @@ def test_second_order_roots_match_an_independent_scan(name, values):
         nearest = min(r2, key=lambda r: abs(r - a11))
         assert sol.x_root[key] == pytest.approx(nearest, rel=1e-10)
         assert sol.x[key] == sol.x_root[key]
+
+
+def test_the_bracket_finds_the_near_root_and_leaves_an_even_pair_to_the_grid():
+    from vibroimpact.analysis.stationary import _root_near, _roots_1d
+
+    # a simple root 1.02 near the estimate 1.0 (first-order root 0.9), another far at 3
+    assert _root_near(lambda x: (x - 1.02) * (x - 3.0), 1.0, 0.9, 0.45, 1.8) == \
+        pytest.approx(1.02, rel=1e-13)
+    # an even pair 1.4, 1.6 with no sign change at the window's ends: no bracket (None), and
+    # the grid scan (the fallback in stationary()) finds both
+    pair = lambda x: (x - 1.5) ** 2 - 0.01  # noqa: E731
+    assert _root_near(pair, 1.0, 1.0, 0.5, 2.0) is None
+    assert _roots_1d(pair, 0.5, 2.0, n=200) == pytest.approx([1.4, 1.6], rel=1e-12)
