@@ -87,8 +87,8 @@ def fig9(progress=None) -> FigureResult:
     return FigureResult(
         "fig9", data, rows, dict(FIG9),
         ["compared amplitude: the impact speed |v−| of the simulation (mean of the last 100 "
-         "impacts) = A at ψ = jπ−; predicted by A1∞ (first order) and A1∞ + ε x2(A1∞, jπ−) "
-         "(second order, zero-mean gauge)",
+         "impacts) = A at ψ = jπ−; predicted by A1∞ (first order) and A11∞ + εA12∞ + "
+         "ε x2(A11∞, jπ−) (second order, x2 at the first-order amplitude, zero-mean gauge)",
          "β̂ = h1/2 + (1−R)/π = {:.4f} (paper: −0.0068), A11∞ = {:.4f} (paper: 0.60)".format(
              FIG9["h1"] / 2 + (1 - FIG9["R"]) / math.pi, n1.x["A"]),
          "second-order amplitude: A11∞ + εA12∞, Eq. (81)/(84), with the corrected E2 (errata "
@@ -131,7 +131,8 @@ _AMPLITUDE_CONVENTIONS = [
     "one period of the predicted stationary s(t) (first order: A11∞, since s1 = Δ − A1|sin ψ|; "
     "second order: max of Δ − A|sin ψ| with A = A1∞ + εx2(A1∞, ψ)); (ii) the impact speed |v−| "
     "(mean over the last 100 impacts) = A(ψ = jπ−), against A1∞ (first order) and "
-    "A1∞ + εx2(A1∞, jπ−) (second order, zero-mean gauge)",
+    "A11∞ + εA12∞ + εx2(A11∞, jπ−) (second order, x2 at the first-order amplitude, zero-mean "
+    "gauge)",
     "the paper does not say which amplitude it measured; its Fig. 10 ('a clear increase with "
     "Δ') and Fig. 12 (first-order error ~ Δ) match (i), the peak distance",
     "second-order amplitude A11∞ + εA12∞ (Eq. 81, 84, perturbative) with the corrected E2 "
@@ -222,8 +223,8 @@ def fig12(progress=None) -> FigureResult:
         f"(slope {k['v1']:.2f}): "
         f"it is the (h, 1 − R) part of A12∞ ε (at Δ = 0 the second-order correction is "
         f"{floor_v:.4f}, the first-order error {v1[0]:.4f} at Δ = {d[0]:g}), not a Δ effect; "
-        f"the second-order error grows like Δ^{k['v2_big']:.2f} for Δ ≥ 0.05 and changes sign "
-        "near Δ = 0.02",
+        f"the second-order error is fitted as Δ^{k['v2_big']:.2f} for Δ ≥ 0.05, a slope inflated "
+        "by its changes of sign near Δ = 0.005 and Δ = 0.06",
     ]
     status, msg = _settled(df.sim_status.tolist(), "the Δ sweep")
     return FigureResult(
