@@ -95,3 +95,19 @@ def test_no_private_name_crosses_modules():
             bad.append(f"{path.relative_to(SRC)}:{node.lineno} imports the private module "
                        f"{'.'.join(target)}")
     assert not bad, "private names across modules:\n" + "\n".join(bad)
+
+
+def test_no_path_of_a_development_machine_in_the_product():
+    """Code, docs, examples and package data cite the paper by its reference, never by a path of
+    the machine they were written on."""
+    import re
+
+    root = SRC.parents[1]
+    pattern = re.compile(r"(/work/|/root/|/home/\w|shared/paper|READING-NOTES)")
+    places = [*SRC.rglob("*.py"), *SRC.rglob("*.md"), *(root / "docs").rglob("*.md"),
+              *(root / "examples").rglob("*"), *(root / "benchmarks").rglob("*.py"),
+              root / "README.md", root / "CHANGELOG.md", root / "pyproject.toml"]
+    bad = [f"{p.relative_to(root)}:{i}" for p in places if p.is_file()
+           for i, line in enumerate(p.read_text(errors="replace").splitlines(), 1)
+           if pattern.search(line)]
+    assert not bad, "machine paths: " + ", ".join(bad)
