@@ -9,7 +9,8 @@ Used by the CLI (``vibroimpact reproduce``), the tests and the docs::
     reproduce("figures", ["fig3", "fig9"])   # PNG, SVG, CSV and report.md
 """
 
-from .registry import FIGURES, FigureResult, FigureSpec, compute, get, keys, register, register_plot
+from .index import compute, get, keys
+from .registry import FIGURES, FigureResult, FigureSpec, register, register_plot
 from .reproduce import ReproduceResult, render_report, reproduce
 
 __all__ = ["FIGURES", "FigureResult", "FigureSpec", "ReproduceResult", "compute", "get", "keys",

@@ -16,8 +16,7 @@ from typing import Any
 from ..errors import VibroImpactError
 from ..results import Provenance, Result, frame
 
-__all__ = ["FigureResult", "FigureSpec", "FIGURES", "register", "register_plot", "get", "keys",
-           "compute"]
+__all__ = ["FigureResult", "FigureSpec", "FIGURES", "register", "register_plot"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,8 +88,8 @@ class FigureResult(Result):
     def plot(self, ax=None):
         """The figure (matplotlib), drawn into ``ax`` when given (an Axes, or an array of as
         many Axes as the figure has panels); returns the matplotlib Figure."""
-        spec = get(self.key)
-        if spec.plot is None:
+        spec = FIGURES.get(self.key)
+        if spec is None or spec.plot is None:
             raise VibroImpactError(f"{self.key} has no registered plot function")
         return spec.plot(self, ax=ax)
 
@@ -128,31 +127,3 @@ def register_plot(key: str):
         return func
 
     return deco
-
-
-def _load() -> None:
-    # the compute modules first (plot registers into their entries; it imports matplotlib only
-    # when drawing)
-    from . import compute_stationary, compute_transient, plot  # noqa: F401
-
-
-def keys() -> list[str]:
-    """The registered figure keys in paper order."""
-    _load()
-    return sorted(FIGURES, key=lambda k: int(k[3:]))
-
-
-def get(key: str) -> FigureSpec:
-    """The :class:`FigureSpec` of ``key`` (``"fig3"``, ``"3"``)."""
-    known = keys()
-    k = str(key).lower().strip()
-    if not k.startswith("fig"):
-        k = "fig" + k
-    if k not in FIGURES:
-        raise VibroImpactError(f"unknown figure {key!r}; available: {', '.join(known)}")
-    return FIGURES[k]
-
-
-def compute(key: str, progress=None) -> FigureResult:
-    """The numbers of figure ``key`` (no matplotlib)."""
-    return get(key).compute(progress=progress)

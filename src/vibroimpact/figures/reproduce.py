@@ -11,7 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from ..results import Provenance, Result, frame
-from .registry import FigureResult, get, keys
+from .index import get, keys
+from .registry import FigureResult
 
 __all__ = ["ReproduceResult", "reproduce", "render_report"]
 
