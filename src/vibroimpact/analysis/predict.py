@@ -69,7 +69,8 @@ def transformed(model, order: int = 1):
         tr = _TRANSFORMS[key] = transform(model, order=order)
     if tr.model is model:
         return tr
-    return dataclasses.replace(tr, model=model, _cache={})
+    # the compiled functions take the parameters as arguments: the rebound copy shares them
+    return dataclasses.replace(tr, model=model)
 
 
 def kind_of(tr) -> str:

@@ -114,11 +114,24 @@ class Transformed(Result):
         return {p.symbol: float(self.model.values[p.name]) for p in self.model.parameters}
 
     def _fn(self, key, expr):
-        if key not in self._cache:
-            e = sp.sympify(expr).xreplace(self._values())
-            self._cache[key] = safe_lambdify((*self.x, self.phi), e,
-                                             modules=[{"sign": _sign_right}, "numpy"])
-        return self._cache[key]
+        """``f(*x, phi)`` of ``expr`` at the model's parameter values.
+
+        The expression is compiled once with the parameters as trailing arguments; the cache
+        is shared by every rebinding of this transformation to new values (same structure,
+        see :func:`vibroimpact.analysis.predict.transformed`), so a parameter sweep does not
+        compile again.
+        """
+        f = self._cache.get(key)
+        if f is None:
+            syms = tuple(p.symbol for p in self.model.parameters)
+            f = self._cache[key] = safe_lambdify((*self.x, self.phi, *syms), expr,
+                                                 modules=[{"sign": _sign_right}, "numpy"])
+        pv = tuple(float(self.model.values[p.name]) for p in self.model.parameters)
+
+        def bound(*a):
+            return f(*a, *pv)
+
+        return bound
 
     def _eval(self, key, expr, x, phi):
         out = self._fn(key, expr)(*x, phi)
