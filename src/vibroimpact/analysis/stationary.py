@@ -46,6 +46,7 @@ import sympy as sp
 
 from .._json import jsonable
 from ..errors import VibroImpactError
+from ..forms import safe_lambdify
 from ..model import forcing_frequency, t_sym
 from ..results import Provenance, Result, frame
 from .clearance_flow import ClearanceSlowFlow, clearance_resonances
@@ -199,11 +200,14 @@ class Stationary(Result):
         return frame([_solution_row(s) for s in self.solutions])
 
 
-def _roots_1d(fun, lo, hi, n=400, logscale=True):
+def _roots_1d(fun, lo, hi, n=400, logscale=True, screen=None):
+    """Roots in every sign change on a grid; ``screen(grid)``: values at once (NaN: ask fun)."""
     from scipy.optimize import brentq
 
     grid = np.geomspace(lo, hi, n) if logscale else np.linspace(lo, hi, n)
-    vals = np.array([fun(g) for g in grid])
+    vals = np.full(n, np.nan) if screen is None else np.array(screen(grid), dtype=float)
+    todo = ~np.isfinite(vals)
+    vals[todo] = [fun(g) for g in grid[todo]]
     out = []
     for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
         if not (np.isfinite(fa) and np.isfinite(fb)):
@@ -213,6 +217,30 @@ def _roots_1d(fun, lo, hi, n=400, logscale=True):
         elif fa * fb < 0:
             out.append(float(brentq(fun, a, b, xtol=1e-14, rtol=1e-13)))
     return out
+
+
+def _e1_screen(sl, ia, phase):
+    """``screen(a, pv)``: E1 = (int f1 dphi + 2 g1) / (2 pi) of a first-order quadrature flow at
+    every amplitude in ``a`` by Gauss-Legendre with 64 and 128 nodes per piece; NaN where it is
+    not 100 times its error estimate clear of zero (there the exact E1 decides the sign)."""
+    sf, zero = sl.standard_form, {sl.x[i]: 0 for i in phase}
+    args = (sf.phi, sl.x[ia], *sl.parameters)
+    fs = [safe_lambdify(args, pc[ia].xreplace(zero), "numpy") for pc in sf.pieces(1)]
+    g = safe_lambdify(args[1:], 2 * sf.g_k(1)[ia].xreplace(zero), "numpy")
+    rules = [np.polynomial.legendre.leggauss(m) for m in (64, 128)]
+
+    def screen(a, pv):
+        with np.errstate(all="ignore"):
+            tot = [np.broadcast_to(g(a, *pv), a.shape) for _ in rules]
+            for f, (lo, hi) in zip(fs, sf.intervals, strict=True):
+                mid, half = (float(hi) + float(lo)) / 2, (float(hi) - float(lo)) / 2
+                for j, (t, w) in enumerate(rules):
+                    v = np.broadcast_to(f(mid + half * t, a[:, None], *pv), (a.size, t.size))
+                    tot[j] = tot[j] + half * v @ w
+        err = np.abs(tot[1] - tot[0]) + 1e-9 * (1.0 + np.abs(tot[1]))
+        return np.where(np.abs(tot[1]) > 100 * err, tot[1] / (2 * np.pi), np.nan)
+
+    return screen
 
 
 def _root_near(fun, x0, a_ref, lo, hi):
@@ -475,7 +503,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         return abs(float(np.ravel(v)[0]))
 
     sols = []
-    E1_first = E1
+    E1_first, sl1, pv1 = E1, sl, pv
     if order == 2 and not isinstance(model, SlowFlow):
         # E1 is the same function at both orders: its roots are searched with the first-order
         # slow flow (cached), whose E1 is a cheaper quadrature than the order-2 flow's (which
@@ -497,7 +525,11 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             "and no energy input to first order, e.g. beta = 0 and R = 1), so every amplitude is "
             "stationary: there is no isolated stationary solution to report; give the model "
             "some damping or restitution loss")
-    first_roots = _roots_1d(E1_first, lo, hi)
+    skey = ("E1 screen", ia, *phase)  # a quadrature E1: the grid at once (exact signs)
+    if sl1.numeric and skey not in sl1._cache:
+        sl1._cache[skey] = _e1_screen(sl1, ia, phase)
+    sc = sl1._cache.get(skey)
+    first_roots = _roots_1d(E1_first, lo, hi, screen=sc and (lambda g: sc(g, pv1)))
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
         a0 = 1e-9
