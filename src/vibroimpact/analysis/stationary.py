@@ -228,12 +228,12 @@ def _e1_screen(sl, ia, phase):
     fs = [safe_lambdify(args, pc[ia].xreplace(zero), "numpy") for pc in sf.pieces(1)]
     g = safe_lambdify(args[1:], 2 * sf.g_k(1)[ia].xreplace(zero), "numpy")
     rules = [np.polynomial.legendre.leggauss(m) for m in (64, 128)]
+    iv = [((float(hi) + float(lo)) / 2, (float(hi) - float(lo)) / 2) for lo, hi in sf.intervals]
 
     def screen(a, pv):
         with np.errstate(all="ignore"):
             tot = [np.broadcast_to(g(a, *pv), a.shape) for _ in rules]
-            for f, (lo, hi) in zip(fs, sf.intervals, strict=True):
-                mid, half = (float(hi) + float(lo)) / 2, (float(hi) - float(lo)) / 2
+            for f, (mid, half) in zip(fs, iv, strict=True):
                 for j, (t, w) in enumerate(rules):
                     v = np.broadcast_to(f(mid + half * t, a[:, None], *pv), (a.size, t.size))
                     tot[j] = tot[j] + half * v @ w
