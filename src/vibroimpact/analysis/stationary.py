@@ -443,19 +443,16 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     # compiled component functions (cached on the slow flow); the phase variables do not
     # enter (autonomous slow flow) and are set to 0 in the quadrature (numeric) functions
     syms = (xs[ia], *sl.parameters)
-    ckey = ("stationary", ia, tuple(phase), order)
-    if ckey not in sl._cache:
-        no_phase = {xs[i]: 0 for i in phase}
+    no_phase = {xs[i]: 0 for i in phase}
 
-        def comp(k, i):
-            return sp.lambdify(syms, sl.E[k][i].xreplace(no_phase), "math")
+    def comp(k, i):
+        return sp.lambdify(syms, sl.E[k][i].xreplace(no_phase), "math")
 
-        sl._cache[ckey] = (
-            [comp(k, ia) for k in range(order)],
-            None if sl.numeric else
-            [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)],
-            [[comp(k, i) for k in range(order)] for i in phase])
-    Ek, dEk, Eph = sl._cache[ckey]
+    Ek, dEk, Eph = sl.memo(("stationary", ia, tuple(phase), order), lambda: (
+        [comp(k, ia) for k in range(order)],
+        None if sl.numeric else
+        [sp.lambdify(syms, sp.diff(sl.E[k][ia], xs[ia]), "math") for k in range(order)],
+        [[comp(k, i) for k in range(order)] for i in phase]))
 
     def E1(a):
         return Ek[0](a, *pv)
@@ -509,14 +506,12 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         # slow flow (cached), whose E1 is a cheaper quadrature than the order-2 flow's (which
         # also carries E2)
         sl1 = average(transformed(model, 1).standard_form, 1)
-        key1 = ("stationary E1", ia, tuple(phase))
-        if key1 not in sl1._cache:
-            zero = {sl1.x[i]: 0 for i in phase}
-            sl1._cache[key1] = sp.lambdify((sl1.x[ia], *sl1.parameters),
-                                           sl1.E[0][ia].xreplace(zero), "math")
+        zero = {sl1.x[i]: 0 for i in phase}
+        f1 = sl1.memo(("stationary E1", ia, tuple(phase)), lambda: sp.lambdify(
+            (sl1.x[ia], *sl1.parameters), sl1.E[0][ia].xreplace(zero), "math"))
         pv1 = [float(values[q.name]) for q in sl1.parameters]
 
-        def E1_first(a, _f=sl1._cache[key1]):
+        def E1_first(a, _f=f1):
             return _f(a, *pv1)
     probe = np.geomspace(lo, hi, 25)
     if all(abs(E1_first(a)) <= 1e-14 * max(1.0, a) for a in probe):
@@ -525,10 +520,9 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             "and no energy input to first order, e.g. beta = 0 and R = 1), so every amplitude is "
             "stationary: there is no isolated stationary solution to report; give the model "
             "some damping or restitution loss")
-    skey = ("E1 screen", ia, *phase)  # a quadrature E1: the grid at once (exact signs)
-    if sl1.numeric and skey not in sl1._cache:
-        sl1._cache[skey] = _e1_screen(sl1, ia, phase)
-    sc = sl1._cache.get(skey)
+    # a quadrature E1: the grid at once (exact signs)
+    sc = sl1.memo(("E1 screen", ia, *phase), lambda: _e1_screen(sl1, ia, phase)) \
+        if sl1.numeric else None
     first_roots = _roots_1d(E1_first, lo, hi, screen=sc and (lambda g: sc(g, pv1)))
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:

@@ -232,6 +232,13 @@ class SlowFlow(Result):
                 f"missing parameter values for {missing}; pass params={{name: value, ...}}")
         return tuple(vals[s] for s in self.parameters)
 
+    def memo(self, key, build):
+        """``build()``, computed once per slow flow and key: the compiled functions that an
+        analysis of this flow (stationary points, interpolants) reuses at every parameter set."""
+        if key not in self._cache:
+            self._cache[key] = build()
+        return self._cache[key]
+
     def lambdify(self, *, jit: bool = False):
         """Compile the right-hand side to ``f(phi, x, eps, *params) -> ndarray``.
 
