@@ -359,3 +359,8 @@ def test_numeric_van_der_pol_slow_flow_has_theta_as_its_phase():
     assert nt.x["A"] == pytest.approx(math.sqrt(-8 * beta_hat / (3 * FIG9["h3"])), rel=1e-9)
     (ref,) = stationary(m, 1).nontrivial
     assert nt.frequency == pytest.approx(ref.frequency, rel=1e-9) and nt.stable
+
+
+def test_resonance_index_is_refused_for_an_autonomous_model():
+    with pytest.raises(vi.VibroImpactError, match="forced models only; 'oscillator-stop'"):
+        stationary(vi.model("oscillator-stop"), 1, n=2)

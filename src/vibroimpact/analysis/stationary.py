@@ -400,6 +400,9 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             if domain is not None:
                 domain = _check_domain(domain)
             return _forced(model, order, n, domain)
+        if n is not None:
+            raise VibroImpactError(f"n (resonance index) applies to forced models only; "
+                                   f"{model.name!r} is autonomous")
         tr = None
         values = dict(model.values)
         oscillator = model
