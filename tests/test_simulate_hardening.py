@@ -208,3 +208,9 @@ def test_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "RuntimeWarning" in p.stderr and "damaged" in p.stderr
     assert p.stdout == first.stdout
+
+
+def test_trajectory_called_with_text_is_one_line():
+    tr = vi.simulate(vi.model("oscillator-stop"), 0.5, 0.5, 10.0)
+    with pytest.raises(vi.SimulationError, match="t must be a number or an array of numbers"):
+        tr("a")

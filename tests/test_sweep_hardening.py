@@ -420,3 +420,19 @@ def test_workers_forkserver_and_tracker_die_with_a_killed_sweep(tmp_path):
         (marker / "go").write_text("")
         if proc.poll() is None:
             proc.kill()
+
+
+def test_bad_executor_and_max_attempts_are_refused_before_the_output_is_touched(tmp_path):
+    out = tmp_path / "o.csv"
+    for kw, frag in (({"executor": "bogus"}, "executor = 'bogus' is not one of"),
+                     ({"executor": "serial", "max_attempts": "x"}, "must be an integer >= 1")):
+        with pytest.raises(SweepError, match=frag):
+            sweep(poly, {"x": [0, 1]}, out=out, progress=False, **kw)
+        assert not out.exists()
+
+
+def test_duplicate_axis_values_are_found_in_linear_time():
+    t0 = time.monotonic()
+    with pytest.raises(SweepError, match="repeats"):
+        Grid({"a": [0.0] * 200_000})
+    assert time.monotonic() - t0 < 5.0

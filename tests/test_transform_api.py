@@ -174,3 +174,12 @@ def test_transform_accepts_a_name_or_a_file():
     assert transform("mass-clearance").chain == ("clearance", "velocity")
     example = Path(__file__).resolve().parents[1] / "examples" / "duffing_stop.toml"
     assert transform(example).model.name == "duffing-stop"
+
+
+def test_bad_small_and_amplitude_range_are_one_line():
+    from vibroimpact.transform.forced import forced_standard_form
+
+    with pytest.raises(TransformError, match="small must be a parameter name or a sequence"):
+        vi.transform(vi.model("oscillator-stop"), small=3)
+    with pytest.raises(TransformError, match=r"A_range must be \(low, high\), got 5"):
+        forced_standard_form(vi.model("forced-stop"), 2, A_range=5)

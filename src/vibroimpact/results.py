@@ -18,6 +18,7 @@ import datetime as _dt
 import html
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 from ._json import dumps, jsonable
@@ -32,6 +33,13 @@ PROVENANCE_KEYS = ("model", "equation", "parameters", "stops", "version", "metho
 
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+@lru_cache(maxsize=256)
+def _equation_text(F) -> str:
+    """``s'' = F`` as text, once per equation (printing a sympy expression costs ~0.5 ms, and
+    every parameter copy of a model shares its equation)."""
+    return f"s'' = {F}"
 
 
 def _plain(x: Any) -> Any:
@@ -97,7 +105,7 @@ class Provenance:
         values: dict = {}
         if model is not None:
             name = model.name
-            equation = f"s'' = {model.F}"
+            equation = _equation_text(model.F)
             values = dict(model.values)
             stops = [{"position": model.stop_position(i), "side": st.side,
                       "R": model.numeric_R(i)} for i, st in enumerate(model.stops)]

@@ -42,6 +42,8 @@ def estimate_seconds(sf, order: int) -> float:
 def check_order(order: int, *, allow_long: bool = False, states=2) -> None:
     """Refuse ``order > MAX_ORDER`` unless ``allow_long`` (an AveragingError with the estimate
     for a form of ``states`` states, or that StandardForm); callable before any work."""
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise AveragingError(f"order must be an integer >= 1, got {order!r}")
     if order > MAX_ORDER and not allow_long:
         raise AveragingError(
             f"order {order} is above the maximum order {MAX_ORDER}: it would take about "

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._json import dumps
+from ..errors import SimulationError
 from ..results import Provenance, Result, frame
 
 
@@ -78,10 +79,11 @@ class Trajectory(Result):
     _interp: Any = field(default=None, repr=False, compare=False)
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
-        tq = np.asarray(t, dtype=float)
+        try:
+            tq = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise SimulationError(f"t must be a number or an array of numbers, got {t!r}") from None
         if tq.size and (tq.min() < self.t[0] - 1e-12 or tq.max() > self.t[-1] + 1e-12):
-            from ..errors import SimulationError
-
             raise SimulationError(f"t must lie in the simulated interval [{self.t[0]:g}, "
                                   f"{self.t[-1]:g}]")
         s, v = self._interp(tq)

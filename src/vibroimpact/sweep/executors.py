@@ -367,7 +367,11 @@ def is_dask_client(obj) -> bool:
 
 def check_executor(executor, workers, scheduler) -> None:
     """Refuse ``workers=`` where it would be ignored: it sizes only a pool or LocalCluster
-    that the sweep starts itself."""
+    that the sweep starts itself; an unknown executor name is refused here, before any output
+    file is touched."""
+    if isinstance(executor, str) and executor not in EXECUTORS:
+        raise SweepError(f"executor = {executor!r} is not one of {', '.join(EXECUTORS)}, a "
+                         "concurrent.futures.Executor or a distributed.Client")
     if workers is None:
         return
     if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections import Counter
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -98,7 +99,7 @@ class Grid:
             pos = {value_key(v): j for j, v in enumerate(vals)}
             if len(pos) != len(vals):
                 keys = [value_key(v) for v in vals]
-                dup = sorted({k for k in keys if keys.count(k) > 1}, key=str)
+                dup = sorted({k for k, c in Counter(keys).items() if c > 1}, key=str)
                 raise SweepError(f"varied[{name!r}] repeats values {dup[:5]}; each grid point "
                                  "must be unique")
             self.axes[name] = vals

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 import os
 import pickle
 import sys
@@ -117,8 +118,9 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
         except Exception as exc:  # noqa: BLE001
             raise SweepError(f"task {name} cannot be sent to worker processes ({describe(exc)});"
                              " define it at module level, or use executor='serial'") from None
-    if int(max_attempts) < 1:
-        raise SweepError(f"max_attempts = {max_attempts} must be >= 1")
+    if isinstance(max_attempts, bool) or not isinstance(max_attempts, numbers.Integral) \
+            or max_attempts < 1:
+        raise SweepError(f"max_attempts = {max_attempts!r} must be an integer >= 1")
     check_executor(executor, workers, scheduler)
 
     meta = {"task": name, "model": model_name, "model_signature": model_signature(base, fmt),

@@ -179,8 +179,17 @@ def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
     n = int(n)
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise TransformError(f"order must be an integer >= 1, got {order!r}")
-    small_key = None if small is None else tuple([small] if isinstance(small, str) else small)
-    key = (model_key(model), n, order, tuple(A_range), small_key)
+    try:
+        A_range = (float(A_range[0]), float(A_range[1]))
+    except (TypeError, ValueError, IndexError):
+        raise TransformError(f"A_range must be (low, high), got {A_range!r}") from None
+    try:
+        small_key = None if small is None else \
+            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
+    except TypeError:
+        raise TransformError(f"small must be a parameter name or a sequence of names, got "
+                             f"{small!r}") from None
+    key = (model_key(model), n, order, A_range, small_key)
     if key not in _FORMS:
         _FORMS[key] = _build(model, n, order, A_range, small_key)
     return _FORMS[key]

@@ -44,7 +44,11 @@ def ordering_of(m: ImpactOscillator, small, eps) -> Ordering:
     else:
         if isinstance(small, str):
             small = [small]
-        chosen = list(dict.fromkeys(small))
+        try:
+            chosen = list(dict.fromkeys(small))
+        except TypeError:
+            raise TransformError(f"small must be a parameter name or a sequence of names, got "
+                                 f"{small!r}") from None
         bad = [n for n in chosen if n not in names]
         if bad:
             raise TransformError(f"small: model {m.name!r} has no parameter(s) {bad}; its "
