@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -80,3 +82,19 @@ def test_missing_parameters_are_named():
     sl = average(sf_eq19(), 1)
     with pytest.raises(AveragingError, match="Delta"):
         sl.integrate([1.0, 0.0], (0, 1), params={"beta": 0.1, "R": 0.9})
+
+
+def test_an_equal_form_from_elsewhere_gets_its_own_provenance():
+    # the cache key is the form (its provenance is not part of equality): a second, equal form
+    # with another provenance must get the same averages under its own provenance
+    from vibroimpact.results import Provenance
+
+    base = sf_eq19()
+    a = replace(base, provenance=Provenance(model="first", method="chain-a"))
+    b = replace(base, provenance=Provenance(model="second", method="chain-b"))
+    sa, sb = average(a, 1), average(b, 1)
+    assert sa.E == sb.E
+    assert sa.provenance.model == "first" and sb.provenance.model == "second"
+    assert sb.provenance.options["chain"] == "chain-b"
+    assert sb.standard_form.provenance.model == "second"
+    assert average(a, 1).provenance.model == "first"

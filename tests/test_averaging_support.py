@@ -108,7 +108,8 @@ def integrate_with_jumps(sf, x0, phi_end, eps_value, params, phi_eval, rtol=1e-1
     Parameters
     ----------
     sf : StandardForm
-    x0 : state at phi = phi0 (just after the jump there)
+    x0 : state at phi = phi0 (just after the jump there); the jumps at phi0 + j pi are g for
+        even j and g_odd for odd j (:meth:`StandardForm.g_odd_k`)
     phi_end : float
     eps_value : float
     params : dict symbol -> value
@@ -121,12 +122,15 @@ def integrate_with_jumps(sf, x0, phi_end, eps_value, params, phi_eval, rtol=1e-1
     syms = (sf.phi, *sf.x)
     rhs = [sp.Add(*[eps_value ** k * sf.f_k(k)[i] for k in range(1, sf.max_order + 1)])
            for i in range(sf.n)]
-    jump = [sp.Add(*[eps_value ** k * sf.g_k(k)[i] for k in range(1, sf.max_order + 1)])
-            for i in range(sf.n)]
+    def jump_map(g_k):
+        jump = [sp.Add(*[eps_value ** k * g_k(k)[i] for k in range(1, sf.max_order + 1)])
+                for i in range(sf.n)]
+        return sp.lambdify(sf.x, [sp.sympify(e).subs(params) for e in jump], "numpy")
+
     rhs = [sp.sympify(e).subs(params) for e in rhs]
-    jump = [sp.sympify(e).subs(params) for e in jump]
     frhs = sp.lambdify(syms, rhs, "numpy")
-    fjump = sp.lambdify(sf.x, jump, "numpy")
+    # the jump at phi0 + j pi: g for even j, g_odd for odd j (the same unless alternating)
+    fjump = {0: jump_map(sf.g_k), 1: jump_map(sf.g_odd_k)}
     phi0 = float(sf.jump_phase)
     out = np.empty((sf.n, len(phi_eval)))
     y = np.array(x0, dtype=float)
@@ -142,7 +146,7 @@ def integrate_with_jumps(sf, x0, phi_end, eps_value, params, phi_eval, rtol=1e-1
             out[:, mask] = sol.sol(phi_eval[mask])
         y = sol.y[:, -1]
         if hi == phi0 + j * np.pi:
-            y = y + np.asarray(fjump(*y), dtype=float)
+            y = y + np.asarray(fjump[j % 2](*y), dtype=float)
         lo = hi
         j += 1
     return out

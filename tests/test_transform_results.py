@@ -44,8 +44,11 @@ def test_provenance_is_outside_equality_and_hash(tr):
     sf = tr.standard_form
     other = dataclasses.replace(sf, provenance=Provenance(model="elsewhere"), message="x")
     assert other == sf and hash(other) == hash(sf)
-    # so the averaging cache still recognises the form
-    assert average(other, 1) is average(sf, 1)
+    # so the averaging cache still recognises the form (the same averages, not recomputed),
+    # and each slow flow carries the provenance of its own form
+    a, b = average(other, 1), average(sf, 1)
+    assert a.E is b.E and a._cache is b._cache
+    assert a.provenance.model == "elsewhere" and b.provenance.model == sf.provenance.model
 
 
 def test_slow_flow_and_solution(tr):

@@ -121,6 +121,11 @@ class StandardForm(Result):
         ``g[k-1]`` is g_k(x-), the coefficient of ``eps**k`` of the jump ``x+ - x-`` at
         ``phi = phi0 + j pi``, same shape as ``f``; functions of the state only.  Default: no
         jumps (standard averaging, Eq. 6).
+    g_odd : sequence, optional
+        Alternating jumps: then ``g`` holds the jumps at ``phi0 + 2 j pi`` and ``g_odd`` those at
+        ``phi0 + (2 j + 1) pi`` (e.g. the two stops of a clearance whose potential differs at
+        them).  Default None: every jump is ``g``.  The averages take both,
+        ``E_1 = <f_1> + (g_1 + g_odd_1)/(2 pi)``.
     eps : sympy.Symbol, optional
         Bookkeeping parameter (default ``Symbol('epsilon')``).  It must not appear inside f and g:
         the ordering is carried by the index k.  To start from an expression with eps (or with
@@ -168,6 +173,7 @@ class StandardForm(Result):
     phi: sp.Symbol
     f: tuple
     g: tuple = ()
+    g_odd: tuple | None = None
     eps: sp.Symbol = eps_sym
     domain: tuple = ()
     small: tuple = ()
@@ -229,6 +235,9 @@ class StandardForm(Result):
 
         f = norm(self.f, "f", True)
         g = norm(self.g, "g", False)
+        g_odd = None if self.g_odd is None else norm(self.g_odd, "g_odd", False)
+        if g_odd == g:
+            g_odd = None
         if self.domain is None:
             dom = ()
         elif isinstance(self.domain, Mapping):
@@ -260,6 +269,7 @@ class StandardForm(Result):
         object.__setattr__(self, "eps", eps)
         object.__setattr__(self, "f", f)
         object.__setattr__(self, "g", g)
+        object.__setattr__(self, "g_odd", g_odd)
         object.__setattr__(self, "domain", domain)
         object.__setattr__(self, "small", tuple(_sympify(s) for s in _as_tuple(self.small))
                            if self.small else ())
@@ -270,7 +280,8 @@ class StandardForm(Result):
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_series(cls, x, phi, rhs, jump=None, *, eps, order, scaling=None, **kwargs):
+    def from_series(cls, x, phi, rhs, jump=None, *, eps, order, scaling=None, jump_odd=None,
+                    **kwargs):
         r"""Build a standard form by expanding exact right-hand sides in powers of eps.
 
         Parameters
@@ -290,6 +301,9 @@ class StandardForm(Result):
         scaling : mapping, optional
             ``{symbol: k}``: substitute ``symbol -> eps**k * symbol`` before expanding, a way to
             declare ``beta = O(eps)`` without rewriting the expressions.
+        jump_odd : sequence of sympy expressions, optional
+            The jump at ``phi0 + (2 j + 1) pi`` when it differs from ``jump`` (alternating
+            jumps; ``jump`` is then the one at ``phi0 + 2 j pi``).
         **kwargs
             Passed to the class (domain, small, names, jump_phase, validate).
 
@@ -317,8 +331,12 @@ class StandardForm(Result):
         gc = [coeffs(j, f"jump[{i}]") for i, j in enumerate(jump)]
         f = [[fc[i][k] for i in range(len(xs))] for k in range(order)]
         g = [[gc[i][k] for i in range(len(xs))] for k in range(order)]
+        g_odd = None
+        if jump_odd is not None:
+            oc = [coeffs(_sympify(j), f"jump_odd[{i}]") for i, j in enumerate(_as_tuple(jump_odd))]
+            g_odd = [[oc[i][k] for i in range(len(xs))] for k in range(order)]
         small = kwargs.pop("small", tuple((scaling or {}).keys()))
-        return cls(x=xs, phi=phi, f=f, g=g, eps=eps, small=small, **kwargs)
+        return cls(x=xs, phi=phi, f=f, g=g, g_odd=g_odd, eps=eps, small=small, **kwargs)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -328,22 +346,39 @@ class StandardForm(Result):
 
     @property
     def max_order(self) -> int:
-        """Highest power of eps present in f or g."""
-        return max(len(self.f), len(self.g))
+        """Highest power of eps present in f or the jumps."""
+        return max(len(self.f), len(self.g), len(self.g_odd or ()))
+
+    @property
+    def alternating(self) -> bool:
+        """True when the jumps at ``phi0 + 2 j pi`` and ``phi0 + (2 j + 1) pi`` differ."""
+        return self.g_odd is not None
 
     def f_k(self, k: int) -> tuple:
         """f_k (zeros beyond the given orders)."""
         return self.f[k - 1] if k <= len(self.f) else (sp.S.Zero,) * self.n
 
     def g_k(self, k: int) -> tuple:
-        """g_k (zeros beyond the given orders)."""
+        """g_k, the jump at ``phi0 + 2 j pi`` (at every ``phi0 + j pi`` unless
+        :attr:`alternating`; zeros beyond the given orders)."""
         return self.g[k - 1] if k <= len(self.g) else (sp.S.Zero,) * self.n
+
+    def g_odd_k(self, k: int) -> tuple:
+        """The jump at ``phi0 + (2 j + 1) pi``: ``g_odd[k-1]``, or g_k unless alternating."""
+        if self.g_odd is None:
+            return self.g_k(k)
+        return self.g_odd[k - 1] if k <= len(self.g_odd) else (sp.S.Zero,) * self.n
+
+    @property
+    def jump_terms(self) -> tuple:
+        """Every jump row, both parities (g, then g_odd when alternating)."""
+        return self.g + (self.g_odd or ())
 
     @cached_property
     def parameters(self) -> tuple:
         """All free symbols other than x, phi and eps, sorted by name."""
         syms = set()
-        for row in self.f + self.g:
+        for row in self.f + self.jump_terms:
             for e in row:
                 syms |= e.free_symbols
         syms -= set(self.x) | {self.phi, self.eps}
@@ -359,11 +394,14 @@ class StandardForm(Result):
             rhs = " + ".join(f"{self.eps}**{k}*({self.f_k(k)[i]})"
                              for k in range(1, len(self.f) + 1))
             lines.append(f"d{name}/d{self.phi} = {rhs or 0}")
-        for i, name in enumerate(self.names):
-            rhs = " + ".join(f"{self.eps}**{k}*({self.g_k(k)[i]})"
-                             for k in range(1, len(self.g) + 1))
-            lines.append(f"{name}+ - {name}- = {rhs or 0}   at {self.phi} = "
-                         f"{self.jump_phase} + j*pi")
+        parities = (((self.g, "2*j*pi"), (self.g_odd, "(2*j + 1)*pi")) if self.alternating
+                    else ((self.g, "j*pi"),))
+        for terms, where in parities:
+            for i, name in enumerate(self.names):
+                rhs = " + ".join(f"{self.eps}**{k}*({row[i]})"
+                                 for k, row in enumerate(terms, start=1))
+                lines.append(f"{name}+ - {name}- = {rhs or 0}   at {self.phi} = "
+                             f"{self.jump_phase} + {where}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -373,16 +411,18 @@ class StandardForm(Result):
                 "eps": str(self.eps),
                 "f": [[str(e) for e in row] for row in self.f],
                 "g": [[str(e) for e in row] for row in self.g],
+                "g_odd": (None if self.g_odd is None
+                          else [[str(e) for e in row] for row in self.g_odd]),
                 "jump_phase": str(self.jump_phase),
                 "small": [str(v) for v in self.small],
                 "parameters": [str(v) for v in self.parameters],
                 "domain": {str(k): list(v) for k, v in self.domain}}
 
     def to_frame(self):
-        """One row per term: order k, kind (``f`` between jumps, ``g`` the jump), variable,
-        expression (text)."""
+        """One row per term: order k, kind (``f`` between jumps, ``g`` the jump, ``g_odd`` the
+        jump at the odd multiples of pi when alternating), variable, expression (text)."""
         rows = [{"order": k, "kind": kind, "variable": name, "expression": str(e)}
-                for kind, terms in (("f", self.f), ("g", self.g))
+                for kind, terms in (("f", self.f), ("g", self.g), ("g_odd", self.g_odd or ()))
                 for k, row in enumerate(terms, start=1)
                 for name, e in zip(self.names, row, strict=True)]
         return frame(rows)
@@ -401,14 +441,18 @@ class StandardForm(Result):
 
         rows = [f"\\frac{{d{sp.latex(x)}}}{{d{phi}}} &= " + series([row[i] for row in self.f])
                 for i, x in enumerate(self.x)]
-        where = sp.latex(self.jump_phase + sp.Symbol("j") * sp.pi) if self.jump_phase else \
-            "j\\pi"
+        j = sp.Symbol("j")
         # the jumps are functions of the state before them, x^-
         before = {x: sp.Symbol(f"{sp.latex(x)}^{{-}}") for x in self.x}
-        rows += [f"{sp.latex(x)}^{{+}} - {sp.latex(x)}^{{-}} &= "
-                 + series([row[i].xreplace(before) for row in self.g])
-                 + (f" \\qquad ({phi} = {where})" if i == 0 else "")
-                 for i, x in enumerate(self.x)]
+        parities = (((self.g, 2 * j), (self.g_odd, 2 * j + 1)) if self.alternating
+                    else ((self.g, j),))
+        for terms, mult in parities:
+            where = (f"{sp.latex(mult) if mult == j else f'({sp.latex(mult)})'}\\pi"
+                     if self.jump_phase == 0 else sp.latex(self.jump_phase + mult * sp.pi))
+            rows += [f"{sp.latex(x)}^{{+}} - {sp.latex(x)}^{{-}} &= "
+                     + series([row[i].xreplace(before) for row in terms])
+                     + (f" \\qquad ({phi} = {where})" if i == 0 else "")
+                     for i, x in enumerate(self.x)]
         return "$\\begin{aligned}" + " \\\\ ".join(rows) + "\\end{aligned}$"
 
     # ------------------------------------------------------------------ pieces
@@ -502,9 +546,10 @@ class StandardForm(Result):
                     for i, e in enumerate(piece):
                         self._check_bounded(e, f"f{k}[{self.x[i]}] on ({lo}, {hi})",
                                             (float(lo), float(hi)))
-        for k, row in enumerate(self.g, start=1):
-            for i, e in enumerate(row):
-                self._check_bounded(e, f"g{k}[{self.x[i]}]")
+        for name, terms in (("g", self.g), ("g_odd", self.g_odd or ())):
+            for k, row in enumerate(terms, start=1):
+                for i, e in enumerate(row):
+                    self._check_bounded(e, f"{name}{k}[{self.x[i]}]")
 
     def _check_bounded(self, e, label, phi_range=None, skip_piecewise=False):
         """Refuse a term with a pole (a vanishing denominator, tan/cot/sec/csc, log of 0) or

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 
 import sympy as sp
@@ -111,7 +112,13 @@ def average(sf: StandardForm, order: int = 1, *, method: str = "auto",
     if gauge not in GAUGES:
         raise AveragingError(f"gauge must be one of {GAUGES}, got {gauge!r}")
     check_order(order, allow_long=allow_long, states=sf)
-    return _average_cached(sf, order, method, gauge)
+    sl = _average_cached(sf, order, method, gauge)
+    if sl.standard_form.provenance != sf.provenance:
+        # an equal form from elsewhere (the provenance is not part of equality): the same
+        # averages and compiled functions, this form's provenance
+        sl = replace(sl, standard_form=sf, provenance=_provenance(sf, order, sl.method, gauge),
+                     _cache=sl._cache)
+    return sl
 
 
 def _duration(sec: float) -> str:
@@ -157,7 +164,7 @@ def angle_variables(sf: StandardForm) -> tuple:
     (e.g. the slow phase chi of a forced form): the structured backend averages them exactly
     with cos and sin as coefficients (their zero-mean gauge is the one of x itself)."""
     out = []
-    terms = [sp.sympify(e) for row in sf.f + sf.g for e in row]
+    terms = [sp.sympify(e) for row in sf.f + sf.jump_terms for e in row]
     for x in sf.x:
         seen = False
         for e in terms:
@@ -175,12 +182,15 @@ def angle_variables(sf: StandardForm) -> tuple:
     return tuple(out)
 
 
-def _result(sf, order, E, u, name, gauge, message=""):
-    prov = sf.provenance.replace(method=name, order=order,
+def _provenance(sf, order, name, gauge):
+    return sf.provenance.replace(method=name, order=order,
                                  options={"chain": sf.provenance.method, "gauge": gauge})
+
+
+def _result(sf, order, E, u, name, gauge, message=""):
     return SlowFlow(standard_form=sf, order=order, E=E, u=u, method=name, gauge=gauge,
                     status="numeric" if name == "numeric" else "ok", message=message,
-                    provenance=prov)
+                    provenance=_provenance(sf, order, name, gauge))
 
 
 def _run(sf, order, backend, gauge, name):

@@ -12,9 +12,10 @@ between jumps (phi != phi0 + j pi)::
 
 at the jumps phi_j in {phi0, phi0 + pi} (mod 2 pi)::
 
-    u_k(phi_j+) - u_k(phi_j-) = J_k(phi_j) = [ G(x1 + delta(phi_j-)) ]_k
+    u_k(phi_j+) - u_k(phi_j-) = J_k(phi_j) = [ G_j(x1 + delta(phi_j-)) ]_k
 
-where ``F = sum eps**m f_m``, ``G = sum eps**m g_m``, ``delta = sum_{j>=1} eps**j u_j`` and
+where ``F = sum eps**m f_m``, ``G_j = sum eps**m g_m`` (at phi0: ``g``; at phi0 + pi: ``g_odd``
+of an alternating form, else ``g`` again), ``delta = sum_{j>=1} eps**j u_j`` and
 ``[.]_k`` is the coefficient of eps**k of the Taylor expansion in delta,
 ``[f_m(x1 + delta)]_{k-m} = sum_alpha d^alpha f_m(x1) [delta^alpha]_{k-m} / alpha!``.  Only
 u_1, ..., u_{k-1} enter R_k and J_k.  u_k is bounded (2 pi-periodic) iff its increase over one
@@ -100,7 +101,10 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean", prog
     inv2pi = b.scalar(1 / (2 * sp.pi))
 
     F = {m: [[b.piece(e) for e in row] for row in sf.pieces(m)] for m in range(1, order + 1)}
-    G = {m: [b.scalar(e) for e in sf.g_k(m)] for m in range(1, order + 1)}
+    # the jumps at phi0 (pt 0) and at phi0 + pi (pt 1); the same unless the form alternates
+    G = {(m, 0): [b.scalar(e) for e in sf.g_k(m)] for m in range(1, order + 1)}
+    for m in range(1, order + 1):
+        G[m, 1] = [b.scalar(e) for e in sf.g_odd_k(m)] if sf.alternating else G[m, 0]
 
     dF_memo: dict = {}
 
@@ -117,14 +121,16 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean", prog
 
     dG_memo: dict = {}
 
-    def dG(m, alpha):
-        key = (m, alpha)
+    def dG(m, alpha, pt):
+        if not sf.alternating:
+            pt = 0
+        key = (m, alpha, pt)
         if key not in dG_memo:
             if sum(alpha) == 0:
-                dG_memo[key] = G[m]
+                dG_memo[key] = G[m, pt]
             else:
                 i = next(j for j, a in enumerate(alpha) if a)
-                prev = dG(m, alpha[:i] + (alpha[i] - 1,) + alpha[i + 1:])
+                prev = dG(m, alpha[:i] + (alpha[i] - 1,) + alpha[i + 1:], pt)
                 dG_memo[key] = [b.diff_scalar(c, xs[i]) for c in prev]
         return dG_memo[key]
 
@@ -190,8 +196,8 @@ def average_recursion(sf, order: int, backend, *, gauge: str = "zero-mean", prog
                         if sum(alpha):
                             term = b.scale(term, w)
                         R[i][p] = b.add(R[i][p], term)
-                dga = dG(m, alpha)
                 for pt in (0, 1):
+                    dga = dG(m, alpha, pt)
                     cj = coef_jump(pt, alpha, k - m)
                     for i in range(n):
                         J[pt][i] = J[pt][i] + dga[i] * cj * w

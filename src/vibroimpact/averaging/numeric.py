@@ -67,14 +67,15 @@ def numeric_first_order(sf, order: int):
     args = tuple(sf.x) + tuple(sf.parameters)
     pieces = sf.pieces(1)
     intervals = [(float(lo), float(hi)) for lo, hi in sf.intervals]
-    g1 = sf.g_k(1)
+    g1, g1_odd = sf.g_k(1), sf.g_odd_k(1)
     E = []
     for i, name in enumerate(sf.names):
         fns = [safe_lambdify((phi, *args), pc[i], "math") for pc in pieces]
-        gfn = safe_lambdify(args, g1[i], "math")
+        # the two jumps of a period (at phi0 and phi0 + pi)
+        gfn = safe_lambdify(args, g1[i] + g1_odd[i], "math")
 
         def scalar(*vals, _fns=fns, _gfn=gfn):
-            tot = 2.0 * float(_gfn(*vals))
+            tot = float(_gfn(*vals))
             for fn, (lo, hi) in zip(_fns, intervals, strict=True):
                 val, _err = _integrate.quad(lambda p, _fn=fn: _fn(p, *vals), lo, hi,
                                             epsabs=1e-13, epsrel=1e-12, limit=200)

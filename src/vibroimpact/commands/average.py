@@ -92,6 +92,8 @@ def _data(tr, sl) -> dict:
             "x": [str(x) for x in sf.x], "phi": str(sf.phi), "eps": str(sf.eps),
             "f": [[str(e) for e in row] for row in sf.f],
             "g": [[str(e) for e in row] for row in sf.g],
+            "g_odd": (None if sf.g_odd is None
+                      else [[str(e) for e in row] for row in sf.g_odd]),
             "jump_phase": str(sf.jump_phase),
         },
         "inverse": {k: str(e) for k, e in tr.inverse.items()},
@@ -132,11 +134,14 @@ def _latex(tr, sl) -> str:
         terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(sf.f_k(k + 1)[i])}"
                            r"\right)" for k in range(len(sf.f))) or "0"
         rows.append(f"\\frac{{d{sp.latex(x)}}}{{d{sp.latex(sf.phi)}}} &= {terms} \\\\")
-    for i, x in enumerate(sf.x):
-        terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(sf.g_k(k + 1)[i])}"
-                           r"\right)" for k in range(len(sf.g))) or "0"
-        rows.append(f"{sp.latex(x)}_+ - {sp.latex(x)}_- &= {terms} \\quad "
-                    f"({sp.latex(sf.phi)} = {sp.latex(sf.jump_phase)} + j\\pi) \\\\")
+    parities = (((sf.g, "2j\\pi"), (sf.g_odd, "(2j + 1)\\pi")) if sf.alternating
+                else ((sf.g, "j\\pi"),))
+    for jumps, where_j in parities:
+        for i, x in enumerate(sf.x):
+            terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(row[i])}"
+                               r"\right)" for k, row in enumerate(jumps)) or "0"
+            rows.append(f"{sp.latex(x)}_+ - {sp.latex(x)}_- &= {terms} \\quad "
+                        f"({sp.latex(sf.phi)} = {sp.latex(sf.jump_phase)} + {where_j}) \\\\")
     rows.append(sl.latex())
     rows.append(r"\end{aligned}")
     return "\n".join(rows)

@@ -82,6 +82,10 @@ class Transformed(Result):
         Number of eps-orders kept in the standard form.
     details : dict
         Intermediate results for display (A', theta', V(z), ...).
+    jump_odd : tuple of sympy.Expr or None
+        Alternating jumps: the exact jump at ``jump_phase + (2 j + 1) pi``, ``jump`` being the
+        one at ``jump_phase + 2 j pi`` (e.g. a clearance with different potentials at its
+        stops); None when every jump is ``jump``.
     status, message : str
         The result convention (``"ok"``).
     provenance : Provenance
@@ -102,6 +106,7 @@ class Transformed(Result):
     jump_phase: sp.Expr
     order: int
     details: dict = field(default_factory=dict)
+    jump_odd: tuple | None = None
     status: str = "ok"
     message: str = ""
     provenance: Provenance = field(default_factory=Provenance, repr=False)
@@ -153,9 +158,13 @@ class Transformed(Result):
 
         return f
 
-    def numeric_jump(self):
-        """``j(x-) -> x+ - x-`` of the exact transformed system (parameters bound)."""
-        fs = [self._fn(("jump", i), r) for i, r in enumerate(self.jump)]
+    def numeric_jump(self, odd: bool = False):
+        """``j(x-) -> x+ - x-`` of the exact transformed system (parameters bound); with
+        ``odd`` the jump at ``jump_phase + (2 j + 1) pi`` (the same unless ``jump_odd``)."""
+        if odd and self.jump_odd is not None:
+            fs = [self._fn(("jump_odd", i), r) for i, r in enumerate(self.jump_odd)]
+        else:
+            fs = [self._fn(("jump", i), r) for i, r in enumerate(self.jump)]
 
         def j(x):
             return np.array([float(fi(*x, 0.0)) for fi in fs])
@@ -436,8 +445,9 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     sf = make_standard_form(form, ordering, prov)
     return Transformed(model=model, chain=chain, standard_form=sf, eps=eps,
                        small=ordering.names, z_system=u, inverse=form.inverse, time=form.time,
-                       rhs=form.rhs, jump=form.jump, jump_phase=form.jump_phase, order=order,
-                       details=form.display, provenance=prov, _form=form)
+                       rhs=form.rhs, jump=form.jump, jump_odd=form.jump_odd,
+                       jump_phase=form.jump_phase, order=order, details=form.display,
+                       provenance=prov, _form=form)
 
 
 def _transform_forced(model, small, chain, order, n) -> Transformed:
@@ -463,8 +473,8 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
     return Transformed(model=model, chain=default, standard_form=ff.standard_form, eps=eps_sym,
                        small=ordering.names, z_system=ff.z_system, inverse=form.inverse,
                        time=form.time, rhs=form.rhs, jump=form.jump,
-                       jump_phase=form.jump_phase, order=order, details=form.display,
-                       provenance=prov, _form=form)
+                       jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
+                       details=form.display, provenance=prov, _form=form)
 
 
 def _transform_clearance(model, small, chain, order, n) -> Transformed:
@@ -483,6 +493,6 @@ def _transform_clearance(model, small, chain, order, n) -> Transformed:
     return Transformed(model=model, chain=CLEARANCE_CHAIN, standard_form=cf.standard_form,
                        eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
                        inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
-                       jump_phase=form.jump_phase, order=order, details=form.display,
-                       status="warning" if notes else "ok", message="; ".join(notes),
+                       jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
+                       details=form.display, status="warning" if notes else "ok", message="; ".join(notes),
                        provenance=prov, _form=form)

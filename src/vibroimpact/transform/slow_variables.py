@@ -115,6 +115,10 @@ class SlowForm:
     forward: Callable  # numeric (values, t, s, v, phi_ref) -> (x, phi)
     checks: Callable   # numeric (values, x) -> list[str]
     display: dict      # extra derived expressions (A', theta', V(z), ...)
+    # alternating jumps: then jump, g hold the jump at jump_phase + 2 j pi and these the one at
+    # jump_phase + (2 j + 1) pi (None: every jump the same)
+    jump_odd: tuple | None = None
+    g_odd: tuple | None = None
 
 
 _LAMBDA_CACHE: dict = {}
@@ -422,5 +426,6 @@ def make_standard_form(form: SlowForm, ordering: Ordering, provenance=None) -> S
     if ordering.restitution_small:
         small = small + (1 - ordering.restitution,)
     extra = {} if provenance is None else {"provenance": provenance}
-    return StandardForm(x=form.x, phi=form.phi, f=form.f, g=form.g, eps=ordering.eps,
+    return StandardForm(x=form.x, phi=form.phi, f=form.f, g=form.g, g_odd=form.g_odd,
+                        eps=ordering.eps,
                         domain=form.domain, small=small, jump_phase=form.jump_phase, **extra)
