@@ -494,5 +494,5 @@ def _transform_clearance(model, small, chain, order, n) -> Transformed:
                        eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
                        inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
                        jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
-                       details=form.display, status="warning" if notes else "ok", message="; ".join(notes),
-                       provenance=prov, _form=form)
+                       details=form.display, status="warning" if notes else "ok",
+                       message="; ".join(notes), provenance=prov, _form=form)
