@@ -83,16 +83,24 @@ def test_centred_equilibrium_at_the_centre_transforms_as_symmetric():
             assert sp.simplify(sp.sympify(x) - sp.sympify(y)) == 0
 
 
-def test_offset_equilibrium_of_order_one_is_refused_with_the_reason():
+def test_offset_equilibrium_of_order_one_gives_alternating_jumps():
     # gear rattle, f0 and the backlash O(1): the potential about the centre is not symmetric,
-    # the energy jumps at the two stops differ; no standard form (9) is produced
+    # the energy jumps at the two stops differ (tests/test_clearance_alternating.py)
     P = [Parameter("beta", 0.02, 0, small=True), Parameter("R", 0.9, 0, 1, low_open=True),
-         Parameter("f0", 0.25), Parameter("D1", 1.0, 0, low_open=True),
+         Parameter("f0", 0.5), Parameter("D1", 1.0, 0, low_open=True),
          Parameter("D2", 1.5, 0, low_open=True)]
     m = ImpactOscillator.from_strings("rattle-free", "-2*beta*v - s + f0",
                                       [("-D1", "lower", "R"), ("D2", "upper", "R")], P)
-    with pytest.raises(vi.TransformError, match="takes different values at the two stops"):
-        vi.transform(m.centred())
+    tr = vi.transform(m.centred())
+    assert tr.chain == ("clearance", "energy") and tr.standard_form.alternating
+    lo, hi = (float(v.subs({sp.Symbol(n, real=True): m.values[n] for n in m.values}))
+              for v in tr.details["V_stops"])
+    # u = s - c, c = (D2 - D1)/2, half width D = (D1 + D2)/2, equilibrium u_e = f0 - c; with
+    # u = k z, k = 2 D/pi: V(z) = z**2/2 - (u_e/k) z at z = -pi/2 (lower) and pi/2 (upper)
+    c, D = 0.25, 1.25
+    k, ue = 2 * D / np.pi, 0.5 - c
+    assert lo == pytest.approx(np.pi**2 / 8 + np.pi / 2 * ue / k, rel=1e-12)
+    assert hi == pytest.approx(np.pi**2 / 8 - np.pi / 2 * ue / k, rel=1e-12)
 
 
 def test_small_offset_averaged_against_simulation():

@@ -109,7 +109,11 @@ class StationarySolution(Result):
         |s'-| at the impacts predicted for this solution (van der Pol: A(j pi-); energy:
         (2 Delta / pi) sqrt(2 (E - V(pi/2)))); at order 2 with the near-identity term x2 at
         the first-order amplitude (``observables="consistent"``) or at x
-        (``observables="at_amplitude"``).
+        (``observables="at_amplitude"``).  A clearance: at the upper stop.
+    impact_speed_lower : float or None
+        A clearance whose jumps alternate (a potential that differs at the two stops, e.g. a
+        static force): |s'-| at the lower stop, ``impact_speed`` being the upper one's; None
+        otherwise (the two are equal).
     valid : bool
     conditions : tuple of str
         Validity conditions that fail or are marginal.
@@ -133,6 +137,7 @@ class StationarySolution(Result):
     conditions: tuple = ()
     x_root: dict | None = None
     x_perturbative: dict | None = None
+    impact_speed_lower: float | None = None
     status: str = "ok"
     message: str = "ok"
     provenance: Provenance = field(default_factory=Provenance, compare=False, repr=False)
@@ -147,15 +152,17 @@ class StationarySolution(Result):
 
 
 _SOLUTION_KEYS = ("kind", "x", "x_first", "x_root", "x_perturbative", "eigenvalues", "stable",
-                  "frequency", "impact_speed", "valid", "conditions")
+                  "frequency", "impact_speed", "impact_speed_lower", "valid", "conditions")
 
 
 def _solution_row(s: StationarySolution) -> dict:
     row = {"kind": s.kind, **s.x}
     row.update({f"eig{i + 1}": complex(e) if np.iscomplexobj(e) else float(e)
                 for i, e in enumerate(s.eigenvalues)})
-    row.update({"stable": s.stable, "frequency": s.frequency, "impact_speed": s.impact_speed,
-                "valid": s.valid})
+    row.update({"stable": s.stable, "frequency": s.frequency, "impact_speed": s.impact_speed})
+    if s.impact_speed_lower is not None:
+        row["impact_speed_lower"] = s.impact_speed_lower
+    row["valid"] = s.valid
     return row
 
 
@@ -221,13 +228,14 @@ def _roots_1d(fun, lo, hi, n=400, logscale=True, screen=None):
 
 
 def _e1_screen(sl, ia, phase):
-    """``screen(a, pv)``: E1 = (int f1 dphi + 2 g1) / (2 pi) of a first-order quadrature flow at
+    """``screen(a, pv)``: E1 = (int f1 dphi + g1 + g1_odd) / (2 pi) of a first-order quadrature
+    flow (both jumps of a period: Eq. 10, and alternating jumps) at
     every amplitude in ``a`` by Gauss-Legendre with 64 and 128 nodes per piece; NaN where it is
     not 100 times its error estimate clear of zero (there the exact E1 decides the sign)."""
     sf, zero = sl.standard_form, {sl.x[i]: 0 for i in phase}
     args = (sf.phi, sl.x[ia], *sl.parameters)
     fs = [safe_lambdify(args, pc[ia].xreplace(zero), "numpy") for pc in sf.pieces(1)]
-    g = safe_lambdify(args[1:], 2 * sf.g_k(1)[ia].xreplace(zero), "numpy")
+    g = safe_lambdify(args[1:], (sf.g_k(1)[ia] + sf.g_odd_k(1)[ia]).xreplace(zero), "numpy")
     rules = [np.polynomial.legendre.leggauss(m) for m in (64, 128)]
     iv = [((float(hi) + float(lo)) / 2, (float(hi) - float(lo)) / 2) for lo, hi in sf.intervals]
 
@@ -490,7 +498,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         lo, hi = domain or (vmax * (1 + 1e-9), top)
     phi_imp = float(sl.standard_form.jump_phase) + np.pi - 1e-9  # just before an impact
 
-    def impact_speed(xs1, a11):
+    def impact_speed(xs1, a11, phi_imp=phi_imp):
         if tr is None:
             return math.nan
         xx = xs1.reshape(n, 1)
@@ -587,13 +595,17 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
                 + quad(rate, z0 + np.pi, z0 + 2 * np.pi, limit=200)[0]
             omega = 2 * np.pi / T
         imp = impact_speed(x, a11)
+        # alternating jumps: the other stop, just before the impact at jump_phase + 2 pi
+        imp_lower = (impact_speed(x, a11, phi_imp + np.pi)
+                     if sl.standard_form.alternating else None)
         conds = list(tr.validity(x.reshape(n, 1))) if tr is not None else []
         conds += not_small  # a warning: the solution exists, its error bound does not hold
         valid = not any("fails" in c or "no impacts" in c for c in conds)
         sols.append(StationarySolution(
             kind="nontrivial", x={name: float(a)}, x_first=x_first, eigenvalues=(float(lam),),
             stable=stability([[lam]])[1], frequency=float(omega), impact_speed=float(imp),
-            valid=valid, conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert))
+            valid=valid, conditions=tuple(conds), x_root=x_root, x_perturbative=x_pert,
+            impact_speed_lower=imp_lower))
     msgs = [c for s in sols for c in s.conditions if s.kind == "nontrivial"]
     status = "ok" if not msgs else "warning"
     if not any(s.kind == "nontrivial" for s in sols):

@@ -13,7 +13,8 @@
   ``v = z' > 0``, ``dv/dz = z''/v``, jumps ``v+ = rho v-`` at z = pi/2 + j pi.
 * **energy** (Eq. 47-54), after the clearance unfolding with a quasi-conservative flight
   ``z'' = -V'(z) + G``: ``E = z'**2/2 + V(z)``, ``dE/dz = G`` at ``z' = sqrt(2(E - V))``,
-  jumps ``E+ - E- = (rho**2 - 1)(E- - V(pi/2))``.
+  jumps ``E+ - E- = (rho**2 - 1)(E- - V(z_j))`` at each stop z_j = +-pi/2; they alternate
+  when V(pi/2) != V(-pi/2) (a potential asymmetric about the centre, e.g. a static force).
 
 The ordering: every declared small parameter p is replaced by ``eps*p``; a restitution R by
 ``1 - eps*(1 - R)`` (van der Pol, velocity) or ``sqrt(1 - eps*(1 - R**2))`` (energy, whose jump is
@@ -119,6 +120,9 @@ class SlowForm:
     # jump_phase + (2 j + 1) pi (None: every jump the same)
     jump_odd: tuple | None = None
     g_odd: tuple | None = None
+    # the symbolic checks of StandardForm (periodicity, boundedness on a box domain); off where
+    # the domain depends on the parameters, which a box cannot express (``checks`` holds)
+    validate: bool = True
 
 
 _LAMBDA_CACHE: dict = {}
@@ -358,13 +362,11 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
         raise TransformError(f"model {model.name!r}: cannot integrate the potential "
                              f"V = -int {Z01} d eta in closed form")
     W = sp.expand(W)
-    Wb, Wb2 = W.subs(z_sym, sp.pi / 2), W.subs(z_sym, -sp.pi / 2)
-    if sp.simplify(Wb - Wb2) != 0:
-        raise TransformError(
-            f"model {model.name!r}: the potential V(z) = {W} takes different values at the two "
-            f"stops ({sp.simplify(Wb)} and {sp.simplify(Wb2)}): asymmetric about the centre of "
-            "the clearance, the jumps of E at z = pi/2 and 3 pi/2 would differ")
-    Wb = sp.simplify(Wb)
+    # V at the upper stop (z = pi/2) and at the lower one (z = -pi/2 = jump_phase); where they
+    # differ (a potential asymmetric about the centre, e.g. a static force), the jumps of E
+    # alternate: Eq. (53) at each stop with its own V
+    Wb, Wlo = sp.simplify(W.subs(z_sym, sp.pi / 2)), sp.simplify(W.subs(z_sym, -sp.pi / 2))
+    alternating = sp.simplify(Wb - Wlo) != 0
     E = E_sym
     G = sp.expand(u.Z - Z0)  # dE/dt = z'(z'' + V'(z)) = z' G  =>  dE/dz = G
     V_exact = W.xreplace({z_sym: sp.asin(sp.sin(z_sym))})
@@ -378,9 +380,16 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     fk_pieces = [series(fp, ordering, order, 2, "dE/dz", expand=False)
                  for fp in f_pieces_exact]
     f = tuple(((fk_pieces[0][k], fk_pieces[1][k]),) for k in range(order))
-    jump = ((u.rho**2 - 1) * (E - Wb),)
-    g = tuple((c,) for c in series(jump[0], ordering, order, 2, "the jump E+ - E-",
-                                              exact_jump=True, expand=False))
+    def jump_at(V_stop):
+        jump = ((u.rho**2 - 1) * (E - V_stop),)
+        return jump, tuple((c,) for c in series(jump[0], ordering, order, 2, "the jump E+ - E-",
+                                                exact_jump=True, expand=False))
+
+    # the jump at jump_phase + 2 j pi (z = -pi/2, the lower stop), then at the upper one
+    jump, g = jump_at(Wlo if alternating else Wb)
+    jump_odd, g_odd = jump_at(Wb) if alternating else (None, None)
+    # the mass reaches both stops above the grazing energy, the larger of the two
+    Wg = sp.Max(Wb, Wlo) if alternating else Wb
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)),
                "v": k * sp.sign(sp.cos(z_sym)) * sp.sqrt(2 * (E - V_exact))}
@@ -411,11 +420,14 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
                             "8 E/pi**2 < (v_b/Delta)**2 for a linear spring)")
         return msgs
 
-    Eb = float(Wb.xreplace(vals))
+    Eb = float(Wg.xreplace(vals))
     return SlowForm("energy", (E,), z_sym, (rhs_exact,), jump, _JUMP_PHASE, f, g, inverse,
                     ("rate", 1 / sp.sqrt(2 * (E - V_exact))),
                     {E: (1.05 * Eb + 0.05, 10 * (Eb + 1))}, _clearance_forward(u, x_of),
-                    checks, {"V": W, "V_stop": Wb, "G": u.display(G)})
+                    checks, {"V": W, "V_stop": Wg, "V_stops": (Wlo, Wb), "G": u.display(G)},
+                    jump_odd=jump_odd, g_odd=g_odd,
+                    # E > V(stops) depends on the parameters when the stops' potential does
+                    validate=not Wg.free_symbols)
 
 
 BUILDERS = {"van-der-pol": van_der_pol, "velocity": velocity, "energy": energy}
@@ -427,5 +439,5 @@ def make_standard_form(form: SlowForm, ordering: Ordering, provenance=None) -> S
         small = small + (1 - ordering.restitution,)
     extra = {} if provenance is None else {"provenance": provenance}
     return StandardForm(x=form.x, phi=form.phi, f=form.f, g=form.g, g_odd=form.g_odd,
-                        eps=ordering.eps,
+                        eps=ordering.eps, validate=form.validate,
                         domain=form.domain, small=small, jump_phase=form.jump_phase, **extra)
