@@ -59,10 +59,11 @@ def test_centred_and_original_simulate_the_same_motion():
     np.testing.assert_allclose(s_abs, a(t)[0], atol=1e-7)
 
 
-def test_asymmetric_clearance_refusal_names_the_exact_shift():
+def test_asymmetric_clearance_is_transformed_in_the_exact_shift():
     m = _offset_clearance()
-    with pytest.raises(vi.TransformError, match=r"u = s - \(d\).*model\.centred\(\)"):
-        vi.transform(m)
+    tr, tc = vi.transform(m), vi.transform(m.centred())
+    assert tr.standard_form == tc.standard_form and str(tr.details["centre"]) == "d"
+    assert sp.simplify(tr.inverse["s"] - tc.inverse["s"] - m.symbols["d"]) == 0
 
 
 def test_centred_equilibrium_at_the_centre_transforms_as_symmetric():

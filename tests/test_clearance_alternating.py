@@ -111,3 +111,23 @@ def test_prediction_against_the_simulator():
         p = vi.predict(m, 0.0, 2.5, t, order=2)
         errs.append(np.max(np.abs(p.s - exact)))
     assert 0.9 <= fitted_slope(EPS, errs) <= 1.2, errs
+
+
+def test_an_asymmetric_clearance_is_centred_and_predicted_in_its_own_coordinate():
+    # stops at -D1 and D2 with the equilibrium f0 neither at 0 nor at the centre (D2 - D1)/2:
+    # transform(model) takes u = s - (D2 - D1)/2 itself; the prediction is in s
+    errs = []
+    for e in EPS:
+        P = [Parameter("f0", 0.5), Parameter("h1", -e, small=True),
+             Parameter("R", 1 - e, 0, 1, low_open=True), Parameter("D1", 1.0, 0, low_open=True),
+             Parameter("D2", 1.5, 0, low_open=True)]
+        m = ImpactOscillator.from_strings("backlash", "-s + f0 - h1*v",
+                                          [("-D1", "lower", "R"), ("D2", "upper", "R")], P)
+        tr = vi.transform(m)
+        assert tr.standard_form.alternating and tr.details["centre"] != 0
+        t = np.linspace(0.0, 1.0 / e, 400)
+        exact = vi.simulate(m, 0.2, 2.5, t[-1], rtol=1e-12)(t)[0]
+        assert exact.min() < -0.95 and exact.max() > 1.45  # both stops, in s
+        errs.append(np.max(np.abs(vi.predict(m, 0.2, 2.5, t, order=2).s - exact)))
+    assert 0.9 <= fitted_slope(EPS, errs) <= 1.2, errs
+    assert errs[-1] < 0.02

@@ -85,13 +85,23 @@ def test_forced_model_needs_the_resonance_index():
         transform(vi.model("oscillator-stop"), n=2)
 
 
-def test_refuses_asymmetric_clearance_and_unequal_restitution():
+def test_centres_an_asymmetric_clearance_and_refuses_unequal_restitution():
     params = (Parameter("R", 0.9, 0.0, 1.0, low_open=True), Parameter("Q", 0.8, 0.0, 1.0),
               Parameter("a", 1.0, 0.0, None, low_open=True),
               Parameter("b", 2.0, 0.0, None, low_open=True))
     m = _user("0", [("-a", "lower", "R"), ("b", "upper", "R")], params)
-    with pytest.raises(TransformError, match="asymmetric clearance"):
-        transform(m)
+    # the exact shift u = s - (b - a)/2: the standard form of the centred model, the maps in s
+    tr, tc = transform(m), transform(m.centred())
+    assert tr.chain == ("clearance", "velocity") and tr.standard_form == tc.standard_form
+    a, b = (tr.model.symbols[k] for k in "ab")
+    assert sp.simplify(tr.inverse["s"] - tc.inverse["s"] - (b - a) / 2) == 0
+    assert tr.model is m and tr.provenance.model == m.name
+    # a state at s = 0.5 + c (c = 0.5) is u = 0.5 of the centred model, and back
+    x, phi = tr.from_original(0.0, 1.0, 0.7)
+    xc, phic = tc.from_original(0.0, 0.5, 0.7)
+    assert np.allclose(x, xc) and phi == pytest.approx(phic)
+    _, s_back, v_back = tr.to_original(x.reshape(-1, 1), np.array([phi]))
+    assert s_back[0] == pytest.approx(1.0) and v_back[0] == pytest.approx(0.7)
     m = _user("0", [("-a", "lower", "R"), ("a", "upper", "Q")], params)
     with pytest.raises(TransformError, match="different restitution"):
         transform(m, small=["R", "Q"])

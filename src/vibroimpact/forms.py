@@ -331,10 +331,8 @@ class StandardForm(Result):
         gc = [coeffs(j, f"jump[{i}]") for i, j in enumerate(jump)]
         f = [[fc[i][k] for i in range(len(xs))] for k in range(order)]
         g = [[gc[i][k] for i in range(len(xs))] for k in range(order)]
-        g_odd = None
-        if jump_odd is not None:
-            oc = [coeffs(_sympify(j), f"jump_odd[{i}]") for i, j in enumerate(_as_tuple(jump_odd))]
-            g_odd = [[oc[i][k] for i in range(len(xs))] for k in range(order)]
+        oc = [coeffs(j, f"jump_odd[{i}]") for i, j in enumerate(_as_tuple(jump_odd or ()))]
+        g_odd = [[oc[i][k] for i in range(len(xs))] for k in range(order)] if oc else None
         small = kwargs.pop("small", tuple((scaling or {}).keys()))
         return cls(x=xs, phi=phi, f=f, g=g, g_odd=g_odd, eps=eps, small=small, **kwargs)
 
@@ -365,9 +363,8 @@ class StandardForm(Result):
 
     def g_odd_k(self, k: int) -> tuple:
         """The jump at ``phi0 + (2 j + 1) pi``: ``g_odd[k-1]``, or g_k unless alternating."""
-        if self.g_odd is None:
-            return self.g_k(k)
-        return self.g_odd[k - 1] if k <= len(self.g_odd) else (sp.S.Zero,) * self.n
+        g = self.g if self.g_odd is None else self.g_odd
+        return g[k - 1] if k <= len(g) else (sp.S.Zero,) * self.n
 
     @property
     def jump_terms(self) -> tuple:
@@ -411,8 +408,7 @@ class StandardForm(Result):
                 "eps": str(self.eps),
                 "f": [[str(e) for e in row] for row in self.f],
                 "g": [[str(e) for e in row] for row in self.g],
-                "g_odd": (None if self.g_odd is None
-                          else [[str(e) for e in row] for row in self.g_odd]),
+                "g_odd": self.g_odd and [[str(e) for e in row] for row in self.g_odd],
                 "jump_phase": str(self.jump_phase),
                 "small": [str(v) for v in self.small],
                 "parameters": [str(v) for v in self.parameters],

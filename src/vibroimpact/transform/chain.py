@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sympy as sp
@@ -24,7 +24,7 @@ from .forced import forced_standard_form
 from .forced_clearance import clearance_slow_form, clearance_standard_form
 from .ordering import auto_chain, ordering_of
 from .slow_variables import BUILDERS, SLOW_FORMS, SlowForm, make_standard_form
-from .unfold import UNFOLDINGS, Unfolded, unfold
+from .unfold import UNFOLDINGS, Unfolded, centre_clearance, unfold
 
 __all__ = ["Transformed", "transform", "CHAINS", "CLEARANCE_CHAIN"]
 
@@ -396,13 +396,16 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     Returns
     -------
     Transformed
+        In the model's own coordinate s.  An asymmetric clearance (stops at d_lo, d_hi) is
+        transformed in ``u = s - c``, c = (d_lo + d_hi)/2 (``model.centred()``, exact); its
+        inverse and forward maps add and remove c, ``details["centre"]`` holds c.
 
     Raises
     ------
     TransformError
         With the reason: wrong stop layout for the chain, a stop far from the equilibrium for
-        the one-sided unfolding, a flight that is not quasi-linear/quasi-conservative, an
-        asymmetric clearance, a restitution not declared small, a forced model without ``n``
+        the one-sided unfolding, a flight that is not quasi-linear/quasi-conservative, a
+        restitution not declared small, a forced model without ``n``
         (or an autonomous one with ``n``)...
 
     Examples
@@ -421,6 +424,9 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise TransformInputError(f"order must be an integer >= 1, got {order!r}")
+    centred = centre_clearance(model)
+    if centred is not model:
+        return _shifted(transform(centred, small=small, chain=chain, order=order, n=n), model)
     eps = eps_sym
     forced = model.F.has(t_sym)
     if forced:
@@ -448,6 +454,29 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
                        rhs=form.rhs, jump=form.jump, jump_odd=form.jump_odd,
                        jump_phase=form.jump_phase, order=order, details=form.display,
                        provenance=prov, _form=form)
+
+
+def _shifted(tr: Transformed, model: ImpactOscillator) -> Transformed:
+    """``tr`` of ``model.centred()`` with its maps in the coordinate s of ``model``.
+
+    The shift ``u = s - c`` to the centre of an asymmetric clearance is exact (the impact law is
+    unchanged, s' = u'), so the standard form is that of the centred model; only s in the
+    inverse and forward maps moves by c.
+    """
+    c = sp.expand(tr.model.origin - (model.origin if model.origin is not None else 0))
+    form = tr._form
+    inverse = {**tr.inverse, "s": tr.inverse["s"] + c}
+
+    def forward(values, t, s_, v, phi_ref):
+        return form.forward(values, t, np.asarray(s_, dtype=float) - float(c.xreplace(values)),
+                            v, phi_ref)
+
+    prov = Provenance.of(model, method=tr.provenance.method, order=tr.order,
+                         options={**tr.provenance.options, "centre": str(c)})
+    return replace(tr, model=model, inverse=inverse, provenance=prov,
+                   details={**tr.details, "centre": c,
+                            "centred": f"u = s - ({c}): the clearance centred (exact)"},
+                   _form=replace(form, forward=forward, inverse=inverse), _cache={})
 
 
 def _transform_forced(model, small, chain, order, n) -> Transformed:
