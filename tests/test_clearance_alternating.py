@@ -131,3 +131,46 @@ def test_an_asymmetric_clearance_is_centred_and_predicted_in_its_own_coordinate(
         errs.append(np.max(np.abs(vi.predict(m, 0.2, 2.5, t, order=2).s - exact)))
     assert 0.9 <= fitted_slope(EPS, errs) <= 1.2, errs
     assert errs[-1] < 0.02
+
+
+def _two_restitutions(e, F="0", extra=()):
+    """Stops at -+Delta of restitution Rl = 1 - eps and Ru = 1 - 2 eps."""
+    P = [*extra, Parameter("Rl", 1 - e, 0, 1, low_open=True),
+         Parameter("Ru", 1 - 2 * e, 0, 1, low_open=True), Parameter("Delta", 1.0, 0, low_open=True)]
+    return ImpactOscillator.from_strings("two-materials", F,
+                                         [("-Delta", "lower", "Rl"), ("Delta", "upper", "Ru")], P)
+
+
+def test_stops_of_different_restitution_free_mass_closed_form():
+    # a free mass (Eq. 29): every two impacts v -> Rl Ru v, so the 2 pi-map of the slow flow is
+    # exactly that multiplier and dv/dz = v ln(Rl Ru)/(2 pi) to all orders; with Rl = 1 - eps rl,
+    # Ru = 1 - eps ru: E_k = -(rl**k + ru**k) v/(2 pi k)
+    tr = vi.transform(_two_restitutions(0.01))
+    sf = tr.standard_form
+    assert tr.chain == ("clearance", "velocity") and sf.alternating
+    sym = {p.name: p for p in sf.parameters} | {x.name: x for x in sf.x}
+    v, Rl, Ru = sym["v"], sym["Rl"], sym["Ru"]
+    rl, ru = sp.symbols("r_l r_u")
+    sl = vi.average(vi.transform(_two_restitutions(0.01), order=3).standard_form, 3)
+    for k in (1, 2, 3):
+        ref = -(rl**k + ru**k) * v / (2 * sp.pi * k)
+        got = sp.expand(sl.E[k - 1][0].subs({Rl: 1 - rl, Ru: 1 - ru}))
+        assert sp.simplify(got - ref) == 0, (k, got)
+
+
+def test_stops_of_different_restitution_energy_form_against_the_exact_orbit():
+    err = {(o, w): [] for o in (1, 2) for w in ("upper", "lower")}
+    for e in EPS:
+        m = _two_restitutions(e, "-s - h1*v", (Parameter("h1", -e, small=True),))
+        assert vi.transform(m).standard_form.alternating
+        imp = vi.find_orbit(m, s0=0.0, v0=2.0, transient=200 / e).to_frame()
+        upper = float(np.abs(imp.v_minus[imp.stop == 1]).iloc[0])
+        lower = float(np.abs(imp.v_minus[imp.stop == 0]).iloc[0])
+        for order in (1, 2):
+            (sol,) = [s for s in vi.stationary(m, order=order).solutions
+                      if s.kind == "nontrivial"]
+            err[order, "upper"].append(abs(sol.impact_speed - upper))
+            err[order, "lower"].append(abs(sol.impact_speed_lower - lower))
+    for which in ("upper", "lower"):
+        assert fitted_slope(EPS, err[1, which]) >= 0.9, err
+        assert fitted_slope(EPS, err[2, which]) >= 1.8, err

@@ -188,7 +188,8 @@ def test_refusals():
     asym = vi.ImpactOscillator.from_strings(
         "asym", "-s - 2*beta*v + q*cos(Omega*t)", [("-1", "lower", "R"), ("2", "upper", "R")],
         pars)
-    with pytest.raises(TransformError, match="symmetric"):
+    # centred exactly (u = s - 1/2), the equilibrium is then off the centre by O(1)
+    with pytest.raises(TransformError, match="unit linear spring"):
         vi.transform(asym, n=1)
     with pytest.raises(vi.errors.VibroImpactError, match="Omega > n|Omega = 0.9"):
         vi.stationary(vi.model("forced-clearance", Omega=0.9), order=2)

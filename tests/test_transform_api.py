@@ -85,7 +85,7 @@ def test_forced_model_needs_the_resonance_index():
         transform(vi.model("oscillator-stop"), n=2)
 
 
-def test_centres_an_asymmetric_clearance_and_refuses_unequal_restitution():
+def test_centres_an_asymmetric_clearance_and_takes_unequal_restitutions():
     params = (Parameter("R", 0.9, 0.0, 1.0, low_open=True), Parameter("Q", 0.8, 0.0, 1.0),
               Parameter("a", 1.0, 0.0, None, low_open=True),
               Parameter("b", 2.0, 0.0, None, low_open=True))
@@ -102,9 +102,12 @@ def test_centres_an_asymmetric_clearance_and_refuses_unequal_restitution():
     assert np.allclose(x, xc) and phi == pytest.approx(phic)
     _, s_back, v_back = tr.to_original(x.reshape(-1, 1), np.array([phi]))
     assert s_back[0] == pytest.approx(1.0) and v_back[0] == pytest.approx(0.7)
+    # stops of different restitution: alternating jumps (tests/test_clearance_alternating.py);
+    # each restitution must be declared small
     m = _user("0", [("-a", "lower", "R"), ("a", "upper", "Q")], params)
-    with pytest.raises(TransformError, match="different restitution"):
-        transform(m, small=["R", "Q"])
+    assert transform(m, small=["R", "Q"]).standard_form.alternating
+    with pytest.raises(TransformError, match="restitution Q is not declared small"):
+        transform(m, small=["R"])
 
 
 def test_refuses_wrong_chain_for_the_stops():

@@ -67,25 +67,32 @@ def ordering_of(m: ImpactOscillator, small, eps) -> Ordering:
         if bad:
             raise TransformInputError(f"small: model {m.name!r} has no parameter(s) {bad}; its "
                                  f"parameters are {list(names)}")
-    restitution_small = False
+    Rs = list(dict.fromkeys(st.R for st in m.stops))
+    small_R = {_restitution_small(m, Ri, names, chosen) for Ri in Rs}
+    if len(small_R) > 1:
+        raise TransformError(f"model {m.name!r}: the stops' restitutions {Rs} are one a "
+                             "parameter, one a number; write both as parameters")
+    restitution_small = small_R.pop()
+    scaled = tuple(names[n].symbol for n in chosen if n not in r_names)
+    return Ordering(eps=eps, small=scaled, restitution=R, restitution_small=restitution_small,
+                    names=tuple(chosen), restitutions=tuple(Rs) if len(Rs) > 1 else ())
+
+
+def _restitution_small(m, R, names, chosen) -> bool:
+    """True for a restitution parameter declared small, False for a near-elastic number."""
     if isinstance(R, sp.Symbol) and R.name in names:
-        restitution_small = R.name in chosen
-        if not restitution_small:
+        if R.name not in chosen:
             raise TransformError(
                 f"small: the restitution {R.name} is not declared small, so the jump "
                 f"z'+ - z'- = -(1 - {R.name}) z'- is O(1) and no standard form (9) exists; add "
                 f"{R.name!r} to small (it means 1 - {R.name} << 1)")
-    elif R.free_symbols:
+        return True
+    if R.free_symbols:
         raise TransformError(
             f"model {m.name!r}: the restitution R = {R} is an expression of parameters; write it "
             "as one parameter so that 1 - R can be declared small")
-    else:
-        rv = float(R)
-        if not 0.5 < rv <= 1.0:
-            raise TransformError(f"model {m.name!r}: R = {rv:g} is not near-elastic "
-                                 "(the standard form needs 1 - R small)")
-    scaled = tuple(names[n].symbol for n in chosen
-                   if not (restitution_small and n == getattr(R, "name", None))
-                   and n not in r_names)
-    return Ordering(eps=eps, small=scaled, restitution=R, restitution_small=restitution_small,
-                    names=tuple(chosen))
+    rv = float(R)
+    if not 0.5 < rv <= 1.0:
+        raise TransformError(f"model {m.name!r}: R = {rv:g} is not near-elastic "
+                             "(the standard form needs 1 - R small)")
+    return False

@@ -14,7 +14,8 @@
 * **energy** (Eq. 47-54), after the clearance unfolding with a quasi-conservative flight
   ``z'' = -V'(z) + G``: ``E = z'**2/2 + V(z)``, ``dE/dz = G`` at ``z' = sqrt(2(E - V))``,
   jumps ``E+ - E- = (rho**2 - 1)(E- - V(z_j))`` at each stop z_j = +-pi/2; they alternate
-  when V(pi/2) != V(-pi/2) (a potential asymmetric about the centre, e.g. a static force).
+  when V(pi/2) != V(-pi/2) (a potential asymmetric about the centre, e.g. a static force) or
+  when the two stops' restitutions differ (also in the velocity form).
 
 The ordering: every declared small parameter p is replaced by ``eps*p``; a restitution R by
 ``1 - eps*(1 - R)`` (van der Pol, velocity) or ``sqrt(1 - eps*(1 - R**2))`` (energy, whose jump is
@@ -48,19 +49,22 @@ class Ordering:
 
     eps: sp.Symbol
     small: tuple          # parameter symbols scaled by eps (not restitution)
-    restitution: sp.Expr  # R of the stops
+    restitution: sp.Expr  # R of the (first) stop
     restitution_small: bool  # R is a parameter declared small (1 - R << 1)
     names: tuple          # names as declared
+    # every stop's restitution parameter when they differ (two stops of different materials);
+    # () : the one ``restitution``
+    restitutions: tuple = ()
 
     def subs(self, power: int) -> tuple[dict, dict]:
         """(forward, backward) substitutions; the restitution measure is 1 - R**power."""
         fwd = {p: self.eps * p for p in self.small}
         back = {}
-        R = self.restitution
         if self.restitution_small:
-            q = sp.Dummy("q")
-            fwd[R] = (1 - self.eps * q) if power == 1 else sp.sqrt(1 - self.eps * q)
-            back[q] = 1 - R**power
+            for R in self.restitutions or (self.restitution,):
+                q = sp.Dummy("q")
+                fwd[R] = (1 - self.eps * q) if power == 1 else sp.sqrt(1 - self.eps * q)
+                back[q] = 1 - R**power
         return fwd, back
 
 
@@ -315,9 +319,15 @@ def velocity(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     rhs_sym = u.Z.xreplace({zdot_sym: w}) / w
     fk = series(rhs_sym, ordering, order, 1, "dv/dz")
     f = tuple(((_pieces(c)),) for c in fk)
-    jump = ((u.rho - 1) * w,)
-    g = tuple((c,) for c in series(jump[0], ordering, order, 1, "the jump v+ - v-",
-                                              exact_jump=True, expand=False))
+
+    def jump_of(rho):
+        jump = ((rho - 1) * w,)
+        return jump, tuple((c,) for c in series(jump[0], ordering, order, 1, "the jump v+ - v-",
+                                                exact_jump=True, expand=False))
+
+    # the jump at z = -pi/2 + 2 j pi (the lower stop), and at pi/2 where the stops' R differ
+    jump, g = jump_of(u.rho if u.rho_lower is None else u.rho_lower)
+    jump_odd, g_odd = jump_of(u.rho) if u.rho_lower is not None else (None, None)
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)), "v": k * sp.sign(sp.cos(z_sym)) * w}
     v_limit = u.v_limit
@@ -341,7 +351,7 @@ def velocity(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
 
     return SlowForm("velocity", (w,), z_sym, (_exact(rhs_sym),), jump, _JUMP_PHASE, f, g,
                     inverse, ("rate", 1 / w), {w: (0.01, 100.0)},
-                    _clearance_forward(u, x_of), checks, {})
+                    _clearance_forward(u, x_of), checks, {}, jump_odd=jump_odd, g_odd=g_odd)
 
 
 def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
@@ -366,7 +376,8 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     # differ (a potential asymmetric about the centre, e.g. a static force), the jumps of E
     # alternate: Eq. (53) at each stop with its own V
     Wb, Wlo = sp.simplify(W.subs(z_sym, sp.pi / 2)), sp.simplify(W.subs(z_sym, -sp.pi / 2))
-    alternating = sp.simplify(Wb - Wlo) != 0
+    asymmetric = sp.simplify(Wb - Wlo) != 0
+    alternating = asymmetric or u.rho_lower is not None
     E = E_sym
     G = sp.expand(u.Z - Z0)  # dE/dt = z'(z'' + V'(z)) = z' G  =>  dE/dz = G
     V_exact = W.xreplace({z_sym: sp.asin(sp.sin(z_sym))})
@@ -380,16 +391,17 @@ def energy(u: Unfolded, ordering: Ordering, order: int, model) -> SlowForm:
     fk_pieces = [series(fp, ordering, order, 2, "dE/dz", expand=False)
                  for fp in f_pieces_exact]
     f = tuple(((fk_pieces[0][k], fk_pieces[1][k]),) for k in range(order))
-    def jump_at(V_stop):
-        jump = ((u.rho**2 - 1) * (E - V_stop),)
+    def jump_at(V_stop, rho):
+        jump = ((rho**2 - 1) * (E - V_stop),)
         return jump, tuple((c,) for c in series(jump[0], ordering, order, 2, "the jump E+ - E-",
                                                 exact_jump=True, expand=False))
 
     # the jump at jump_phase + 2 j pi (z = -pi/2, the lower stop), then at the upper one
-    jump, g = jump_at(Wlo if alternating else Wb)
-    jump_odd, g_odd = jump_at(Wb) if alternating else (None, None)
+    rho_lo = u.rho if u.rho_lower is None else u.rho_lower
+    jump, g = jump_at(Wlo if asymmetric else Wb, rho_lo)
+    jump_odd, g_odd = jump_at(Wb, u.rho) if alternating else (None, None)
     # the mass reaches both stops above the grazing energy, the larger of the two
-    Wg = sp.Max(Wb, Wlo) if alternating else Wb
+    Wg = sp.Max(Wb, Wlo) if asymmetric else Wb
     k = u.scale
     inverse = {"s": k * sp.asin(sp.sin(z_sym)),
                "v": k * sp.sign(sp.cos(z_sym)) * sp.sqrt(2 * (E - V_exact))}
@@ -436,7 +448,7 @@ BUILDERS = {"van-der-pol": van_der_pol, "velocity": velocity, "energy": energy}
 def make_standard_form(form: SlowForm, ordering: Ordering, provenance=None) -> StandardForm:
     small = tuple(ordering.small)
     if ordering.restitution_small:
-        small = small + (1 - ordering.restitution,)
+        small = small + tuple(1 - R for R in ordering.restitutions or (ordering.restitution,))
     extra = {} if provenance is None else {"provenance": provenance}
     return StandardForm(x=form.x, phi=form.phi, f=form.f, g=form.g, g_odd=form.g_odd,
                         eps=ordering.eps, validate=form.validate,

@@ -76,9 +76,12 @@ class Unfolded:
     half_width : sympy.Expr or None
         Delta of the clearance.
     R : sympy.Expr
-        The (common) coefficient of restitution.
+        The coefficient of restitution (of the upper stop of a clearance).
     v_limit : sympy.Expr or None
         The model's slip limit (s' < v_limit).
+    rho_lower : sympy.Expr or None
+        A clearance whose stops differ in restitution: rho at the lower stop (z = -pi/2),
+        ``rho`` being the upper one's (z = pi/2); None when they are the same.
     """
 
     kind: str
@@ -92,6 +95,7 @@ class Unfolded:
     half_width: sp.Expr | None
     R: sp.Expr
     v_limit: sp.Expr | None
+    rho_lower: sp.Expr | None = None
 
     @property
     def branch_function(self) -> sp.Expr:
@@ -131,10 +135,9 @@ class Unfolded:
                 f"z'+ - z'- = {jump}    at {self.where}")
 
 
-def _jump_ratio(m: ImpactOscillator, s_of, v_of, at: dict) -> sp.Expr:
+def _jump_ratio(m: ImpactOscillator, s_of, v_of, at: dict, R) -> sp.Expr:
     """rho with z'+ = rho z'- from s'+ = -R s'- and the branch switch sigma+ = -sigma-."""
     zm, zp = sp.symbols("zdot_minus zdot_plus", real=True)
-    R = m.stops[0].R
     vm = v_of.xreplace({**at, zdot_sym: zm})
     vp = v_of.xreplace({**at, zdot_sym: zp, sigma_sym: -sigma_sym})
     # position continuity across the branch switch (z- = z+ at the impact)
@@ -188,7 +191,7 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
         v_of = sg * sigma_sym * zdot_sym
         Z = sg * sigma_sym * F.xreplace({s_sym: s_of, v_sym: v_of})
         Z = branch_reduce(Z)
-        rho = _jump_ratio(m, s_of, v_of, {z_sym: sp.Integer(0)})
+        rho = _jump_ratio(m, s_of, v_of, {z_sym: sp.Integer(0)}, m.stops[0].R)
         return Unfolded(kind, s_of, v_of, Z, rho, -(1 - rho) * zdot_sym, sp.Integer(1),
                         d, None, m.stops[0].R, m.v_limit)
     # clearance
@@ -205,16 +208,15 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
             "s = (2 Delta/pi) Pi(z) (Eq. 25, 44) needs stops at -Delta and +Delta; the shift "
             f"u = s - ({c}) to the centre is exact: transform model.centred() (its inverse "
             "gives u; model.centred().absolute maps back to s)")
-    if sp.simplify(lo.R - hi.R) != 0:
-        raise TransformError(
-            f"model {m.name!r}: the two stops have different restitution ({lo.R}, {hi.R}); the "
-            "standard form (9) needs the same jump at every z = pi/2 + j pi")
     D = hi.position
     k = 2 * D / sp.pi
     s_of = k * Pi_sym
     v_of = k * sigma_sym * zdot_sym
     Z = sigma_sym / k * F.xreplace({s_sym: s_of, v_sym: v_of})
     Z = branch_reduce(sp.expand(Z))
-    rho = _jump_ratio(m, s_of, v_of, {Pi_sym: sp.pi / 2})
+    rho = _jump_ratio(m, s_of, v_of, {Pi_sym: sp.pi / 2}, hi.R)
+    # stops of different restitution: the jumps alternate (each stop its own rho)
+    rho_lower = (_jump_ratio(m, s_of, v_of, {Pi_sym: -sp.pi / 2}, lo.R)
+                 if sp.simplify(lo.R - hi.R) != 0 else None)
     return Unfolded(kind, s_of, v_of, Z, rho, -(1 - rho) * zdot_sym, k, sp.Integer(0),
-                    D, hi.R, m.v_limit)
+                    D, hi.R, m.v_limit, rho_lower)
