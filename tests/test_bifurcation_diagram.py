@@ -27,7 +27,8 @@ from vibroimpact.sweep import (
     orbit_curves,
 )
 from vibroimpact.sweep.bifurcation import run_chain
-from vibroimpact.sweep.executors import make_executor, run_calls
+from vibroimpact.sweep.executors import make_executor
+from vibroimpact.sweep.schedule import run_calls
 
 CLASSIC = {"beta": 0.0, "q": 1.0, "Delta": 0.0, "R": 0.8}
 

@@ -33,8 +33,9 @@ from ..results import Provenance
 from ..simulate.methods import METHODS
 from ..simulate.simulate import simulate
 from .diagram import ENDED_STATUSES, IMPACT_COLUMNS, BifurcationDiagram, diagram_status
-from .executors import check_executor, make_executor, run_calls
+from .executors import check_executor, make_executor
 from .grid import MAX_POINTS
+from .schedule import run_calls
 from .task import default_initial_state, describe, model_of, resolve_model
 
 __all__ = ["bifurcation_diagram", "run_chain", "DIAGRAM_DEFAULTS", "MAX_RECORDED",

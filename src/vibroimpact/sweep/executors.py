@@ -4,8 +4,8 @@ The sweep submits points with :meth:`Executor.submit` (at most :attr:`Executor.s
 flight), collects them with :meth:`Executor.wait_first`, asks :meth:`Executor.failure` what an
 exception of a future means (the task's own failure, a dead worker, a broken pool), and ends
 with :meth:`Executor.close`. Every executor below implements it; the sweep's loop is the same
-for all, and so is :func:`run_calls`, which runs a few long independent calls (the up- and
-down-sweeps of a bifurcation diagram) through the same protocol.
+for all (:mod:`vibroimpact.sweep.schedule`, which also runs the few long independent calls
+of a bifurcation diagram, the up- and down-sweeps).
 
 Worker processes of the local pool ignore SIGINT (the parent handles Ctrl-C and stops them)
 and watch the parent: when it dies, even by SIGKILL, they exit, and with them the forkserver
@@ -31,7 +31,7 @@ from .task import describe
 
 __all__ = ["Executor", "Serial", "Processes", "Dask", "EXECUTORS", "make_executor",
            "check_executor", "is_dask_client", "process_context", "ignore_sigint",
-           "SigintIgnored", "cpu_count", "run_calls"]
+           "SigintIgnored", "cpu_count"]
 
 EXECUTORS = ("processes", "serial", "dask")
 
@@ -358,86 +358,6 @@ class Dask:
             self.client.close()
             if self.cluster is not None:
                 self.cluster.close()
-
-
-# ------------------------------------------------------------------- a few calls
-def run_calls(runner: Executor, calls: list[tuple], max_attempts: int, *,
-              what: str = "tasks") -> list[Any]:
-    """``fn(*args)`` of every ``(fn, *args)`` in ``calls`` through ``runner``, all at once
-    (up to its slots), for a few long independent tasks (the sweeps of a bifurcation
-    diagram). A call lost with its worker or pool is resubmitted up to ``max_attempts``
-    times (a pool that breaks with several calls in flight counts for none of them: they are
-    then run one at a time); then, or when it cannot run in a worker, its result is
-    ``{"failure": message}``.
-    On Ctrl-C the calls in flight are cancelled, the workers the runner started stopped, and
-    a ``KeyboardInterrupt`` saying how many of the ``what`` were done is raised."""
-    done: dict[int, dict[str, Any]] = {}
-    attempts = [0] * len(calls)
-    todo = list(range(len(calls)))
-    in_flight: dict[Any, tuple[int, int]] = {}
-
-    def lost(k: int, exc: BaseException) -> None:
-        if attempts[k] >= max_attempts:
-            done[k] = {"failure": f"the worker died {attempts[k]} times running it "
-                                  f"({describe(exc)})"}
-        else:
-            todo.append(k)
-
-    finished = False
-    # after a pool broke with several calls in flight, the calls run one at a time: a pool that
-    # breaks then was broken by the call in it, and only that call's attempts are counted
-    isolate = False
-    try:
-        while len(done) < len(calls):
-            while todo and len(in_flight) < (1 if isolate else runner.slots):
-                k = todo.pop(0)
-                attempts[k] += 1
-                try:
-                    in_flight[runner.submit(*calls[k])] = (k, runner.generation)
-                except PoolFailure:
-                    attempts[k] -= 1
-                    todo.append(k)
-                    for f, (j, g) in list(in_flight.items()):
-                        if g < runner.generation:
-                            del in_flight[f]
-                            todo.append(j)
-            for fut in runner.wait_first(list(in_flight)):
-                entry = in_flight.pop(fut, None)
-                if entry is None:
-                    continue
-                k, gen = entry
-                try:
-                    done[k] = fut.result()
-                except Exception as exc:  # noqa: BLE001 - infrastructure, not the call's own
-                    kind = runner.failure(exc)
-                    if kind == "pool":
-                        group = [k]
-                        for f, (j, g) in list(in_flight.items()):
-                            if g == gen:
-                                del in_flight[f]
-                                group.append(j)
-                        if len(group) > 1:      # which call broke it is not known: not counted
-                            for j in group:
-                                attempts[j] -= 1
-                                todo.append(j)
-                            isolate = True
-                        else:
-                            lost(k, exc)
-                    elif kind == "worker":
-                        lost(k, exc)
-                    else:
-                        done[k] = {"failure": f"it could not run in a worker: "
-                                              f"{describe(exc)}"}
-        finished = True
-    except KeyboardInterrupt:
-        raise KeyboardInterrupt(f"stopped with {len(done)} of {len(calls)} {what} done; "
-                                "nothing was saved") from None
-    finally:
-        with SigintIgnored():
-            if not finished:
-                runner.cancel(list(in_flight))
-            runner.close(cancel=not finished)
-    return [done[k] for k in range(len(calls))]
 
 
 # ----------------------------------------------------------------------- selection

@@ -7,11 +7,10 @@ import os
 import pickle
 import sys
 import time
-from collections import defaultdict
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
-from ..errors import PoolFailure, SweepError, SweepInterrupted
+from ..errors import SweepError, SweepInterrupted
 from ..results import Provenance
 from .executors import (
     Processes,
@@ -24,6 +23,7 @@ from .executors import (
 from .grid import Grid
 from .log import CsvLog, fmt, normalize
 from .result import SweepResult, sweep_status
+from .schedule import Scheduler
 from .task import (
     STATIONARY_DEFAULTS,
     describe,
@@ -163,117 +163,41 @@ def sweep(task: str | Callable[..., Mapping[str, Any]], varied: Mapping[str, Ite
 
 
 class _Loop:
-    """Points submitted, at most ``runner.slots`` in flight, collected as they finish; lost
-    points (a dead worker) resubmitted, one at a time, to find the one that kills workers."""
+    """The grid's points through the one :class:`~vibroimpact.sweep.schedule.Scheduler`,
+    each recorded (and logged) as it finishes."""
 
     def __init__(self, runner, grid: Grid, results, log, fixed, task, name, spec, options,
                  param_names, max_attempts: int, bar):
         self.runner, self.grid, self.results, self.log = runner, grid, results, log
-        self.fixed, self.spec, self.options = fixed, spec, options
-        self.param_names, self.max_attempts, self.bar = param_names, max_attempts, bar
-        self.task_arg = task if callable(task) else name
+        self.fixed, self.bar = fixed, bar
+        task_arg = task if callable(task) else name
         if callable(task) and isinstance(runner, Processes):
-            self.task_arg = pickle.dumps(task)
-        self.attempts: dict[int, int] = defaultdict(int)  # submissions of each point
-        self.blame: dict[int, int] = defaultdict(int)     # deaths it alone is known to cause
-        self.queue: Iterator[int] = (i for i in range(grid.size) if i not in results)
-        self.retry: list[int] = []    # points lost with a broken pool at submission
-        self.suspects: list[int] = []  # points lost with a dead worker: rerun one at a time
-        self.in_flight: dict[Any, tuple[int, int, bool]] = {}  # future -> (i, gen, alone)
-
-    def submit(self, i: int, alone: bool = False) -> None:
-        self.attempts[i] += 1
-        point = {**self.fixed, **self.grid.point(i)}
-        try:
-            fut = self.runner.submit(run_point, self.task_arg, self.spec, point, self.options,
-                                     self.param_names)
-        except PoolFailure:
-            # the pool broke (and was replaced): every point of the old one is lost
-            self.attempts[i] -= 1
-            self.retry.append(i)
-            self._drop_generation(self.runner.generation - 1)
-            return
-        self.in_flight[fut] = (i, self.runner.generation, alone)
-
-    def _drop_generation(self, gen: int) -> list[int]:
-        lost = [j for f, (j, g, _) in self.in_flight.items() if g == gen]
-        for f in [f for f, (_, g, _) in self.in_flight.items() if g == gen]:
-            del self.in_flight[f]
-        self.retry.extend(lost)
-        return lost
+            task_arg = pickle.dumps(task)
+        calls = ((i, (run_point, task_arg, spec, {**fixed, **grid.point(i)}, options,
+                      param_names)) for i in range(grid.size) if i not in results)
+        self.scheduler = Scheduler(runner, calls, max_attempts, self.record, self.lose)
 
     def record(self, i: int, row: Mapping[str, Any]) -> None:
         full = normalize({"index": i, **self.grid.point(i), **self.fixed,
                           "status": row["status"], "message": row["message"], **row,
-                          "attempts": self.attempts[i]})
+                          "attempts": self.scheduler.attempts[i]})
         if self.log is not None:
             self.log.append(i, full)
         self.results[i] = full
         self.bar.update(1)
 
-    def lose(self, i: int, exc: BaseException) -> None:
-        if self.blame[i] >= self.max_attempts:
-            self.record(i, {"status": "error",
-                            "message": f"the worker died {self.blame[i]} times running this "
-                                       f"point alone ({describe(exc)})"})
-        else:
-            self.suspects.append(i)
-
-    def step(self) -> None:
-        if self.suspects:
-            # after a worker death: the lost points one at a time, so that a point which
-            # kills its worker is told apart from the innocent ones that died with it
-            if not self.in_flight:
-                self.submit(self.suspects.pop(0), alone=True)
-        else:
-            while len(self.in_flight) < self.runner.slots:
-                i = self.retry.pop() if self.retry else next(self.queue, None)
-                if i is None:
-                    break
-                self.submit(i)
-        if not self.in_flight:
-            return
-        for fut in self.runner.wait_first(list(self.in_flight)):
-            entry = self.in_flight.pop(fut, None)
-            if entry is None:  # lost with a broken pool and already resubmitted
-                continue
-            i, gen, alone = entry
-            try:
-                row = fut.result()
-            except Exception as exc:  # noqa: BLE001 - infrastructure, not the task's own
-                kind = self.runner.failure(exc)
-                if kind == "pool":
-                    # a process pool breaks as a whole: every future of it is lost
-                    lost = [j for f, (j, g, _) in self.in_flight.items() if g == gen]
-                    for f in [f for f, (_, g, _) in self.in_flight.items() if g == gen]:
-                        del self.in_flight[f]
-                    if alone:
-                        self.blame[i] += 1
-                    for j in [i, *lost]:
-                        self.lose(j, exc)
-                elif kind == "worker":
-                    # dask: the scheduler already retried it on other workers: blame it
-                    self.blame[i] += 1
-                    self.lose(i, exc)
-                else:
-                    self.record(i, {"status": "error", "message": (
-                        f"the point could not run in a worker: {describe(exc)} (a task "
-                        "function must be importable by the workers: define it in a "
-                        "module, not in __main__ or a notebook, or use executor='serial')")})
-                continue
-            self.record(i, row)
-
-    def pending(self) -> bool:
-        return bool(self.in_flight or self.suspects or self.retry) \
-            or len(self.results) < self.grid.size
+    def lose(self, i: int, message: str, unrunnable: bool) -> None:
+        if unrunnable:
+            message += (" (a task function must be importable by the workers: define it in a "
+                        "module, not in __main__ or a notebook, or use executor='serial')")
+        self.record(i, {"status": "error", "message": f"the point was not computed: {message}"})
 
     def run(self, out: str | None) -> None:
         finished = False
         interrupted = False
         failure: SweepError | None = None
         try:
-            while self.pending():
-                self.step()
+            self.scheduler.run()
             finished = True
         except KeyboardInterrupt:
             interrupted = True
@@ -285,7 +209,7 @@ class _Loop:
             with SigintIgnored():
                 if not finished:
                     self.bar.leave = False  # cleared: the error says what was done
-                    self.runner.cancel(list(self.in_flight))
+                    self.scheduler.cancel()
                 self.bar.close()
                 self.runner.close(cancel=not finished)
         done, total = len(self.results), self.grid.size
