@@ -65,6 +65,25 @@ def test_forced_stop_orbit_from_simulation_and_its_multipliers():
                                np.sort_complex(o.multipliers), atol=1e-6)
 
 
+def test_the_period_of_the_simulated_start_is_detected():
+    """At the catalogue's defaults (Omega = 2) the forced stop settles on an orbit with two
+    impacts in three forcing periods; without n the shooting takes that period."""
+    m = vi.model("forced-stop")
+    o = find_orbit(m)
+    assert o.status == "ok" and o.n == 3 and o.impacts == 2
+    # the simulator started just after the orbit's first impact repeats its impacts
+    Tf = math.pi  # 2 pi/Omega
+    tr = vi.simulate(m, float(m.numeric.pos[0]), float(o.v_plus[0]),
+                     float(o.t[0]) + 10 * 3 * Tf, t0=float(o.t[0]), rtol=1e-12)
+    t, v = np.asarray(tr.impacts.t), np.asarray(tr.impacts.v_minus)
+    assert len(t) == 19   # 10 periods of 2 impacts, less the start on the stop
+    assert t[0] == pytest.approx(o.t[1], abs=1e-8)
+    np.testing.assert_allclose(t[2:] - t[:-2], 3 * Tf, atol=1e-8)
+    np.testing.assert_allclose(v[:2], o.v_minus[[1, 0]], rtol=1e-7)
+    # an explicit n is kept
+    assert find_orbit(m, n=1).n == 1
+
+
 def test_without_an_impacting_motion_the_closed_form_orbit_is_the_start():
     """At the catalogue's defaults the forced stop's motion from rest does not impact; the
     stable (1, 1) orbit of the closed-form finder is found instead."""

@@ -45,6 +45,8 @@ __all__ = ["ImpactOrbit", "find_orbit", "Shooting"]
 
 #: the most forcing periods of one orbit (its simulated start runs over them)
 MAX_PERIODS = 1000
+#: forcing periods searched for the period of the simulated start when n is not given
+DETECT_PERIODS = 24
 
 
 @dataclass(frozen=True)
@@ -378,9 +380,9 @@ def _check_count(name, value, low, high=None):
     return int(value)
 
 
-def _initial_impacts(model, n, K, s0, v0, transient, forced, Tf):
-    """Impacts ``(t, v_plus, stop)`` of one period of the simulated motion after a
-    transient, as the starting point of the shooting."""
+def _settled(model, s0, v0, transient):
+    """The state ``(s0, v0)`` at t = ``transient`` of the motion simulated from it (default
+    start: between the stops, or just off the one stop, at v0 = 0.1)."""
     from ..simulate.simulate import simulate
 
     if s0 is None:
@@ -395,6 +397,39 @@ def _initial_impacts(model, n, K, s0, v0, transient, forced, Tf):
             raise OrbitError(f"the simulation from s0 = {s0:g}, v0 = {v0:g} ended with status "
                              f"{tr.status!r} before t = {transient:g}; {tr.message}")
         s0, v0 = float(tr.s[-1]), float(tr.v[-1])
+    return s0, v0
+
+
+def _detected_period(model, s0, v0, transient, Tf) -> int | None:
+    """The least p <= DETECT_PERIODS forcing periods after which the simulated impacts repeat
+    (times shifted by p Tf and speeds to 1e-3 relative: a start for the shooting, which refines
+    it), or None (not settled, chaotic, longer)."""
+    from ..simulate.simulate import simulate
+
+    s0, v0 = _settled(model, s0, v0, transient)
+    run = simulate(model, s0, v0, transient + 2 * DETECT_PERIODS * Tf, t0=transient,
+                   rtol=1e-10)
+    t, v = np.asarray(run.impacts.t, float), np.asarray(run.impacts.v_minus, float)
+    if t.size < 2:
+        return None
+    start = t[0] - 1e-3 * Tf
+    tol = 1e-3 * float(np.max(np.abs(v))) + 1e-12
+    for p in range(1, DETECT_PERIODS + 1):
+        w = p * Tf
+        a = (t >= start) & (t < start + w)
+        b = (t >= start + w) & (t < start + 2 * w)
+        if a.sum() and a.sum() == b.sum() and np.allclose(t[b] - w, t[a], rtol=0, atol=1e-3 * Tf) \
+                and np.allclose(v[b], v[a], rtol=0, atol=tol):
+            return p
+    return None
+
+
+def _initial_impacts(model, n, K, s0, v0, transient, forced, Tf):
+    """Impacts ``(t, v_plus, stop)`` of one period of the simulated motion after a
+    transient, as the starting point of the shooting."""
+    from ..simulate.simulate import simulate
+
+    s0, v0 = _settled(model, s0, v0, transient)
     horizon = (n * Tf) if forced and K is None else 1e4
     run = simulate(model, s0, v0, transient + horizon + 1e-9, t0=transient, rtol=1e-10,
                    max_impacts=None if K is None else K + 1)
@@ -443,7 +478,9 @@ def find_orbit(model: ImpactOscillator, *, n: int | None = None, impacts: int | 
     model : ImpactOscillator
         Any model: forced (its orbits are (K, n) orbits) or autonomous (the period unknown).
     n : int, optional
-        Forcing periods per orbit period (forced models; default 1). Refused for an autonomous
+        Forcing periods per orbit period (forced models). Default: 1, or, where that shooting
+        does not converge, the least number of forcing periods (up to :data:`DETECT_PERIODS`)
+        after which the impacts of the simulated start repeat. Refused for an autonomous
         model.
     impacts : int, optional
         K, impacts per period; default: the number of impacts the simulated motion makes in n
@@ -475,12 +512,25 @@ def find_orbit(model: ImpactOscillator, *, n: int | None = None, impacts: int | 
     if not forced and n is not None:
         raise OrbitError(f"n (forcing periods) is given, but model {model.name!r} is "
                          "autonomous: its period is an unknown; leave n out")
+    detect = forced and n is None and guess is None and impacts is None
     n = _check_count("n", 1 if n is None else n, 1, MAX_PERIODS) if forced else None
     if impacts is not None:
         impacts = _check_count("impacts", impacts, 1)
     maxit = _check_count("maxit", maxit, 1)
     if not (isinstance(transient, (int, float)) and 0 <= transient < math.inf):
         raise OrbitError(f"transient must be a finite number >= 0, got {transient!r}")
+    if detect:
+        # n = 1 first; where that fails, the period of the simulated start (a (K, n) motion
+        # is not a (K, 1) orbit)
+        kw = {"s0": s0, "v0": v0, "transient": transient, "rtol": rtol, "maxit": maxit}
+        first = find_orbit(model, n=1, **kw)
+        if first.converged:
+            return first
+        p = _detected_period(model, s0, v0, float(transient), _forcing_period(model))
+        if p is None or p == 1:
+            return first
+        other = find_orbit(model, n=p, **kw)
+        return other if other.converged else first
     if not (isinstance(rtol, float) and 1e-14 <= rtol <= 1e-6):
         raise OrbitError(f"rtol must be a float in [1e-14, 1e-6], got {rtol!r}")
     if isinstance(guess, PeriodicOrbit):
