@@ -174,3 +174,20 @@ def test_stops_of_different_restitution_energy_form_against_the_exact_orbit():
     for which in ("upper", "lower"):
         assert fitted_slope(EPS, err[1, which]) >= 0.9, err
         assert fitted_slope(EPS, err[2, which]) >= 1.8, err
+
+
+def test_cli_gives_both_stops(capsys):
+    import json
+    from pathlib import Path
+
+    from vibroimpact.cli import main
+
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "backlash_self_excited.toml")
+    assert main(["stationary", path, "--order", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "(upper stop)" in out and "(lower stop)" in out
+    assert main(["stationary", path, "--order", "1", "--json"]) == 0
+    (sol,) = [s for s in json.loads(capsys.readouterr().out)["orders"][0]["solutions"]
+              if s["kind"] == "nontrivial"]
+    # f0 = 0.3 > 0: the equilibrium is nearer the upper stop, which is hit faster
+    assert sol["impact_speed"] > sol["impact_speed_lower"] > 0

@@ -75,6 +75,8 @@ def run(args) -> int:
             line = f"  {sol.kind:<10} {xs:<16} {stab:<8} eig {sol.eigenvalues[0]:+.4g}"
             if sol.kind == "nontrivial":
                 line += f"  omega {sol.frequency:.6g}  |v-| {sol.impact_speed:.6g}"
+                if sol.impact_speed_lower is not None:
+                    line += f" (upper stop), {sol.impact_speed_lower:.6g} (lower stop)"
             print(line)
             for c in sol.conditions:
                 print(f"             note: {c}")
