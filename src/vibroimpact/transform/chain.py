@@ -20,6 +20,7 @@ from ..errors import TransformError, TransformInputError
 from ..forms import StandardForm, eps_sym, safe_lambdify
 from ..model import ImpactOscillator, t_sym
 from ..results import Provenance, Result
+from .ballistic import BALLISTIC_CHAINS, ballistic_form, is_ballistic
 from .forced import forced_standard_form
 from .forced_clearance import clearance_slow_form, clearance_standard_form
 from .ordering import auto_chain, ordering_of
@@ -46,6 +47,10 @@ CHAINS = {
     CLEARANCE_CHAIN: "forced, symmetric clearance: action-angle (alpha, phi) of the unfolded "
                      "flight, slow phase chi = n phi - Omega t, resonance zone "
                      "alpha = alpha_r + eps xi (eps = sqrt(small), Omega near n omega(a))",
+    **{c: f"forced, one {side} stop, ballistic flight (a ball on a vibrating table): take-off "
+          "speed V and the angle phi of each flight, slow phase chi = 2 n phi - Omega t, "
+          "resonance zone V = V_r + eps xi (eps = sqrt(small), flight time near n T)"
+       for side, c in BALLISTIC_CHAINS.items()},
 }
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
@@ -383,6 +388,9 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         A forced symmetric clearance takes the chain :data:`CLEARANCE_CHAIN` instead, for
         Omega near n omega(a) (:mod:`vibroimpact.transform.forced_clearance`): x = (xi, chi),
         phi independent, with the small parameter eps = sqrt(small) of the resonance zone.
+        A forced one-stop model with a ballistic flight (a constant acceleration towards the
+        stop: a ball on a vibrating table) takes ``BALLISTIC_CHAINS`` for the flight time near
+        n forcing periods (:mod:`vibroimpact.transform.ballistic`): x = (xi, chi) likewise.
 
     Returns
     -------
@@ -450,6 +458,8 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
             "vibroimpact.analysis.resonance.resonances(model)")
     if len(model.stops) == 2:
         return _transform_clearance(model, small, chain, order, n)
+    if is_ballistic(model, small):
+        return _transform_ballistic(model, small, chain, order, n)
     default = auto_chain(model, forced=True)
     if chain is not None and tuple(chain) != default:
         raise TransformError(f"model {model.name!r} is forced: its chain is {default}, got "
@@ -482,6 +492,26 @@ def _transform_clearance(model, small, chain, order, n) -> Transformed:
     notes = form.checks(values, np.zeros((2, 1)))
     return Transformed(model=model, chain=CLEARANCE_CHAIN, standard_form=cf.standard_form,
                        eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
+                       inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
+                       jump_phase=form.jump_phase, order=order, details=form.display,
+                       status="warning" if notes else "ok", message="; ".join(notes),
+                       provenance=prov, _form=form)
+
+
+def _transform_ballistic(model, small, chain, order, n) -> Transformed:
+    """unfold -> ballistic action-angle -> slow phase for the flight time near n T."""
+    bf = ballistic_form(model, n, order=order, small=small)
+    if chain is not None and tuple(chain) != bf.chain:
+        raise TransformError(f"model {model.name!r} has a ballistic flight: its chain is "
+                             f"{bf.chain}, got {tuple(chain)}")
+    ordering = ordering_of(model, small, eps_sym)
+    form = bf.slow_form
+    prov = Provenance.of(model, method=" -> ".join(bf.chain), order=order,
+                         options={"small": list(ordering.names), "n": n})
+    values = {p.symbol: model.values[p.name] for p in model.parameters}
+    notes = form.checks(values, np.zeros((2, 1)))
+    return Transformed(model=model, chain=bf.chain, standard_form=bf.standard_form, eps=eps_sym,
+                       small=ordering.names, z_system=unfold(model, bf.chain[0]),
                        inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
                        jump_phase=form.jump_phase, order=order, details=form.display,
                        status="warning" if notes else "ok", message="; ".join(notes),
