@@ -97,6 +97,12 @@ def results(tmp_path_factory):
 
     cmp = compare_methods(vi.model("friction-clearance"), ("describing-function",))
     out += [cmp, cmp.exact]
+    from vibroimpact.analysis.ballistic_flow import ballistic_stationary, ballistic_transient
+
+    ball = vi.load_model(Path(__file__).resolve().parents[1] / "examples"
+                         / "bouncing_ball.toml").with_params(a=0.2, R=0.95)
+    bst = ballistic_stationary(ball, 1, 2)
+    out += [bst, bst.solutions[0], ballistic_transient(ball, 1.0, 3.0, 5, order=2)]
     return [r for r in out if r is not None]
 
 

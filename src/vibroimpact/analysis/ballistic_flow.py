@@ -201,10 +201,15 @@ class BallOrbit(Result):
                 "multipliers": [[float(np.real(m)), float(np.imag(m))] for m in self.multipliers],
                 "stability": self.stability, "stable": self.stable}
 
-    def to_frame(self):
+    def frame_row(self) -> dict:
+        """The row of :meth:`to_frame`: one column per multiplier (complex)."""
         row = self._row()
-        row.update({f"multiplier{i + 1}": complex(m) for i, m in enumerate(row.pop("multipliers"))})
-        return frame([row])
+        del row["multipliers"]
+        row.update({f"multiplier{i + 1}": complex(m) for i, m in enumerate(self.multipliers)})
+        return row
+
+    def to_frame(self):
+        return frame([self.frame_row()])
 
 
 @dataclass(frozen=True)
@@ -240,7 +245,7 @@ class BallisticStationary(Result):
                 "solutions": [s.to_dict() for s in self.solutions]}
 
     def to_frame(self):
-        return frame([s.to_frame().iloc[0].to_dict() for s in self.solutions])
+        return frame([s.frame_row() for s in self.solutions])
 
 
 def ballistic_stationary(model: ImpactOscillator, n: int = 1, order: int = 1, *,
