@@ -373,6 +373,15 @@ def test_limits_of_the_theory_are_reported():
     assert "1 - R" not in tr.message
     assert "1 - R = 0.4" in vi.transform(vi.load_model(BALL).with_params(a=0.01, R=0.6),
                                          n=1).message
+    # beyond the period doubling a_pd (closed form: trace of the impact map -(1 + R^2)) the
+    # averaged motion still looks stable: the status says the theory does not hold there
+    R = 0.95
+    a_pd = math.hypot(a_n(R), 2 * G * (1 + R**2) / ((1 + R) ** 2 * W**2))
+    big = vi.load_model(BALL).with_params(a=1.1 * a_pd, R=R)
+    _, _, lam = closed_orbit(big)
+    assert max(abs(lam)) > 1
+    st = ballistic_stationary(big, 1, 3)
+    assert st.status == "warning" and "period-double" in st.message
     ok = vi.transform(model(0.02), n=1)
     Vr = math.pi * G / W
     (msg,) = ok.validity(np.array([0.5 * Vr, 0.0]))

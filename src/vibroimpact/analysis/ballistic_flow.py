@@ -83,8 +83,8 @@ class BallisticSlowFlow:
             raise ResponseError(f"model {getattr(model, 'name', model)!r} is not a forced "
                                 "one-stop model with a ballistic flight (constant acceleration "
                                 "towards the stop, e.g. examples/bouncing_ball.toml)")
-        self.model, self.n, self.order = model, int(n), int(order)
         self.tr = transform(model, n=n, order=order, small=small)
+        self.model, self.n, self.order = model, int(n), int(order)
         self.averaged = average(self.tr.standard_form, self.order)
         d = self.tr.details
         vals = {p.symbol: float(model.values[p.name]) for p in model.parameters}
@@ -130,7 +130,7 @@ class BallisticSlowFlow:
         for c in self.first_order_phases():
             y, ok = newton(self.rates, np.array([0.0, c]))
             if ok and self.V_r + y[0] > 0:
-                y[1] = math.fmod(y[1], 2 * np.pi) % (2 * np.pi)
+                y[1] %= 2 * np.pi
                 out.append(y)
         return out
 

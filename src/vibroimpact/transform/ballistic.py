@@ -236,15 +236,10 @@ def ballistic_form(model: ImpactOscillator, n: int, *, order: int = 1,
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
             not 1 <= order <= MAX_ORDER:
         raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r}")
-    try:
-        small_key = None if small is None else \
-            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
-    except TypeError:
-        raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
-                                  f"{small!r}") from None
-    key = (model.F, model.stops, model.parameters, int(n), int(order), small_key)
+    names = ordering_of(model, small, eps_sym).names      # checks small
+    key = (model.F, model.stops, model.parameters, int(n), int(order), names)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), int(order), small_key)
+        _FORMS[key] = _build(model, int(n), int(order), names)
     return _FORMS[key]
 
 
@@ -260,13 +255,14 @@ def _acceleration(model, ordering, F0, sigma):
             "the ballistic chain needs a constant acceleration towards the stop plus small "
             "terms (declare the forcing amplitude and the damping small)")
     G = sp.expand(-sigma * F0)
-    names = sorted(str(x) for x in sp.expand(model.F).free_symbols
-                   if x in set(ordering.small))
+    const = sp.Add(*(a for a in sp.Add.make_args(sp.expand(model.F))
+                     if not a.has(s_sym, v_sym, t_sym)))
+    names = sorted(str(x) for x in const.free_symbols & set(ordering.small))
     if G == 0:
         raise TransformError(
             f"model {model.name!r}: with {small} small the flight s'' = 0 has no acceleration "
             "towards the stop (a gravity g = O(1) brings the ball back to the table"
-            + (f"; {names} cannot all be small" if names else "") + ")")
+            + (f"; do not declare {', '.join(names)} small" if names else "") + ")")
     vals = {p.symbol: model.values[p.name] for p in model.parameters}
     Gv = float(G.xreplace(vals))
     if not Gv > 0:
@@ -289,11 +285,9 @@ def _build(model, n, order, small):
     fl = ballistic_flight()
     # h(u, u', t) = u'' + G with s = d + sigma u, s' = sigma u' (u, u' written s, v)
     h = sp.expand(sigma * model.F.xreplace({s_sym: d + sigma * s_sym, v_sym: sigma * v_sym}) + G)
-    try:
-        poly = sp.Poly(h, s_sym, v_sym)
-    except sp.PolynomialError:
+    if not h.is_polynomial(s_sym, v_sym):
         raise TransformError(f"model {model.name!r}: the perturbation u'' + G = {h} is not "
-                             "polynomial in the height u and its rate u'") from None
+                             "polynomial in the height u and its rate u'")
     mu = eps_sym
     N = order + 1                     # V' = O(mu**2) is divided by mu
     scaled = {p: mu**2 * p for p in ordering.small if p != P}
@@ -303,16 +297,15 @@ def _build(model, n, order, small):
     U, Wv = fl["u"].xreplace(on_G), fl["w"].xreplace(on_G)
     Vdot, pdot = fl["Vdot"].xreplace(on_G), fl["pdot"].xreplace(on_G)
     Vs = [Vr, xi_sym] + [sp.S.Zero] * (N - 1)
-    on_phase = {t_sym: (2 * n * phi_sym - chi_sym) / W}
+    mus = [sp.S.Zero, sp.S.One] + [sp.S.Zero] * (N - 1)
+    # h on the resonant flight, small parameters scaled: a polynomial in mu, u, u'
+    h_mu = h.xreplace(scaled).xreplace({t_sym: (2 * n * phi_sym - chi_sym) / W})
     rhs_xi, rhs_chi = [], []
     for j in (0, 1):
         on_piece = {p_sym: phi_sym - j * sp.pi}
         us = _series(U.xreplace(on_piece), {V_sym: Vs}, N)
         ws = _series(Wv.xreplace(on_piece), {V_sym: Vs}, N)
-        hs = [sp.S.Zero] * (N + 1)
-        for (i, k), coef in poly.terms():
-            cs = ser.coeffs(coef.xreplace(scaled).xreplace(on_phase), mu, N)
-            hs = ser.add(hs, ser.mul(cs, ser.mul(ser.power(us, i), ser.power(ws, k))))
+        hs = _series(h_mu, {mu: mus, s_sym: us, v_sym: ws}, N)
         if hs[0] != 0:
             raise TransformError(f"model {model.name!r}: the perturbation {h} does not vanish "
                                  f"with the small parameters {list(ordering.names)}")
@@ -371,9 +364,11 @@ def _slow_form(sf, fl, n, W, G, Vr, h, sigma, d, R) -> SlowForm:
     rhs = (Vdot / pdot, 2 * n - W / pdot)
     jump = ((R - 1) * V, sp.S.Zero)
     inverse = {"s": d + sigma * U, "v": sigma * Wv}
-    V_of = fl["V_of"].xreplace({G_sym: G})
-    p_of = fl["p_of"].xreplace({G_sym: G})
-    state = (s_sym, v_sym)
+    # compiled once: (u, u', G) -> V, p and (p, t, parameters) -> h on the resonant flight
+    to_Vp = safe_lambdify((s_sym, v_sym, G_sym), [fl["V_of"], fl["p_of"]])
+    params = sorted(hx.free_symbols - {xi_sym, phi_sym, chi_sym}, key=lambda x: x.name)
+    h_on = safe_lambdify((p_sym, t_sym, *params), hx.xreplace(
+        {xi_sym: 0, phi_sym: p_sym, chi_sym: 2 * n * p_sym - W * t_sym}))
 
     def numbers(values):
         return (float(sp.sympify(e).xreplace(values)) for e in (G, W, Vr, d, R))
@@ -382,8 +377,7 @@ def _slow_form(sf, fl, n, W, G, Vr, h, sigma, d, R) -> SlowForm:
         Gv, Wn, Vrv, dv, _ = numbers(values)
         u = np.maximum(sigma * (np.asarray(s, dtype=float) - dv), 0.0)
         w = sigma * np.asarray(v, dtype=float) + 0.0 * u
-        Vv = np.asarray(safe_lambdify(state, V_of.xreplace(values))(u, w), dtype=float)
-        phi = np.asarray(safe_lambdify(state, p_of.xreplace(values))(u, w), dtype=float) + 0 * u
+        Vv, phi = (np.asarray(e, dtype=float) + 0.0 * u for e in to_Vp(u, w, Gv))
         if phi_ref is not None:
             phi = phi + np.pi * np.round((np.asarray(phi_ref, dtype=float) - phi) / np.pi)
         chi = 2 * n * phi - Wn * np.asarray(t, dtype=float)
@@ -406,9 +400,8 @@ def _slow_form(sf, fl, n, W, G, Vr, h, sigma, d, R) -> SlowForm:
         if 1 - Rv > SMALL_LIMIT:
             msgs.append(f"1 - R = {1 - Rv:.3g} is not small (> {SMALL_LIMIT}): the impacts are "
                         "not near-elastic")
-        hv = safe_lambdify((p_sym, t_sym), hx.xreplace(values).xreplace(
-            {xi_sym: 0, phi_sym: p_sym, chi_sym: 2 * n * p_sym - Wn * t_sym}))
-        size = float(np.max(np.abs(np.broadcast_to(hv(grid_p, grid_t / Wn), grid_p.shape)))) / Gv
+        hv = h_on(grid_p, grid_t / Wn, *(float(values[x]) for x in params))
+        size = float(np.max(np.abs(np.broadcast_to(hv, grid_p.shape)))) / Gv
         if size > SMALL_LIMIT:
             msgs.append(f"the perturbation of the flight is not small against G = {Gv:.4g} "
                         f"(max |h|/G = {size:.3g} > {SMALL_LIMIT}; a Omega^2/g for the "
