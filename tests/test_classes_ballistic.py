@@ -263,6 +263,17 @@ def test_period_two_and_the_saddle():
     assert abs(math.remainder(saddle.theta - th2, 2 * math.pi)) < 0.02
 
 
+def test_existence_amplitude():
+    """The period-1 motions exist for a >= a_1 (closed form). The first-order threshold is
+    a = (1 - R) pi g/(2 Omega^2) = a_1 (1 + R)/2, off by O(eps) (here 2 %: a motion at
+    0.99 a_1); the third order puts it within 1 %."""
+    e = 0.04
+    assert (1 + (1 - e)) / 2 < 0.99
+    assert ballistic_stationary(model(e, ratio=0.99), 1, 1).solutions
+    assert not ballistic_stationary(model(e, ratio=0.99), 1, 3).solutions
+    assert len(ballistic_stationary(model(e, ratio=1.01), 1, 3).solutions) == 2
+
+
 # ------------------------------------------------------------------------------ the simulator
 def _impact_map(m, t, v, n=1):
     tr = vi.simulate(m, 0.0, v, t + 3 * n * 2 * math.pi / W, t0=t, max_impacts=1)
