@@ -353,6 +353,12 @@ def test_refusals_name_the_reason():
                                           _params())
     with pytest.raises(TransformError, match="points away from the lower stop"):
         vi.transform(up, n=1)
+    # the same structure towards the stop, then away: the cached form is checked each time
+    P = [vi.Parameter("G", 1.0), *_params()[1:]]
+    free = vi.ImpactOscillator.from_strings("sign", "-G", [("a*sin(Omega*t)", "lower", "R")], P)
+    assert vi.transform(free, n=1).status == "ok"
+    with pytest.raises(TransformError, match="= 1 points away"):
+        vi.transform(free.with_params(G=-1.0), n=1)
     with pytest.raises(TransformError, match="no acceleration towards the stop"):
         vi.transform(ball, n=1, small=["a", "R", "g"])
     with pytest.raises(TransformError, match=r"depends on t \(a forcing"):

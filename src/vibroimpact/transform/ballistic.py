@@ -240,6 +240,7 @@ def ballistic_form(model: ImpactOscillator, n: int, *, order: int = 1,
     key = (model.F, model.stops, model.parameters, int(n), int(order), names)
     if key not in _FORMS:
         _FORMS[key] = _build(model, int(n), int(order), names)
+    _check_towards_stop(model, _FORMS[key])
     return _FORMS[key]
 
 
@@ -263,15 +264,18 @@ def _acceleration(model, ordering, F0, sigma):
             f"model {model.name!r}: with {small} small the flight s'' = 0 has no acceleration "
             "towards the stop (a gravity g = O(1) brings the ball back to the table"
             + (f"; do not declare {', '.join(names)} small" if names else "") + ")")
-    vals = {p.symbol: model.values[p.name] for p in model.parameters}
-    Gv = float(G.xreplace(vals))
-    if not Gv > 0:
-        side = model.stops[0].side
-        raise TransformError(
-            f"model {model.name!r}: the constant acceleration s'' = {F0} = {-sigma * Gv:g} "
-            f"points away from the {side} stop: the flight never returns to it (the ballistic "
-            "chain needs gravity towards the table)")
     return G
+
+
+def _check_towards_stop(model: ImpactOscillator, bf: BallisticForm) -> None:
+    """G > 0 at this model's values (the form is cached per structure, the values vary)."""
+    vals = {p.symbol: model.values[p.name] for p in model.parameters}
+    Gv = float(bf.G.xreplace(vals))
+    if not Gv > 0:
+        raise TransformError(
+            f"model {model.name!r}: the constant acceleration s'' = {-bf.sign * bf.G} = "
+            f"{-bf.sign * Gv:g} points away from the {model.stops[0].side} stop: the flight "
+            "never returns to it (the ballistic chain needs gravity towards the table)")
 
 
 def _build(model, n, order, small):
