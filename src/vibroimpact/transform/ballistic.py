@@ -340,7 +340,7 @@ def _build(model, n, order, small):
     prov = Provenance.of(model, method=" -> ".join(chain), order=order,
                          options={"small": list(ordering.names), "n": n})
     vals = {p.symbol: float(model.values[p.name]) for p in model.parameters}
-    Vrv = float(Vr.xreplace(vals))
+    Vrv = abs(float(Vr.xreplace(vals))) or 1.0      # its sign is checked per model
     dom = {xi_sym: (-0.1 * Vrv, 0.1 * Vrv)}
     for sym in (Vr.free_symbols | sp.sympify(h).free_symbols) - {s_sym, v_sym, t_sym}:
         dom[sym] = (0.5 * vals[sym], 1.5 * vals[sym]) if vals.get(sym) else (0.5, 1.5)
