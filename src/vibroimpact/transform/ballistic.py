@@ -272,10 +272,11 @@ def _check_towards_stop(model: ImpactOscillator, bf: BallisticForm) -> None:
     vals = {p.symbol: model.values[p.name] for p in model.parameters}
     Gv = float(bf.G.xreplace(vals))
     if not Gv > 0:
+        where = "vanishes" if Gv == 0 else f"points away from the {model.stops[0].side} stop"
         raise TransformError(
             f"model {model.name!r}: the constant acceleration s'' = {-bf.sign * bf.G} = "
-            f"{-bf.sign * Gv:g} points away from the {model.stops[0].side} stop: the flight "
-            "never returns to it (the ballistic chain needs gravity towards the table)")
+            f"{-bf.sign * Gv:g} {where}: the flight never returns to the stop (the ballistic "
+            "chain needs gravity towards the table)")
 
 
 def _build(model, n, order, small):
