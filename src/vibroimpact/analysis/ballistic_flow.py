@@ -131,7 +131,9 @@ class BallisticSlowFlow:
             y, ok = newton(self.rates, np.array([0.0, c]))
             if ok and self.V_r + y[0] > 0:
                 y[1] %= 2 * np.pi
-                out.append(y)
+                if all(np.hypot(y[0] - z[0], math.remainder(y[1] - z[1], 2 * np.pi)) > 1e-8
+                       for z in out):      # two starts may meet at one point
+                    out.append(y)
         return out
 
     def state(self, x1, phi) -> np.ndarray:
