@@ -273,9 +273,10 @@ def ballistic_stationary(model: ImpactOscillator, n: int = 1, order: int = 1, *,
     Examples
     --------
     >>> import vibroimpact as vi
-    >>> m = vi.load_model("examples/bouncing_ball.toml").with_params(a=0.05, R=0.95)
-    >>> st = ballistic_stationary(m, n=1, order=2)           # doctest: +SKIP
+    >>> m = vi.load_model("examples/bouncing_ball.toml").with_params(a=0.2, R=0.95)
+    >>> st = ballistic_stationary(m, n=1, order=2)             # doctest: +SKIP
     >>> [round(s.theta, 3) for s in st.solutions if s.stable]  # doctest: +SKIP
+    [1.167]
     """
     flow = BallisticSlowFlow(model, n, order, small)
     prov = Provenance.of(model, method="averaging (ballistic slow flow)", order=order,

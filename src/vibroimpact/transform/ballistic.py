@@ -30,7 +30,7 @@ the small parameter mu = sqrt(eps)::
 
     dxi/dphi  = V'/(mu phi')     = mu f1 + mu^2 f2 + ...
     dchi/dphi = 2 n - Omega/phi' = -mu (2 Omega/(pi G)) xi + mu^2 ...
-    xi+ - xi- = -(1 - R)(V_r + mu xi)/mu = -mu (1 - R) V_r/mu^2 - mu^2 (1 - R) xi/mu^2
+    xi+ - xi- = -(1 - R)(V_r + mu xi)/mu = -mu r V_r - mu^2 r xi     (1 - R = mu^2 r)
 
 (written, as every standard form here, in the physical parameters: evaluate with mu = 1).  The
 series are composed from those of the pieces (:mod:`vibroimpact.transform.series`).  The f_k
