@@ -186,9 +186,25 @@ def test_existence_range_of_the_period_one_orbits():
         assert np.isnan(ball_orbit(g, W, R, 0.99 * a1, 1)[0])
 
 
-def test_ballistic_flight_is_refused_by_transform():
-    with pytest.raises(vi.TransformError, match="no restoring force.*cannot transform"):
-        vi.transform(vi.load_model(BALL), n=1)
+def test_ballistic_flight_takes_the_ballistic_chain():
+    tr = vi.transform(vi.load_model(BALL), n=1)
+    assert tr.chain == ("unfold-lower", "ballistic", "slow-phase")
+    assert tr.status == "warning" and "not small" in tr.message   # a Omega^2/g = 0.4
+    # stationary() of a ballistic model: its period-n motions (tests/test_classes_ballistic.py)
+    st = vi.stationary(vi.load_model(BALL), n=1, order=2)
+    assert type(st).__name__ == "BallisticStationary"
+
+
+def test_cli_average_of_the_ball(capsys):
+    import json
+
+    from vibroimpact.cli import main
+
+    assert main(["average", str(BALL), "--order", "2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["chain"] == ["unfold-lower", "ballistic", "slow-phase"]
+    assert d["resonance_index"] == 1 and d["slow_phase"] == "chi = 2*phi - Omega*t"
+    assert len(d["slow_flow"]["E"]) == 2
 
 
 # ------------------------------------------------------------------- oscillator, moving stop

@@ -46,15 +46,17 @@ import sympy as sp
 
 from .._json import jsonable
 from ..errors import VibroImpactError
-from ..forms import safe_lambdify
 from ..model import forcing_frequency, t_sym
 from ..results import Provenance, Result, frame
+from ..transform.ballistic import is_ballistic
 from ..transform.unfold import centre_clearance
+from .ballistic_flow import ballistic_stationary
 from .clearance_flow import clearance_flows
 from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN
 from .resonance import resonances_at
 from .response_args import MAX_INDEX, candidate_indices, check_int, check_order
 from .response_flags import linear_data, point_flags
+from .roots import e1_screen, root_near, roots_1d
 from .validity import small_parameter_conditions
 
 __all__ = ["StationarySolution", "Stationary", "stationary", "stability", "stationary_points"]
@@ -208,78 +210,6 @@ class Stationary(Result):
         return frame([_solution_row(s) for s in self.solutions])
 
 
-def _roots_1d(fun, lo, hi, n=400, logscale=True, screen=None):
-    """Roots in every sign change on a grid; ``screen(grid)``: values at once (NaN: ask fun)."""
-    from scipy.optimize import brentq
-
-    grid = np.geomspace(lo, hi, n) if logscale else np.linspace(lo, hi, n)
-    vals = np.full(n, np.nan) if screen is None else np.array(screen(grid), dtype=float)
-    todo = ~np.isfinite(vals)
-    vals[todo] = [fun(g) for g in grid[todo]]
-    out = []
-    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
-        if not (np.isfinite(fa) and np.isfinite(fb)):
-            continue
-        if fa == 0:
-            out.append(float(a))
-        elif fa * fb < 0:
-            out.append(float(brentq(fun, a, b, xtol=1e-14, rtol=1e-13)))
-    return out
-
-
-def _e1_screen(sl, ia, phase):
-    """``screen(a, pv)``: E1 = (int f1 dphi + g1 + g1_odd) / (2 pi) of a first-order quadrature
-    flow (both jumps of a period: Eq. 10, and alternating jumps) at
-    every amplitude in ``a`` by Gauss-Legendre with 64 and 128 nodes per piece; NaN where it is
-    not 100 times its error estimate clear of zero (there the exact E1 decides the sign)."""
-    sf, zero = sl.standard_form, {sl.x[i]: 0 for i in phase}
-    args = (sf.phi, sl.x[ia], *sl.parameters)
-    fs = [safe_lambdify(args, pc[ia].xreplace(zero), "numpy") for pc in sf.pieces(1)]
-    g = safe_lambdify(args[1:], (sf.g_k(1)[ia] + sf.g_odd_k(1)[ia]).xreplace(zero), "numpy")
-    rules = [np.polynomial.legendre.leggauss(m) for m in (64, 128)]
-    iv = [((float(hi) + float(lo)) / 2, (float(hi) - float(lo)) / 2) for lo, hi in sf.intervals]
-
-    def screen(a, pv):
-        with np.errstate(all="ignore"):
-            tot = [np.broadcast_to(g(a, *pv), a.shape) for _ in rules]
-            for f, (mid, half) in zip(fs, iv, strict=True):
-                for j, (t, w) in enumerate(rules):
-                    v = np.broadcast_to(f(mid + half * t, a[:, None], *pv), (a.size, t.size))
-                    tot[j] = tot[j] + half * v @ w
-        err = np.abs(tot[1] - tot[0]) + 1e-9 * (1.0 + np.abs(tot[1]))
-        return np.where(np.abs(tot[1]) > 100 * err, tot[1] / (2 * np.pi), np.nan)
-
-    return screen
-
-
-def _root_near(fun, x0, a_ref, lo, hi):
-    """The root of ``fun`` nearest ``a_ref`` found by expanding a bracket around ``x0`` in
-    [lo, hi] (Brent's method once the sign changes), or None when no sign change is found.
-
-    The half-width starts at 1% of |x0 - a_ref| (the second-order root is O(eps^2) from the
-    perturbative estimate x0, which is O(eps) from the first-order root a_ref) and grows by 4
-    until it reaches both ends of [lo, hi]."""
-    from scipy.optimize import brentq
-
-    f0 = fun(x0)
-    if not np.isfinite(f0):
-        return None
-    if f0 == 0:
-        return float(x0)
-    h = 0.01 * abs(x0 - a_ref) + 1e-9 * abs(x0)
-    while True:
-        a, b = max(lo, x0 - h), min(hi, x0 + h)
-        fa, fb = fun(a), fun(b)
-        found = [(a, x0) for fx in (fa,) if np.isfinite(fx) and fx * f0 <= 0]
-        found += [(x0, b) for fx in (fb,) if np.isfinite(fx) and fx * f0 <= 0]
-        if found:
-            roots = [float(brentq(fun, u, v, xtol=1e-14, rtol=1e-13)) for u, v in found]
-            return min(roots, key=lambda r: abs(r - a_ref))
-        if a <= lo and b >= hi:
-            return None
-        h *= 4.0
-
-
 def _check_order(order) -> None:
     if isinstance(order, bool) or order not in (1, 2):
         raise VibroImpactError(f"order must be 1 or 2, got {order!r}")
@@ -368,7 +298,10 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     Stationary
         Every nontrivial solution's ``conditions`` (and the result's ``message``, status
         ``"warning"``) say when a declared small parameter (``Parameter.small``, 1 - R) exceeds
-        0.2: the averaging theorem assumes them << 1.
+        0.2: the averaging theorem assumes them << 1.  A forced ballistic flight (a ball on a
+        vibrating table) gives its period-n motions instead,
+        :class:`~vibroimpact.analysis.ballistic_flow.BallisticStationary`
+        (:func:`~vibroimpact.analysis.ballistic_flow.ballistic_stationary`, default n = 1).
     """
     from ..averaging import SlowFlow, average
     from ..model import ImpactOscillator
@@ -410,6 +343,12 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if model.F.has(t_sym):
             # a forced model: the stationary points of its slow flow in (A, chi) at its Omega
             # (an asymmetric clearance shifted to its centre first: the same amplitudes)
+            if is_ballistic(model):
+                # a ballistic flight (a ball on a vibrating table): its period-n motions
+                if domain is not None:
+                    raise VibroImpactError("domain does not apply to a ballistic flight (its "
+                                           "slow variable is the take-off speed near n T)")
+                return ballistic_stationary(model, 1 if n is None else n, order)
             if domain is not None:
                 domain = _check_domain(domain)
             return _forced(centre_clearance(model), order, n, domain)
@@ -537,9 +476,9 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             "stationary: there is no isolated stationary solution to report; give the model "
             "some damping or restitution loss")
     # a quadrature E1: the grid at once (exact signs)
-    sc = sl1.memo(("E1 screen", ia, *phase), lambda: _e1_screen(sl1, ia, phase)) \
+    sc = sl1.memo(("E1 screen", ia, *phase), lambda: e1_screen(sl1, ia, phase)) \
         if sl1.numeric else None
-    first_roots = _roots_1d(E1_first, lo, hi, screen=sc and (lambda g: sc(g, pv1)))
+    first_roots = roots_1d(E1_first, lo, hi, screen=sc and (lambda g: sc(g, pv1)))
     # the trivial solution A1 = 0 of the van der Pol form (E1(0) = 0 at first order)
     if kind == "vdp" and not sl.numeric:
         a0 = 1e-9
@@ -564,8 +503,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
             # perturbative estimate (O(eps^2) from it), the grid scan when no sign change is found
             w_lo, w_hi = max(lo, 0.5 * a11), min(hi, 2 * a11)
             x0 = x_pert[name] if x_pert is not None and w_lo < x_pert[name] < w_hi else a11
-            r = _root_near(Etot, x0, a11, w_lo, w_hi)
-            rr = [r] if r is not None else _roots_1d(Etot, w_lo, w_hi, n=200)
+            r = root_near(Etot, x0, a11, w_lo, w_hi)
+            rr = [r] if r is not None else roots_1d(Etot, w_lo, w_hi, n=200)
             if rr:
                 x_root = {name: min(rr, key=lambda r: abs(r - a11))}
             if second_order == "perturbative" and x_pert is not None or x_root is None:

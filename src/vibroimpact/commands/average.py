@@ -184,6 +184,10 @@ def _run_forced(m, args) -> int:
                                  "(the parameters it marks small, 1 - R, the detuning) are fixed")
     if len(m.stops) == 2:
         return _run_forced_clearance(m, args)
+    from ..transform.ballistic import is_ballistic
+
+    if is_ballistic(m):
+        return _run_forced_ballistic(m, args)
     n, W = _index(m, args.n)
     tr = transform(m, n=n, order=args.order)
     sl = average(tr.standard_form, args.order, method=args.method, allow_long=args.force)
@@ -218,6 +222,33 @@ def _run_forced(m, args) -> int:
         lines.append(f"  E{k}: dA/dpsi   = {row[0]}")
         lines.append(f"      dchi/dpsi = {row[1]}")
     print("\n".join(lines))
+    return EXIT_OK
+
+
+def _run_forced_ballistic(m, args) -> int:
+    """A forced ballistic flight at one stop (a ball on a vibrating table): the chain
+    unfold -> ballistic -> slow phase near the flight time n T, averaged exactly."""
+    from ..averaging import average
+    from ..model import forcing_frequency
+    from ..transform import transform
+
+    P, c = forcing_frequency(m)
+    n = 1 if args.n is None else args.n
+    tr = transform(m, n=n, order=args.order)
+    sl = average(tr.standard_form, args.order, method=args.method, allow_long=args.force)
+    chi_text = f"chi = {2 * n}*phi - {c * P}*t"
+    if args.json:
+        data = _data(tr, sl)
+        data.update({"resonance_index": n, "forcing_frequency": float(c * m.values[P.name]),
+                     "slow_phase": chi_text})
+        print(dumps(data, indent=2))
+    elif args.latex:
+        print(_latex(tr, sl))
+    else:
+        print(f"{_text(tr, sl)}\n\nballistic flight: slow flow near the period-{n} orbits "
+              f"(flight time {n} T), {chi_text}, V = V_r + eps xi with V_r = "
+              f"{tr.details['V_r']} (eps = sqrt of the small parameters, eps = 1 in the "
+              "coefficients)" + (f"\n  ({tr.message})" if tr.message else ""))
     return EXIT_OK
 
 
