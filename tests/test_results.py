@@ -91,6 +91,14 @@ def results(tmp_path_factory):
                            / "impact_damper.toml").with_params(Omega=1.2, d=6.0)
     out.append(simulate_multibody(damper, [0.0, 0.5], [0.0, 0.0], 10.0))
     out.append(symmetric_orbits(damper)[0])
+    from vibroimpact.transform.free_clearance import free_clearance_standard_form
+
+    moving = vi.ImpactOscillator.from_strings(
+        "moving-clearance", "0",
+        [("-1 + X*cos(W*t)", "lower", "R"), ("1 + X*cos(W*t)", "upper", "R")],
+        [vi.Parameter("X", 0.05, small=True), vi.Parameter("W", 1.2, 0, low_open=True),
+         vi.Parameter("R", 0.95, 0, 1, low_open=True)], forcing_frequency="W")
+    out.append(free_clearance_standard_form(moving, 1))
     out.append(compute("fig8"))
     out.append(reproduce(tmp_path_factory.mktemp("fig"), ["fig8"], progress=False))
     from vibroimpact.analysis.methods import compare_methods

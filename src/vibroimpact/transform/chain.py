@@ -22,14 +22,17 @@ from ..model import ImpactOscillator, t_sym
 from ..results import Provenance, Result
 from .forced import forced_standard_form
 from .forced_clearance import clearance_slow_form, clearance_standard_form
+from .free_clearance import free_clearance_slow_form, free_clearance_standard_form, is_free_flight
 from .ordering import auto_chain, ordering_of
 from .slow_variables import BUILDERS, SLOW_FORMS, SlowForm, make_standard_form
 from .unfold import UNFOLDINGS, Unfolded, unfold
 
-__all__ = ["Transformed", "transform", "CHAINS", "CLEARANCE_CHAIN"]
+__all__ = ["Transformed", "transform", "CHAINS", "CLEARANCE_CHAIN", "FREE_CLEARANCE_CHAIN"]
 
 #: the chain of a forced symmetric clearance (:mod:`vibroimpact.transform.forced_clearance`)
 CLEARANCE_CHAIN = ("clearance", "action-angle", "slow-phase")
+#: the chain of a forced free mass in a clearance (:mod:`vibroimpact.transform.free_clearance`)
+FREE_CLEARANCE_CHAIN = ("clearance", "velocity", "slow-phase")
 
 #: the chains that make sense, with the model class each is meant for
 CHAINS = {
@@ -46,6 +49,9 @@ CHAINS = {
     CLEARANCE_CHAIN: "forced, symmetric clearance: action-angle (alpha, phi) of the unfolded "
                      "flight, slow phase chi = n phi - Omega t, resonance zone "
                      "alpha = alpha_r + eps xi (eps = sqrt(small), Omega near n omega(a))",
+    FREE_CLEARANCE_CHAIN: "forced free mass in a symmetric clearance (e.g. a moving clearance): "
+                          "velocity w = z', slow phase chi = n z - Omega t, resonance zone "
+                          "w = Omega/n + eps xi (eps = sqrt(small))",
 }
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
@@ -382,7 +388,10 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         first-order resonances are listed by :func:`vibroimpact.analysis.resonance.resonances`.
         A forced symmetric clearance takes the chain :data:`CLEARANCE_CHAIN` instead, for
         Omega near n omega(a) (:mod:`vibroimpact.transform.forced_clearance`): x = (xi, chi),
-        phi independent, with the small parameter eps = sqrt(small) of the resonance zone.
+        phi independent, with the small parameter eps = sqrt(small) of the resonance zone;
+        with a free flight (s'' small, e.g. a moving clearance) the chain
+        :data:`FREE_CLEARANCE_CHAIN`, for z' near Omega/n
+        (:mod:`vibroimpact.transform.free_clearance`): x = (xi, chi), z independent.
 
     Returns
     -------
@@ -449,6 +458,8 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
             "transform(model, n=2); the first-order resonances are listed by "
             "vibroimpact.analysis.resonance.resonances(model)")
     if len(model.stops) == 2:
+        if is_free_flight(model, small):
+            return _transform_free_clearance(model, small, chain, order, n)
         return _transform_clearance(model, small, chain, order, n)
     default = auto_chain(model, forced=True)
     if chain is not None and tuple(chain) != default:
@@ -486,3 +497,25 @@ def _transform_clearance(model, small, chain, order, n) -> Transformed:
                        jump_phase=form.jump_phase, order=order, details=form.display,
                        status="warning" if notes else "ok", message="; ".join(notes),
                        provenance=prov, _form=form)
+
+
+def _transform_free_clearance(model, small, chain, order, n) -> Transformed:
+    """clearance unfolding -> velocity -> slow phase (resonance zone) for z' ~ Omega/n."""
+    if chain is not None and tuple(chain) != FREE_CLEARANCE_CHAIN:
+        raise TransformError(f"model {model.name!r} is a forced free mass in a clearance: its "
+                             f"chain is {FREE_CLEARANCE_CHAIN}, got {tuple(chain)}")
+    ordering = ordering_of(model, small, eps_sym)
+    ff = free_clearance_standard_form(model, n, order=order, small=small)
+    form = free_clearance_slow_form(ff, small)
+    # the form is cached per model structure: the provenance and the checks are this model's
+    prov = Provenance.of(model, method=" -> ".join(FREE_CLEARANCE_CHAIN), order=order,
+                         options={"small": list(ordering.names), "n": n})
+    values = {p.symbol: model.values[p.name] for p in model.parameters}
+    notes = form.checks(values, np.zeros((2, 1)))
+    return Transformed(model=model, chain=FREE_CLEARANCE_CHAIN, standard_form=ff.standard_form,
+                       eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
+                       inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
+                       jump_phase=form.jump_phase, order=order, details=form.display,
+                       status="warning" if notes else "ok", message="; ".join(notes),
+                       provenance=prov, _form=form)
+

@@ -1,0 +1,244 @@
+"""The impact damper averaged by the engine: the forced free mass in a moving clearance
+(chain clearance -> velocity -> slow phase) and the light-mass limit of the damper.
+
+References, all independent of the code under test:
+* the exact transformed system against a simulation of the moving clearance
+  (``vi.simulate`` at rtol 1e-12), compared at every impact;
+* its mu-expansion against the exact system at scaled parameters (remainder O(mu**(N+1)));
+* the first-order average against sympy integrals written here;
+* the stationary bouncing against the closed-form symmetric two-impact orbit of a free mass in
+  a harmonically moving clearance, derived here with sympy (flight u'' = a cos(Omega t), one
+  impact on each stop per forcing period, the second state the negative of the first);
+* the multipliers against the exact ones of the damper's symmetric motion
+  (:func:`~vibroimpact.simulate.multibody_orbits.symmetric_orbits`, checked there against a
+  finite-difference period map of the simulator) with a mass ratio of 1e-9;
+* the light-mass limit against ``simulate_multibody`` of the damper with mu = 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import vibroimpact as vi
+from vibroimpact.analysis import fit_order
+from vibroimpact.analysis.free_clearance_flow import FreeClearanceSlowFlow, free_clearance_index
+from vibroimpact.analysis.stationary import stability
+from vibroimpact.errors import TransformError
+from vibroimpact.forms import chi_sym
+from vibroimpact.model import ImpactOscillator, Parameter, Stop
+from vibroimpact.simulate.multibody_orbits import symmetric_orbits
+from vibroimpact.transform.free_clearance import free_clearance_standard_form, xi_sym
+from vibroimpact.transform.unfold import z_sym
+
+DAMPER = Path(__file__).resolve().parents[1] / "examples" / "impact_damper.toml"
+W, DV = 1.2, 1.0              # forcing frequency and half clearance of the tests
+OM = sp.Symbol("Omega", real=True)
+
+
+def moving_clearance(X=0.04, R=0.98):
+    """A free mass between stops at -D + X cos(Omega t) and D + X cos(Omega t)."""
+    P = [Parameter("X", X, small=True), Parameter("Omega", W, 0, low_open=True),
+         Parameter("D", DV, 0, low_open=True), Parameter("R", R, 0, 1, low_open=True)]
+    return ImpactOscillator.with_moving_stops(
+        "moving-clearance", sp.Integer(0), [Stop("-D + X*cos(Omega*t)", "lower", "R"),
+                                            Stop("D + X*cos(Omega*t)", "upper", "R")],
+        P, forcing_frequency=OM)
+
+
+def exact_speeds(X, R):
+    """Impact speeds V of the symmetric orbits of u'' = a cos(W t), a = X W**2, |u| <= D
+    (impact on the upper stop at t0, on the lower at t0 + pi/W), and their sin(W t0):
+    solved with sympy from the flight and the antisymmetry u'(t0 + pi/W-) = -V."""
+    V, th, t, a, Ws, D, Rs, c, s = sp.symbols("V theta t a W D R c s", real=True)
+    up = -Rs * V + (a / Ws) * (sp.sin(th + Ws * t) - sp.sin(th))
+    u = D - Rs * V * t + (a / Ws) * (-(sp.cos(th + Ws * t) - sp.cos(th)) / Ws - sp.sin(th) * t)
+    eqs = [sp.expand(sp.expand_trig(e)).subs({sp.cos(th): c, sp.sin(th): s})
+           for e in (up.subs(t, sp.pi / Ws) + V, u.subs(t, sp.pi / Ws) + D)]
+    sol = sp.solve(eqs, [c, s], dict=True)[0]
+    quad = sp.numer(sp.together(sol[c] ** 2 + sol[s] ** 2 - 1))
+    at = {a: X * W**2, Ws: W, D: DV, Rs: R}
+    roots = sorted(float(r) for r in sp.solve(quad.subs(at), V) if r.is_real and r > 0)
+    return [(r, float(sol[c].subs(at).subs(V, r))) for r in roots]
+
+
+# ---------------------------------------------------------------------------------- A
+def test_transform_takes_the_forced_free_mass():
+    m = moving_clearance()
+    tr = vi.transform(m, n=1, order=1)
+    assert tr.chain == ("clearance", "velocity", "slow-phase") and tr.status == "ok"
+    sf = tr.standard_form
+    assert sf.x == (xi_sym, chi_sym) and sf.phi == z_sym
+    assert sp.simplify(sf.jump_phase + sp.pi / 2) == 0
+    X, D, R = (sp.Symbol(k, real=True) for k in ("X", "D", "R"))
+    # the moving frame: s'' = -e'' = X Omega**2 cos(Omega t); z'' = M(z) s''/k, k = 2D/pi, over
+    # mu w at w = Omega, Omega t = z - chi
+    f1 = sp.pi * X * OM * sp.cos(z_sym - chi_sym) / (2 * D)
+    pieces = sf.f[0][0].args
+    assert sp.simplify(pieces[0][0] - f1) == 0 and sp.simplify(pieces[1][0] + f1) == 0
+    assert sp.simplify(sf.f[0][1] - xi_sym / OM) == 0
+    assert sp.simplify(sf.g[0][0] + (1 - R) * OM) == 0
+    # the first-order average, integrated here: (1/2pi)(int f1 over (-pi/2, pi/2) - over
+    # (pi/2, 3pi/2)) + two jumps per period
+    avg = (sp.integrate(f1, (z_sym, -sp.pi / 2, sp.pi / 2))
+           - sp.integrate(f1, (z_sym, sp.pi / 2, 3 * sp.pi / 2))) / (2 * sp.pi)
+    E1 = vi.average(tr, 1).E[0]
+    assert sp.simplify(E1[0] - (avg - (1 - R) * OM / sp.pi)) == 0
+    assert sp.simplify(E1[1] - xi_sym / OM) == 0
+
+
+def test_exact_system_against_a_simulation():
+    """The exact (xi, chi) system integrated in z from impact to impact, against the impacts of
+    the simulated moving clearance: xi- = |s'-|/k - Omega, chi = z - Omega t at z = pi/2 + j pi."""
+    m = moving_clearance(X=0.05, R=0.95)
+    tr = vi.transform(m, n=1, order=1)
+    rhs, jump = tr.numeric_rhs(), tr.numeric_jump()
+    k = 2 * DV / math.pi
+    v0 = k * (W + 0.05)
+    sim = vi.simulate(m, 0.0, v0, 20.0, rtol=1e-12)
+    x, _ = tr.from_original(0.0, 0.0, v0)
+    np.testing.assert_allclose(x, [0.05, 0.0], atol=1e-14)
+    z0, got = 0.0, []
+    for j in range(len(sim.impacts)):
+        z1 = math.pi / 2 + j * math.pi
+        sol = solve_ivp(rhs, (z0, z1), x, method="DOP853", rtol=1e-12, atol=1e-13)
+        x = sol.y[:, -1]
+        got.append(x.copy())
+        x = x + jump(x)
+        z0 = z1
+    got = np.array(got)
+    zs = math.pi / 2 + np.arange(len(sim.impacts)) * math.pi
+    assert len(sim.impacts) >= 8
+    np.testing.assert_allclose(got[:, 0], np.abs(sim.impacts.v_minus) / k - W, atol=1e-9)
+    np.testing.assert_allclose(got[:, 1], zs - W * sim.impacts.t, atol=1e-9)
+
+
+def test_series_remainder_shrinks_with_its_order():
+    """The mu-expansion of order 3 against the exact system at X -> mu**2 X, 1 - R ->
+    mu**2 (1 - R), xi -> mu xi: the remainder of dxi/dz (divided by mu) and of the jump is
+    O(mu**4)."""
+    N = 3
+    ff = free_clearance_standard_form(moving_clearance(), 1, order=N)
+    sf = ff.standard_form
+    X, D, R = (sp.Symbol(k, real=True) for k in ("X", "D", "R"))
+    xi, chi, z = 0.3, 1.1, 0.7
+    errs, jerrs = [], []
+    for mu in (0.2, 0.1, 0.05):
+        vals = {X: 0.5 * mu**2, OM: W, D: DV, R: 1 - 0.4 * mu**2}
+        at = {xi_sym: mu * xi, chi_sym: chi, z_sym: z}
+        exact = [float(ff.rhs[0].xreplace(vals).xreplace(at)) / mu,
+                 float(ff.rhs[1].xreplace(vals).xreplace(at))]
+        sv = {X: 0.5, OM: W, D: DV, R: 0.6, xi_sym: xi, chi_sym: chi, z_sym: z}
+        approx = [sum(mu ** (q + 1) * float(sp.sympify(sf.f[q][i]).xreplace(sv))
+                      for q in range(N)) for i in range(2)]
+        errs.append(max(abs(a - b) for a, b in zip(exact, approx, strict=True)))
+        jex = float(ff.jump[0].xreplace(vals).xreplace(at)) / mu
+        jerrs.append(abs(jex - sum(mu ** (q + 1) * float(g[0].xreplace(sv))
+                                   for q, g in enumerate(sf.g))))
+    rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert min(rates) > 3.6, rates            # O(mu**4): 4 per halving
+    assert max(jerrs) < 1e-14                 # the jump is exactly linear in xi
+
+
+@pytest.fixture(scope="module")
+def errors():
+    """Stationary bouncing of orders 1-3 against the closed form, X = 2 eps D, 1 - R = eps."""
+    eps = (0.02, 0.01, 0.005, 0.0025)
+    speed = {N: [] for N in (1, 2, 3)}
+    phase = {N: [] for N in (1, 2, 3)}
+    for e in eps:
+        m = moving_clearance(X=2 * e * DV, R=1 - e)
+        exact = exact_speeds(2 * e * DV, 1 - e)
+        assert len(exact) == 2
+        for N in (1, 2, 3):
+            fl = FreeClearanceSlowFlow(m, 1, N)
+            pts = fl.points(W)
+            assert len(pts) == 2
+            for a, chi in pts:
+                v, _ = fl.observables(a, chi, W)
+                # the exact orbit with the same sign of sin chi = cos(W t0) (z = pi/2 at the
+                # upper impact: chi = pi/2 - W t0)
+                ref = next(r for r in exact if np.sign(r[1]) == np.sign(math.sin(chi)))
+                speed[N].append(abs(v - ref[0]))
+                phase[N].append(abs(math.cos(chi) - math.sqrt(1 - ref[1] ** 2)))
+    return np.repeat(eps, 2), speed, phase
+
+
+def test_stationary_bouncing_converges_as_the_theory_says(errors):
+    """The relative impact speed: order 1 as eps (the hand-derived flow of the damper's
+    docs measured this), orders 2 and 3 as eps**2: the system is even in mu = sqrt(eps) under
+    (mu, xi) -> (-mu, -xi), so the order-2 error O(mu**3) vanishes and the next, O(mu**4), is
+    that of order 3 as well (order 4 would give eps**3)."""
+    eps, speed, phase = errors
+    assert fit_order(eps, speed[1]) == pytest.approx(1.0, abs=0.1), speed[1]
+    for N in (2, 3):
+        assert fit_order(eps, speed[N]) == pytest.approx(2.0, abs=0.1), (N, speed[N])
+        assert max(speed[N][-2:]) < 0.005 * min(speed[1][-2:])
+    # the phase of the first order is already O(eps)
+    assert fit_order(eps, phase[1]) > 0.9 and max(phase[1]) < 0.02
+
+
+def test_stability_against_the_exact_multipliers():
+    """The multipliers exp(2 pi lambda) of the averaged Jacobian (order 2: its trace is zero at
+    first order) against the free-mass multipliers of the damper's exact symmetric motion with
+    mu = 1e-9 (the primary's own pair exp((-zeta +- i sqrt(1 - zeta**2)) 2 pi/W) set aside)."""
+    zeta = 0.05
+    H = np.hypot(1 - W**2, 2 * zeta * W)
+    primary = np.exp((-zeta + 1j * math.sqrt(1 - zeta**2)) * 2 * math.pi / W)
+    base = vi.load_model(DAMPER)
+    err = {True: [], False: []}
+    eps = (0.02, 0.01, 0.005)
+    for e in eps:
+        X = 2 * e * DV
+        dm = base.with_params(mu=1e-9, zeta=zeta, f=X * H, Omega=W, d=2 * DV, R=1 - e)
+        exact = [o for o in symmetric_orbits(dm) if o.admissible]
+        fl = FreeClearanceSlowFlow(moving_clearance(X=X, R=1 - e), 1, 2)
+        pts = fl.points(W)
+        for o in exact:
+            a, chi = next(p for p in pts if (math.sin(p[1]) > 0) == o.stable)
+            _, stable, _, _ = stability(fl.jacobian(a, chi, W))
+            assert stable == o.stable
+            free = np.sort_complex(np.array([x for x in o.multipliers if min(
+                abs(x - primary), abs(x - primary.conjugate())) > 1e-3]))
+            assert len(free) == 2
+            err[o.stable].append(np.max(np.abs(free - np.sort_complex(
+                fl.multipliers(a, chi, W)))))
+    for stable in (True, False):
+        assert fit_order(eps, err[stable]) > 1.2, err
+        assert err[stable][-1] < 2e-3, err
+
+
+def test_refusals_say_what_the_engine_cannot_transform():
+    P = [Parameter("X", 0.04), Parameter("Omega", W, 0, low_open=True),
+         Parameter("R", 0.95, 0, 1, low_open=True)]
+    # the forcing amplitude not declared small: an O(1) force on the free flight
+    big = ImpactOscillator.from_strings("big", "X*cos(Omega*t)",
+                                        [("-1", "lower", "R"), ("1", "upper", "R")], P)
+    with pytest.raises(TransformError, match="O\\(1\\) force.*declare the forcing amplitude"):
+        vi.transform(big, n=1)
+    # declared small, it transforms
+    assert vi.transform(big, n=1, small=["X", "R"]).chain[1] == "velocity"
+    # not polynomial in s
+    rat = ImpactOscillator.from_strings("rat", "X*cos(Omega*t)/(1 + s**2)",
+                                        [("-1", "lower", "R"), ("1", "upper", "R")], P)
+    with pytest.raises(TransformError, match="not polynomial in s and s'"):
+        vi.transform(rat, n=1, small=["X", "R"])
+    # an asymmetric clearance
+    asym = ImpactOscillator.from_strings("asym", "X*cos(Omega*t)",
+                                         [("-1", "lower", "R"), ("2", "upper", "R")], P)
+    with pytest.raises(TransformError, match="symmetric"):
+        vi.transform(asym, n=1, small=["X", "R"])
+    # a wrong chain, a bad n
+    m = moving_clearance()
+    with pytest.raises(TransformError, match="its chain is"):
+        vi.transform(m, n=1, chain=("clearance", "action-angle", "slow-phase"))
+    with pytest.raises(vi.errors.TransformInputError, match="n must be an integer"):
+        vi.transform(m, n=0)
+    # an even n has no first-order forcing (M(z) has odd harmonics only)
+    n, found, reason = free_clearance_index(m, 2)
+    assert found == (1, 3, 5, 7) and "not a first-order resonance" in reason
