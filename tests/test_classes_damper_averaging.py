@@ -29,9 +29,11 @@ import vibroimpact as vi
 from vibroimpact.analysis import fit_order
 from vibroimpact.analysis.free_clearance_flow import FreeClearanceSlowFlow, free_clearance_index
 from vibroimpact.analysis.stationary import stability
+from vibroimpact.catalog.multibody import MultibodyOscillator
 from vibroimpact.errors import TransformError
 from vibroimpact.forms import chi_sym
 from vibroimpact.model import ImpactOscillator, Parameter, Stop
+from vibroimpact.simulate.multibody import simulate_multibody
 from vibroimpact.simulate.multibody_orbits import symmetric_orbits
 from vibroimpact.transform.free_clearance import free_clearance_standard_form, xi_sym
 from vibroimpact.transform.unfold import z_sym
@@ -242,3 +244,82 @@ def test_refusals_say_what_the_engine_cannot_transform():
     # an even n has no first-order forcing (M(z) has odd harmonics only)
     n, found, reason = free_clearance_index(m, 2)
     assert found == (1, 3, 5, 7) and "not a first-order resonance" in reason
+
+
+# ---------------------------------------------------------------------------------- B
+def test_light_mass_limit_is_the_damper_with_a_vanishing_mass():
+    """The reduced 1-DOF model (relative coordinate s = y - x) against the damper itself with
+    mu = 1e-12, from the same state: the same impacts."""
+    m = vi.load_model(DAMPER).with_params(mu=1e-12, zeta=0.05, f=0.1, Omega=W, d=2 * DV,
+                                          R=0.9)
+    lim = m.light_mass_limit()
+    assert lim.free == 1 and lim.mass_ratio == pytest.approx(1e-12)
+    one = lim.model
+    # the primary's steady motion x = A cos(W t) + B sin(W t), here from its transfer function
+    D2 = (1 - W**2) ** 2 + (2 * 0.05 * W) ** 2
+    A, B = 0.1 * (1 - W**2) / D2, 0.1 * 2 * 0.05 * W / D2
+    assert lim.amplitude == pytest.approx(math.hypot(A, B), rel=1e-12)
+    a = simulate_multibody(m, [A, A + 0.3], [B * W, B * W + 0.7], 40.0)
+    b = vi.simulate(one, 0.3, 0.7, 40.0, rtol=1e-12)
+    assert len(a.impacts) == len(b.impacts) > 10
+    np.testing.assert_allclose(a.impacts.t, b.impacts.t, atol=1e-7)
+    np.testing.assert_allclose(a.impacts.v_minus, b.impacts.v_minus, atol=1e-7)
+
+
+def test_transform_of_the_damper_reports_its_conditions():
+    base = vi.load_model(DAMPER).with_params(mu=1e-4, zeta=0.05, f=0.05, Omega=W, d=2.0,
+                                             R=0.95)
+    tr = vi.transform(base, n=1)
+    assert tr.status == "ok" and "light-mass limit" in tr.message
+    assert tr.chain == ("clearance", "velocity", "slow-phase")
+    assert tr.details["light_mass_limit"].holds
+    sl = vi.average(tr, 2)
+    assert sl.method == "structured"
+    cases = {"mass ratio": {"mu": 0.5}, "near-elastic": {"R": 0.7},
+             "not small against the half clearance": {"f": 1.0},
+             "undamped": {"zeta": 0.0}, "locked 1:1": {"f": 0.001},
+             "change the primary's motion": {"mu": 0.05, "f": 0.01}}
+    for text, change in cases.items():
+        tr = vi.transform(base.with_params(**change), n=1)
+        assert tr.status == "warning" and text in tr.message, (text, tr.message)
+
+
+def test_damper_refusals():
+    with pytest.raises(TransformError, match="resonance index n"):
+        vi.transform(vi.load_model(DAMPER))
+    P = [Parameter("D", 1.0, 0, low_open=True), Parameter("q", 0.1), Parameter("W", 1.2, 0)]
+    two = MultibodyOscillator.from_strings(
+        "two-springs", ["x", "y"], mass=[["1", "0"], ["0", "1"]],
+        stiffness=[["2", "-1"], ["-1", "2"]], forcing=["q*cos(W*t)", "0"], contact="y - x",
+        lower="-D", upper="D", parameters=P, forcing_frequency="W")
+    with pytest.raises(TransformError, match="exactly one free coordinate.*cannot transform"):
+        vi.transform(two, n=1)
+    one_sided = MultibodyOscillator.from_strings(
+        "one-sided", ["x", "y"], mass=[["1", "0"], ["0", "0.01"]],
+        stiffness=[["1", "0"], ["0", "0"]], damping=[["0.1", "0"], ["0", "0"]],
+        forcing=["q*cos(W*t)", "0"], contact="y - x", upper="D", parameters=P,
+        forcing_frequency="W")
+    with pytest.raises(TransformError, match="needs a clearance"):
+        vi.transform(one_sided, n=1)
+
+
+def test_damper_bouncing_through_the_engine_against_its_symmetric_motion():
+    """The damper (mu = 1e-8) through its light-mass limit, transformed and averaged to order
+    2: the relative impact speed of both symmetric motions against the closed form of the
+    damper (symmetric_orbits) converges as eps**2, the stable one is the stable one."""
+    zeta = 0.05
+    H = np.hypot(1 - W**2, 2 * zeta * W)
+    base = vi.load_model(DAMPER)
+    eps, err = (0.02, 0.01, 0.005), []
+    for e in eps:
+        dm = base.with_params(mu=1e-8, zeta=zeta, f=2 * e * DV * H, Omega=W, d=2 * DV, R=1 - e)
+        tr = vi.transform(dm, n=1, order=2)
+        assert tr.status == "ok", tr.message
+        fl = FreeClearanceSlowFlow(tr.model, 1, 2)
+        pts = fl.points(W)
+        exact = [o for o in symmetric_orbits(dm) if o.admissible]
+        assert len(pts) == len(exact) == 2
+        for o in exact:
+            a, chi = next(p for p in pts if stability(fl.jacobian(*p, W))[1] == o.stable)
+            err.append(abs(fl.observables(a, chi, W)[0] - o.relative_speed))
+    assert fit_order(np.repeat(eps, 2), err) == pytest.approx(2.0, abs=0.15), err

@@ -15,7 +15,6 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import vibroimpact as vi
-from vibroimpact.analysis import fit_order
 from vibroimpact.catalog.multibody import MultibodyOscillator
 from vibroimpact.model import Parameter
 from vibroimpact.simulate.multibody import simulate_multibody
@@ -185,7 +184,7 @@ def test_bad_models_and_states_are_refused(tmp_path):
     bad.write_text(DAMPER.read_text().replace('R = "R"', 'R = "R"\nwall = 1'))
     with pytest.raises(vi.ModelError, match=r"bad.toml: line \d+: key 'contact.wall'"):
         vi.load_model(bad)
-    with pytest.raises(vi.TransformError, match="needs an ImpactOscillator"):
+    with pytest.raises(vi.TransformError, match="resonance index n"):
         vi.transform(m)
 
 
@@ -229,60 +228,6 @@ def test_grazing_contacts_are_found():
                                                upper="D", R="1", parameters=P)
         tr = simulate_multibody(one, [0.0], [amp], 20.0)
         assert (len(tr.impacts) >= 6) == hits
-
-
-def _light_mass_slow_flow():
-    """First-order slow flow of a light free mass (mu -> 0) in a clearance |u| <= D that moves
-    with the primary's steady motion, u'' = a cos(Omega t) (a = X Omega^2), derived here:
-    u = (2D/pi) Pi(z), w = z' > 0, dw/dz = (pi a/(2 D w)) M(z) cos(Omega t), chi = z - Omega t,
-    dchi/dz = 1 - Omega/w, jumps w+ - w- = -(1 - R) w at z = pi/2 + j pi; averaged over the
-    period z in (-pi/2, 3pi/2) with sympy."""
-    import sympy as sp
-
-    z, w, chi, a, D, R, W = sp.symbols("z w chi a D R Omega", real=True)
-    f = sp.pi * a / (2 * D * w) * sp.cos(z - chi)
-    avg = (sp.integrate(f, (z, -sp.pi / 2, sp.pi / 2))
-           - sp.integrate(f, (z, sp.pi / 2, 3 * sp.pi / 2))) / (2 * sp.pi)
-    Ew = sp.simplify(avg + 2 * (-(1 - R) * w) / (2 * sp.pi))   # two jumps per period
-    Echi = 1 - W / w
-    J = sp.Matrix([Ew, Echi]).jacobian([w, chi])
-    return (w, chi, a, D, R, W), Ew, J
-
-
-def test_light_free_mass_slow_flow_against_the_closed_form():
-    import sympy as sp
-
-    (w, chi, a, D, R, W), Ew, J = _light_mass_slow_flow()
-    # stationary: w = Omega (one crossing of the clearance per half period), and
-    # cos(chi) = (1 - R) Omega^2 D / (pi a)
-    assert sp.simplify(Ew.subs(w, W) - (a / (D * W) * sp.cos(chi) - (1 - R) * W / sp.pi)) == 0
-    m = vi.load_model(DAMPER)
-    Wv, Dv, zeta = 1.2, 1.0, 0.05
-    H = np.hypot(1 - Wv**2, 2 * zeta * Wv)
-    # the primary's damped mode over a forcing period (unaffected by a light free mass)
-    primary = np.exp((-zeta + 1j * np.sqrt(1 - zeta**2)) * 2 * np.pi / Wv)
-    eps_values, speed_err, mult_err = (0.02, 0.01, 0.005), [], {True: [], False: []}
-    for e in eps_values:
-        X = 2 * e * Dv     # the primary's amplitude small against the clearance
-        mm = m.with_params(mu=1e-6, zeta=zeta, f=X * H, Omega=Wv, d=2 * Dv, R=1 - e)
-        exact = [o for o in symmetric_orbits(mm) if o.admissible]
-        av = {a: X * Wv**2, D: Dv, R: 1 - e, W: Wv, w: Wv}
-        c = float((1 - av[R]) * Wv**2 * Dv / (np.pi * av[a]))
-        for o in exact:
-            ch = np.arccos(c) if o.stable else -np.arccos(c)   # sin(chi) > 0: the stable one
-            lam = np.linalg.eigvals(np.array(J.subs({**av, chi: ch}).evalf(), dtype=float))
-            pred = np.sort_complex(np.exp(2 * np.pi * lam))
-            free = [x for x in o.multipliers if min(abs(x - primary), abs(x - primary.conjugate()))
-                    > 1e-3]
-            assert len(free) == 2
-            mult_err[o.stable].append(np.max(np.abs(np.sort_complex(np.array(free)) - pred)))
-            speed_err.append(abs(o.relative_speed - 2 * Dv * Wv / np.pi))
-        assert sorted(o.stable for o in exact) == [False, True]
-    # the stationary speed is first-order accurate; the multipliers converge faster than eps
-    assert fit_order(np.repeat(eps_values, 2), speed_err) == pytest.approx(1.0, abs=0.1)
-    for stable in (True, False):
-        assert fit_order(eps_values, mult_err[stable]) > 1.2, mult_err
-        assert mult_err[stable][-1] < 2e-3, mult_err
 
 
 def test_light_free_mass_is_the_moving_clearance_of_a_one_dof_model():

@@ -23,11 +23,14 @@ from typing import NamedTuple
 import numpy as np
 import sympy as sp
 
-from ..errors import ModelError
+from ..errors import ModelError, TransformError
 from ..expressions import parse_expression
-from ..model import Parameter, check_parameter_name, t_sym
+from ..model import ImpactOscillator, Parameter, Stop, check_parameter_name, t_sym
 
-__all__ = ["MultibodyOscillator", "NumericMultibody"]
+__all__ = ["MultibodyOscillator", "NumericMultibody", "LightMassLimit"]
+
+#: a condition of the light-mass limit (mass ratio, feedback, 1 - R, X/Delta) above this fails
+LIGHT_MASS_THRESHOLD = 0.2
 
 
 class NumericMultibody(NamedTuple):
@@ -69,6 +72,45 @@ def _expr(x, what, syms) -> sp.Expr:
     if not isinstance(x, str):
         raise ModelError(f"{what} must be an expression or a number, got {x!r}", key=what)
     return parse_expression(x, syms, what=what)
+
+
+@dataclass(frozen=True)
+class LightMassLimit:
+    """A free mass in the clearance moving with the steady motion of the rest of the system.
+
+    The reduction of :meth:`MultibodyOscillator.light_mass_limit`.
+
+    Attributes
+    ----------
+    model : ImpactOscillator
+        The one-degree-of-freedom moving clearance in ``s = r - c`` (the contact coordinate
+        from the centre c of its clearance): ``s'' = -e''(t)``, stops at -Delta and +Delta,
+        ``s'+ = -R s'-`` (built by :meth:`ImpactOscillator.with_moving_stops` from the stops
+        moving with -e(t), ``e = Xc cos(Omega t) + Xs sin(Omega t)``; Xc, Xs declared small).
+    free : int
+        Index of the free coordinate (no spring, damper or force on it).
+    mass_ratio : float
+        ``mu = m_j (w_p . M_p^-1 w_p)/w_j**2``: the share mu/(1 + mu) of the relative velocity
+        change that an impact gives the rest of the system (the mass ratio of the damper).
+    amplitude : float
+        X = |e|, the amplitude of the clearance's motion along the contact.
+    feedback : float
+        The primary's response along the contact to the fundamental of the impulses of the 1:1
+        bouncing (speed V = 2 Delta Omega/pi, two alternating impulses per period), over X.
+    conditions : tuple of str
+        The conditions of the limit that fail (empty when all hold).
+    """
+
+    model: ImpactOscillator
+    free: int
+    mass_ratio: float
+    amplitude: float
+    feedback: float
+    conditions: tuple = ()
+
+    @property
+    def holds(self) -> bool:
+        return not self.conditions
 
 
 @dataclass(frozen=True, eq=False)
@@ -284,3 +326,129 @@ class MultibodyOscillator:
         lines += [f"  {p.name} = {self.values[p.name]:g}  in {p.range_text}"
                   + (f"  {p.description}" if p.description else "") for p in self.parameters]
         return "\n".join(lines)
+
+    # ------------------------------------------------------------------ light-mass limit
+    def light_mass_limit(self, threshold: float = LIGHT_MASS_THRESHOLD) -> LightMassLimit:
+        r"""The free mass in a clearance moving with the rest of the system, for a light mass.
+
+        For a light free mass (coordinate j: no spring, damper or force on it) the impulses
+        of the impacts leave the rest of the system ("the primary", coordinates p) in its
+        steady forced motion ``q_p(t) = q_s + Re(Q e^{i Omega t})``,
+        ``(K_p - Omega**2 M_p + i Omega C_p) Q = fc_p - i fs_p``, ``K_p q_s = f0_p``.  The
+        contact coordinate ``r = w_j y + w_p . q_p(t)`` then moves as
+        ``r'' = e''(t)``, ``e = w_p . (q_p - q_s)``, in the fixed stops [lower, upper], with
+        ``r'+ = -R r'-`` (the limit mu -> 0 of the impact law): a moving clearance.
+
+        It holds where (each checked, the failing ones in ``conditions``): the mass ratio mu
+        and the feedback of the impulses on the primary are small, the contact is
+        near-elastic (1 - R small), the clearance's motion is small against the clearance
+        (X << Delta), the primary is damped (its free motion dies out: one fast phase, the
+        bouncing's), and the forcing can sustain a 1:1 bouncing locked to it (first-order
+        averaging: X >= (1 - R) Delta/pi).  The thresholds are ``threshold`` (0.2).
+
+        Raises
+        ------
+        TransformError
+            No single free coordinate, a one-sided contact, no harmonic forcing, a primary
+            without a steady forced motion (a singular dynamic stiffness).
+        """
+        nm = self.numeric
+        N = nm.M.shape[0]
+        name = self.name
+
+        def free(j):
+            others = [i for i in range(N) if i != j]
+            return (not np.any(nm.M[j, others]) and not np.any(nm.C[j]) and not np.any(nm.C[:, j])
+                    and not np.any(nm.K[j]) and not np.any(nm.K[:, j])
+                    and nm.f0[j] == nm.fc[j] == nm.fs[j] == 0 and nm.w[j] != 0)
+
+        cand = [j for j in range(N) if free(j)] if N > 1 else []
+        if len(cand) != 1:
+            raise TransformError(
+                f"model {name!r}: the light-mass limit needs exactly one free coordinate (no "
+                "spring, damper or force on it, in the contact) beside the rest of the system; "
+                f"found {[self.coordinates[j] for j in cand]}: the engine cannot transform this "
+                "N-degree-of-freedom model (simulate it with simulate_multibody)")
+        (j,) = cand
+        if not (math.isfinite(nm.lower) and math.isfinite(nm.upper)):
+            raise TransformError(f"model {name!r}: the light-mass limit needs a clearance (a "
+                                 "lower and an upper stop of the contact)")
+        if not (nm.omega > 0 and (np.any(nm.fc) or np.any(nm.fs))):
+            raise TransformError(f"model {name!r}: no harmonic forcing: the clearance of the "
+                                 "free mass does not move (the autonomous free mass in a fixed "
+                                 "clearance is the 1-DOF model, Sec. 4.2)")
+        p = [i for i in range(N) if i != j]
+        Mp, Cp, Kp = (A[np.ix_(p, p)] for A in (nm.M, nm.C, nm.K))
+        wp, wj = nm.w[p], float(nm.w[j])
+        Z = Kp - nm.omega**2 * Mp + 1j * nm.omega * Cp
+        try:
+            Q = np.linalg.solve(Z, nm.fc[p] - 1j * nm.fs[p])
+            Zi = np.linalg.inv(Z)
+        except np.linalg.LinAlgError:
+            raise TransformError(f"model {name!r}: the rest of the system has no steady forced "
+                                 f"motion at Omega = {nm.omega:g} (undamped resonance)") from None
+        ec, es = float(wp @ Q.real) + 0.0, float(-(wp @ Q.imag)) + 0.0
+        D = (nm.upper - nm.lower) / 2
+        R = nm.R
+        X = math.hypot(ec, es)
+        mu = float(nm.M[j, j] * (wp @ np.linalg.solve(Mp, wp)) / wj**2)
+        # the 1:1 bouncing: |r'| = V, impulses (1 + R) V w_p/(w . M^-1 w) alternating every
+        # pi/Omega, whose fundamental is 2 Omega/pi times one impulse
+        V = 2 * D * nm.omega / math.pi
+        wMw = wj**2 / nm.M[j, j] + wp @ np.linalg.solve(Mp, wp)
+        lam1 = 2 * nm.omega / math.pi * (1 + R) * V / wMw
+        feedback = float(abs(wp @ Zi @ wp) * lam1 / X) if X > 0 else math.inf
+        conds = []
+        if mu > threshold:
+            conds.append(f"the mass ratio mu = {mu:.3g} is not small (> {threshold:g})")
+        if feedback > threshold:
+            conds.append(f"the impacts change the primary's motion: the fundamental of their "
+                         f"impulses moves the contact by {feedback:.3g} of its amplitude X "
+                         f"(> {threshold:g}); the primary is not in its unperturbed steady "
+                         "motion")
+        if 1 - R > threshold:
+            conds.append(f"the contact is not near-elastic: 1 - R = {1 - R:.3g} > {threshold:g}")
+        if X > threshold * D:
+            conds.append(f"the clearance's motion X = {X:.3g} is not small against the half "
+                         f"clearance Delta = {D:.3g} (X/Delta > {threshold:g})")
+        modes = np.linalg.eigvals(np.block([[np.zeros_like(Mp), np.eye(len(p))],
+                                            [-np.linalg.solve(Mp, Kp), -np.linalg.solve(Mp, Cp)]]))
+        if np.any(modes.real >= 0):
+            conds.append("the primary is undamped (a mode with Re >= 0): its free motion does "
+                         "not die out and a second fast phase remains beside the bouncing")
+        if X < (1 - R) * D / math.pi:
+            conds.append(f"no bouncing locked 1:1 to the forcing: X = {X:.3g} < (1 - R) Delta/pi "
+                         f"= {(1 - R) * D / math.pi:.3g} (the forcing cannot make up for the "
+                         "impact losses)")
+        P, c = self._frequency()
+        W = c * P
+        Xc_, Xs_, De = (sp.Symbol(x, real=True) for x in ("Xc", "Xs", "Delta"))
+        e = Xc_ * sp.cos(W * t_sym) + Xs_ * sp.sin(W * t_sym)
+        Rsym = self.R if isinstance(self.R, sp.Symbol) else None
+        params = [Parameter("Xc", 0.0 - ec, small=True,
+                            description="stop motion -e(t): cos amplitude"),
+                  Parameter("Xs", 0.0 - es, small=True,
+                            description="stop motion -e(t): sin amplitude"),
+                  Parameter("Delta", D, 0, low_open=True, description="half clearance"),
+                  next(q for q in self.parameters if q.name == P.name)]
+        if Rsym is not None:
+            params.append(next(q for q in self.parameters if q.name == Rsym.name))
+        vals = {q.name: self.values[q.name] for q in params[3:]}
+        Rx = Rsym if Rsym is not None else sp.Float(R)
+        one = ImpactOscillator.with_moving_stops(
+            f"{name}-light-mass", sp.Integer(0),
+            [Stop(-De + e, "lower", Rx), Stop(De + e, "upper", Rx)], params, values=vals,
+            reference=f"light-mass limit of {name!r}",
+            description=f"free mass {self.coordinates[j]!r} of {name!r} in the clearance "
+                        "moving with the steady motion of the rest", forcing_frequency=W)
+        return LightMassLimit(one, j, mu, X, feedback, tuple(conds))
+
+    def _frequency(self):
+        """``(P, c)`` with the forcing frequency ``c P``, P a parameter."""
+        ff = self.forcing_frequency
+        syms = sorted(ff.free_symbols, key=str) if ff is not None else []
+        c = sp.nsimplify(ff / syms[0]) if len(syms) == 1 else None
+        if c is None or c.free_symbols or syms[0].name not in self.values:
+            raise TransformError(f"model {self.name!r}: the forcing frequency {ff} must be one "
+                                 "parameter times a number for the light-mass limit")
+        return sp.Symbol(syms[0].name, real=True), c

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sympy as sp
 
+from ..catalog.multibody import MultibodyOscillator
 from ..errors import TransformError, TransformInputError
 from ..forms import StandardForm, eps_sym, safe_lambdify
 from ..model import ImpactOscillator, t_sym
@@ -367,7 +368,13 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     ----------
     model : ImpactOscillator or str
         A catalogue model or a user model (e.g. :func:`vibroimpact.load_model`); a string is a
-        catalogue name or the path of a TOML model file (default parameter values).
+        catalogue name or the path of a TOML model file (default parameter values).  A
+        :class:`~vibroimpact.catalog.multibody.MultibodyOscillator` (e.g. the impact damper) is
+        transformed through its light-mass limit
+        (:meth:`~vibroimpact.catalog.multibody.MultibodyOscillator.light_mass_limit`, a moving
+        clearance; ``small`` then names its parameters Xc, Xs, R): the conditions of the limit
+        that fail are in the status (``"warning"``) and the message, the limit in
+        ``details["light_mass_limit"]``.
     small : sequence of str, optional
         The parameters that are small (the eps-ordering).  Default: the parameters the model
         marks ``small=True`` plus the restitution R of the stops (meaning 1 - R << 1).
@@ -417,6 +424,8 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         from ..model_file import resolve_model
 
         model = resolve_model(model, {})
+    if isinstance(model, MultibodyOscillator):
+        return _transform_light_mass(model, small, chain, order, n)
     if not isinstance(model, ImpactOscillator):
         raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
@@ -519,3 +528,17 @@ def _transform_free_clearance(model, small, chain, order, n) -> Transformed:
                        status="warning" if notes else "ok", message="; ".join(notes),
                        provenance=prov, _form=form)
 
+
+def _transform_light_mass(model, small, chain, order, n) -> Transformed:
+    """An N-DOF model through its light-mass limit (a moving clearance), the conditions of the
+    limit that fail in the status and message."""
+    lim = model.light_mass_limit()
+    tr = transform(lim.model, small=small, chain=chain, order=order, n=n)
+    notes = [*lim.conditions, *([tr.message] if tr.message else [])]
+    head = (f"light-mass limit of {model.name!r} (mass ratio {lim.mass_ratio:.3g}): the free "
+            f"mass {model.coordinates[lim.free]!r} in the clearance moving with the steady "
+            "motion of the rest")
+    return replace(tr, status="warning" if notes else tr.status,
+                   message=head + (f"; where it does not hold: {'; '.join(notes)}" if notes
+                                   else ""),
+                   details={**tr.details, "light_mass_limit": lim})
