@@ -11,7 +11,8 @@ moving with e(t) = X cos(Omega t) (``s'' = X Omega**2 cos(Omega t)``, n = 1)::
 so the stationary bouncing has ``z' = Omega`` (the relative speed 2 Delta Omega/pi: one
 crossing of the clearance per half forcing period) and ``cos chi = (1 - R) Delta/(pi X)``: it
 exists for ``X >= (1 - R) Delta/pi``.  Its stability is decided at second order (the first-order
-Jacobian has a zero trace): the root with sin chi > 0 is stable.
+Jacobian has a zero trace): the root with sin chi > 0 is stable (for stops moving with
+X cos(Omega t - phi_s): sin(chi + phi_s) > 0).
 
 :class:`FreeClearanceSlowFlow` speaks the interface of the other forced slow flows
 (:class:`vibroimpact.analysis.clearance_flow.ClearanceSlowFlowN`): ``points``, ``jacobian``
@@ -78,12 +79,13 @@ class FreeClearanceSlowFlow:
         self._params = [float(model.values[k]) for k in names]
         self._iW = names.index(P.name) if P.name in names else None
         self._f = self.averaged.lambdify()
-        self._J = None
-        if not self.averaged.numeric:
-            x = self.averaged.x
-            rhs = [e.xreplace({self.averaged.eps: 1}) for e in self.averaged.rhs]
-            J = sp.Matrix(rhs).jacobian(x)
-            self._J = safe_lambdify((*x, *self.averaged.parameters), J.tolist())
+        self._J = None if self.averaged.numeric else self.averaged.memo("jacobian", self._jac)
+
+    def _jac(self):
+        """The Jacobian d(E_xi, E_chi)/d(xi, chi) at eps = 1, compiled (once per slow flow)."""
+        sl = self.averaged
+        rhs = [e.xreplace({sl.eps: 1}) for e in sl.rhs]
+        return safe_lambdify((*sl.x, *sl.parameters), sp.Matrix(rhs).jacobian(sl.x).tolist())
 
     # ------------------------------------------------------------------ numbers
     def _p(self, W) -> list:

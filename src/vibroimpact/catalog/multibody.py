@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -72,6 +72,23 @@ def _expr(x, what, syms) -> sp.Expr:
     if not isinstance(x, str):
         raise ModelError(f"{what} must be an expression or a number, got {x!r}", key=what)
     return parse_expression(x, syms, what=what)
+
+
+@lru_cache(maxsize=64)
+def _moving_clearance(name, coordinate, P, c, R, fixed) -> ImpactOscillator:
+    """The light-mass limit's model with its parameters at their defaults (one per structure:
+    the symbolic derivation of the moving frame is done once; values by ``with_params``)."""
+    W = c * P
+    Xc_, Xs_, De = (sp.Symbol(x, real=True) for x in ("Xc", "Xs", "Delta"))
+    e = Xc_ * sp.cos(W * t_sym) + Xs_ * sp.sin(W * t_sym)
+    params = [Parameter("Xc", 0.0, small=True, description="stop motion -e(t): cos amplitude"),
+              Parameter("Xs", 0.0, small=True, description="stop motion -e(t): sin amplitude"),
+              Parameter("Delta", 1.0, 0, low_open=True, description="half clearance"), *fixed]
+    return ImpactOscillator.with_moving_stops(
+        f"{name}-light-mass", sp.Integer(0), [Stop(-De + e, "lower", R), Stop(De + e, "upper", R)],
+        params, reference=f"light-mass limit of {name!r}",
+        description=f"free mass {coordinate!r} of {name!r} in the clearance moving with the "
+                    "steady motion of the rest", forcing_frequency=W)
 
 
 @dataclass(frozen=True)
@@ -421,26 +438,14 @@ class MultibodyOscillator:
                          f"= {(1 - R) * D / math.pi:.3g} (the forcing cannot make up for the "
                          "impact losses)")
         P, c = self._frequency()
-        W = c * P
-        Xc_, Xs_, De = (sp.Symbol(x, real=True) for x in ("Xc", "Xs", "Delta"))
-        e = Xc_ * sp.cos(W * t_sym) + Xs_ * sp.sin(W * t_sym)
         Rsym = self.R if isinstance(self.R, sp.Symbol) else None
-        params = [Parameter("Xc", 0.0 - ec, small=True,
-                            description="stop motion -e(t): cos amplitude"),
-                  Parameter("Xs", 0.0 - es, small=True,
-                            description="stop motion -e(t): sin amplitude"),
-                  Parameter("Delta", D, 0, low_open=True, description="half clearance"),
-                  next(q for q in self.parameters if q.name == P.name)]
+        fixed = [next(q for q in self.parameters if q.name == P.name)]
         if Rsym is not None:
-            params.append(next(q for q in self.parameters if q.name == Rsym.name))
-        vals = {q.name: self.values[q.name] for q in params[3:]}
-        Rx = Rsym if Rsym is not None else sp.Float(R)
-        one = ImpactOscillator.with_moving_stops(
-            f"{name}-light-mass", sp.Integer(0),
-            [Stop(-De + e, "lower", Rx), Stop(De + e, "upper", Rx)], params, values=vals,
-            reference=f"light-mass limit of {name!r}",
-            description=f"free mass {self.coordinates[j]!r} of {name!r} in the clearance "
-                        "moving with the steady motion of the rest", forcing_frequency=W)
+            fixed.append(next(q for q in self.parameters if q.name == Rsym.name))
+        template = _moving_clearance(name, self.coordinates[j], P, c,
+                                     Rsym if Rsym is not None else sp.Float(R), tuple(fixed))
+        one = template.with_params(Xc=0.0 - ec, Xs=0.0 - es, Delta=D,
+                                   **{q.name: self.values[q.name] for q in fixed})
         return LightMassLimit(one, j, mu, X, feedback, tuple(conds))
 
     def _frequency(self):

@@ -467,8 +467,6 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
             "transform(model, n=2); the first-order resonances are listed by "
             "vibroimpact.analysis.resonance.resonances(model)")
     if len(model.stops) == 2:
-        if is_free_flight(model, small):
-            return _transform_free_clearance(model, small, chain, order, n)
         return _transform_clearance(model, small, chain, order, n)
     default = auto_chain(model, forced=True)
     if chain is not None and tuple(chain) != default:
@@ -488,40 +486,27 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
 
 
 def _transform_clearance(model, small, chain, order, n) -> Transformed:
-    """clearance unfolding -> action-angle -> slow phase (resonance zone) for Omega ~ n omega(a)."""
-    if chain is not None and tuple(chain) != CLEARANCE_CHAIN:
-        raise TransformError(f"model {model.name!r} is a forced clearance: its chain is "
-                             f"{CLEARANCE_CHAIN}, got {tuple(chain)}")
+    """clearance unfolding -> action-angle -> slow phase (resonance zone) for Omega ~ n omega(a);
+    for a free flight clearance unfolding -> velocity -> slow phase for z' ~ Omega/n."""
+    free = is_free_flight(model, small)
+    expected = FREE_CLEARANCE_CHAIN if free else CLEARANCE_CHAIN
+    if chain is not None and tuple(chain) != expected:
+        what = "forced free mass in a clearance" if free else "forced clearance"
+        raise TransformError(f"model {model.name!r} is a {what}: its chain is {expected}, got "
+                             f"{tuple(chain)}")
     ordering = ordering_of(model, small, eps_sym)
-    cf = clearance_standard_form(model, n, order=order, small=small)
-    form = clearance_slow_form(cf)
+    if free:
+        cf = free_clearance_standard_form(model, n, order=order, small=small)
+        form = free_clearance_slow_form(cf, small)
+    else:
+        cf = clearance_standard_form(model, n, order=order, small=small)
+        form = clearance_slow_form(cf)
     # the form is cached per model structure: the provenance and the checks are this model's
-    prov = Provenance.of(model, method=" -> ".join(CLEARANCE_CHAIN), order=order,
+    prov = Provenance.of(model, method=" -> ".join(expected), order=order,
                          options={"small": list(ordering.names), "n": n})
     values = {p.symbol: model.values[p.name] for p in model.parameters}
     notes = form.checks(values, np.zeros((2, 1)))
-    return Transformed(model=model, chain=CLEARANCE_CHAIN, standard_form=cf.standard_form,
-                       eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
-                       inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
-                       jump_phase=form.jump_phase, order=order, details=form.display,
-                       status="warning" if notes else "ok", message="; ".join(notes),
-                       provenance=prov, _form=form)
-
-
-def _transform_free_clearance(model, small, chain, order, n) -> Transformed:
-    """clearance unfolding -> velocity -> slow phase (resonance zone) for z' ~ Omega/n."""
-    if chain is not None and tuple(chain) != FREE_CLEARANCE_CHAIN:
-        raise TransformError(f"model {model.name!r} is a forced free mass in a clearance: its "
-                             f"chain is {FREE_CLEARANCE_CHAIN}, got {tuple(chain)}")
-    ordering = ordering_of(model, small, eps_sym)
-    ff = free_clearance_standard_form(model, n, order=order, small=small)
-    form = free_clearance_slow_form(ff, small)
-    # the form is cached per model structure: the provenance and the checks are this model's
-    prov = Provenance.of(model, method=" -> ".join(FREE_CLEARANCE_CHAIN), order=order,
-                         options={"small": list(ordering.names), "n": n})
-    values = {p.symbol: model.values[p.name] for p in model.parameters}
-    notes = form.checks(values, np.zeros((2, 1)))
-    return Transformed(model=model, chain=FREE_CLEARANCE_CHAIN, standard_form=ff.standard_form,
+    return Transformed(model=model, chain=expected, standard_form=cf.standard_form,
                        eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
                        inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
                        jump_phase=form.jump_phase, order=order, details=form.display,

@@ -259,11 +259,8 @@ def _build(model, n, order, small):
     g = [[jump_k[m], sp.S.Zero] for m in range(order)]
     prov = Provenance.of(model, method="clearance -> velocity -> slow-phase", order=order,
                          options={"small": list(ordering.names), "n": n})
-    vals = {p.symbol: model.values[p.name] for p in model.parameters}
-    dom = {xi_sym: (-0.05, 0.05)}
-    for sym in (P, *D.free_symbols):
-        v0 = float(sym.xreplace(vals))
-        dom[sym] = (0.5 * v0, 1.5 * v0) if v0 > 0 else (0.5, 1.5)
+    # a domain free of the parameter values: one form per model structure
+    dom = {xi_sym: (-0.05, 0.05), **{sym: (0.01, 100.0) for sym in (P, *D.free_symbols)}}
     sf = StandardForm(x=(xi_sym, chi_sym), phi=z_sym, f=f, g=g, eps=eps_sym, domain=dom,
                       small=small_names, names=("xi", "chi"), jump_phase=-sp.pi / 2,
                       provenance=prov)
@@ -282,6 +279,17 @@ def free_clearance_slow_form(ff: FreeClearanceForm, small=None) -> SlowForm:
     x = (xi, chi), the maps to and from (t, s, s') (those of the velocity form, Eq. 28-29, with
     xi = z' - w_r and chi = n z - Omega t) and the validity checks (z' > 0; z' in the resonance
     zone, |xi| < w_r/4)."""
+    key = (id(ff), None if small is None else tuple([small] if isinstance(small, str)
+                                                     else small))
+    if key not in _SLOW:
+        _SLOW[key] = (ff, _slow_form(ff, small))
+    return _SLOW[key][1]
+
+
+_SLOW: dict = {}
+
+
+def _slow_form(ff: FreeClearanceForm, small) -> SlowForm:
     model = ff.model
     u = unfold(model, "clearance")
     vel = velocity(u, ordering_of(model, small, eps_sym), 1, model)
