@@ -278,7 +278,8 @@ def test_transform_of_the_damper_reports_its_conditions():
     cases = {"mass ratio": {"mu": 0.5}, "near-elastic": {"R": 0.7},
              "not small against the half clearance": {"f": 1.0},
              "undamped": {"zeta": 0.0}, "locked 1:1": {"f": 0.001},
-             "change the primary's motion": {"mu": 0.05, "f": 0.01}}
+             "change the primary's motion": {"mu": 0.05, "f": 0.01},
+             "against the impact losses": {"mu": 5e-3}}
     for text, change in cases.items():
         tr = vi.transform(base.with_params(**change), n=1)
         assert tr.status == "warning" and text in tr.message, (text, tr.message)
@@ -323,3 +324,20 @@ def test_damper_bouncing_through_the_engine_against_its_symmetric_motion():
             a, chi = next(p for p in pts if stability(fl.jacobian(*p, W))[1] == o.stable)
             err.append(abs(fl.observables(a, chi, W)[0] - o.relative_speed))
     assert fit_order(np.repeat(eps, 2), err) == pytest.approx(2.0, abs=0.15), err
+
+
+def test_the_feedback_condition_marks_where_the_limit_fails():
+    """eps = 0.01 (X = 0.02, 1 - R = 0.01), Omega = 1.2: with mu = 1e-5 the limit holds and the
+    exact stable motion is the averaged one; with mu = 1e-3 (feedback 0.13 of X, below the
+    0.2 of the mass ratio and of the feedback itself, but 2.5e-3 of the bouncing's forcing
+    against impact losses 6.4e-3) the condition fails, and indeed the exact symmetric motions
+    (symmetric_orbits) are both unstable, unlike the averaged stable one."""
+    H = np.hypot(1 - W**2, 2 * 0.05 * W)
+    base = vi.load_model(DAMPER).with_params(zeta=0.05, f=0.02 * H, Omega=W, d=2.0, R=0.99)
+    for mu, holds in ((1e-5, True), (1e-3, False)):
+        dm = base.with_params(mu=mu)
+        tr = vi.transform(dm, n=1, order=2)
+        assert (tr.status == "ok") == holds, tr.message
+        exact = [o.stable for o in symmetric_orbits(dm) if o.admissible]
+        assert sorted(exact) == ([False, True] if holds else [False, False])
+    assert "against the impact losses" in tr.message

@@ -351,13 +351,16 @@ class MultibodyOscillator:
         For a light free mass (coordinate j: no spring, damper or force on it) the impulses
         of the impacts leave the rest of the system ("the primary", coordinates p) in its
         steady forced motion ``q_p(t) = q_s + Re(Q e^{i Omega t})``,
-        ``(K_p - Omega**2 M_p + i Omega C_p) Q = fc_p - i fs_p``, ``K_p q_s = f0_p``.  The
+        ``(K_p - Omega**2 M_p + i Omega C_p) Q = fc_p - i fs_p``, ``K_p q_s = f0_p`` (q_s only
+        shifts the centre of the clearance).  The
         contact coordinate ``r = w_j y + w_p . q_p(t)`` then moves as
         ``r'' = e''(t)``, ``e = w_p . (q_p - q_s)``, in the fixed stops [lower, upper], with
         ``r'+ = -R r'-`` (the limit mu -> 0 of the impact law): a moving clearance.
 
         It holds where (each checked, the failing ones in ``conditions``): the mass ratio mu
-        and the feedback of the impulses on the primary are small, the contact is
+        and the feedback of the impulses on the primary are small (the feedback's share of the
+        bouncing's forcing, feedback X/Delta, also against the impact losses 2 (1 - R)/pi
+        that decide the stability of the bouncing at second order), the contact is
         near-elastic (1 - R small), the clearance's motion is small against the clearance
         (X << Delta), the primary is damped (its free motion dies out: one fast phase, the
         bouncing's), and the forcing can sustain a 1:1 bouncing locked to it (first-order
@@ -367,8 +370,14 @@ class MultibodyOscillator:
         ------
         TransformError
             No single free coordinate, a one-sided contact, no harmonic forcing, a primary
-            without a steady forced motion (a singular dynamic stiffness).
+            without a steady forced motion (a singular dynamic stiffness, a static force without
+            stiffness).
+        ModelError
+            ``threshold`` outside (0, 1).
         """
+        if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) or \
+                not 0 < threshold < 1:
+            raise ModelError(f"threshold must be a number in (0, 1), got {threshold!r}")
         nm = self.numeric
         N = nm.M.shape[0]
         name = self.name
@@ -404,16 +413,19 @@ class MultibodyOscillator:
         except np.linalg.LinAlgError:
             raise TransformError(f"model {name!r}: the rest of the system has no steady forced "
                                  f"motion at Omega = {nm.omega:g} (undamped resonance)") from None
+        if np.any(nm.f0[p]) and np.linalg.matrix_rank(Kp) < len(p):
+            raise TransformError(f"model {name!r}: a static force on the rest of the system, "
+                                 "which has no stiffness against it: no steady motion")
         ec, es = float(wp @ Q.real) + 0.0, float(-(wp @ Q.imag)) + 0.0
         D = (nm.upper - nm.lower) / 2
         R = nm.R
         X = math.hypot(ec, es)
-        mu = float(nm.M[j, j] * (wp @ np.linalg.solve(Mp, wp)) / wj**2)
+        wMw_p = float(wp @ np.linalg.solve(Mp, wp))
+        mu = float(nm.M[j, j] * wMw_p / wj**2)
         # the 1:1 bouncing: |r'| = V, impulses (1 + R) V w_p/(w . M^-1 w) alternating every
         # pi/Omega, whose fundamental is 2 Omega/pi times one impulse
         V = 2 * D * nm.omega / math.pi
-        wMw = wj**2 / nm.M[j, j] + wp @ np.linalg.solve(Mp, wp)
-        lam1 = 2 * nm.omega / math.pi * (1 + R) * V / wMw
+        lam1 = 2 * nm.omega / math.pi * (1 + R) * V / (wj**2 / nm.M[j, j] + wMw_p)
         feedback = float(abs(wp @ Zi @ wp) * lam1 / X) if X > 0 else math.inf
         conds = []
         if mu > threshold:
@@ -423,6 +435,10 @@ class MultibodyOscillator:
                          f"impulses moves the contact by {feedback:.3g} of its amplitude X "
                          f"(> {threshold:g}); the primary is not in its unperturbed steady "
                          "motion")
+        elif feedback * X / D > threshold * 2 * (1 - R) / math.pi:
+            conds.append(f"the impulses' feedback on the bouncing, {feedback:.3g} X/Delta = "
+                         f"{feedback * X / D:.3g}, is not small against the impact losses "
+                         f"2 (1 - R)/pi = {2 * (1 - R) / math.pi:.3g} that decide its stability")
         if 1 - R > threshold:
             conds.append(f"the contact is not near-elastic: 1 - R = {1 - R:.3g} > {threshold:g}")
         if X > threshold * D:
