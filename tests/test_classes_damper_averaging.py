@@ -341,3 +341,76 @@ def test_the_feedback_condition_marks_where_the_limit_fails():
         exact = [o.stable for o in symmetric_orbits(dm) if o.admissible]
         assert sorted(exact) == ([False, True] if holds else [False, False])
     assert "against the impact losses" in tr.message
+
+
+def test_coupled_damper_flow_against_the_symmetric_motion_at_finite_mass_ratio():
+    """The four-variable flow (the impulses fed back on the primary) where the light-mass limit
+    fails: zeta = s/2, Omega**2 = 1 + s, f = mu = 2 s**3, 1 - R = s**2 (the ordering of
+    vibroimpact.transform.impact_damper), feedback about 0.85. Against symmetric_orbits: both
+    exact motions are unstable, and so are both averaged ones (the light-mass flow calls one
+    stable); the impact speed converges as s**2 (= eps) at order 1 and s**3 at order 2, the
+    multiplier moduli exp(2 pi Re lambda) at order 2 as s**2 at least."""
+    from vibroimpact.analysis.free_clearance_flow import CoupledDamperSlowFlow
+
+    base = vi.load_model(DAMPER)
+    ss = (0.1, 0.05, 0.025)
+    err = {1: [], 2: []}
+    merr = []
+    for s in ss:
+        dm = base.with_params(mu=2 * s**3, zeta=0.5 * s, f=2 * s**3, Omega=math.sqrt(1 + s),
+                              d=2.0, R=1 - s**2)
+        tr = vi.transform(dm, n=1)
+        assert tr.status == "warning" and "change the primary's motion" in tr.message
+        light = FreeClearanceSlowFlow(tr.model, 1, 2)
+        assert sorted(stability(light.jacobian(*p, W=math.sqrt(1 + s)))[1]
+                      for p in light.points(math.sqrt(1 + s))) == [False, True]
+        exact = sorted((o for o in symmetric_orbits(dm) if o.admissible),
+                       key=lambda o: o.relative_speed)
+        assert [o.stable for o in exact] == [False, False]
+        for N in (1, 2):
+            fl = CoupledDamperSlowFlow(dm, N)
+            pts = sorted(fl.points(), key=fl.impact_speed)
+            assert len(pts) == 2
+            err[N].append(max(abs(fl.impact_speed(y) - o.relative_speed)
+                              for y, o in zip(pts, exact, strict=True)))
+            if N == 2:
+                assert not any(fl.stable(y) for y in pts)
+                merr.append(max(np.max(np.abs(np.sort(np.abs(np.exp(2 * np.pi * np.linalg.eigvals(
+                    fl.jacobian(y))))) - np.sort(np.abs(o.multipliers))))
+                    for y, o in zip(pts, exact, strict=True)))
+    assert fit_order(ss, err[1]) == pytest.approx(2.0, abs=0.2), err
+    assert fit_order(ss, err[2]) > 2.8, err
+    assert fit_order(ss, merr) > 2.0 and merr[-1] < 5e-4, merr
+
+
+def test_coupled_damper_series_against_its_exact_system():
+    """The mu_s-series of order 2 of the four-variable form against its exact system (rates
+    and jumps) at zeta, Omega**2 - 1 -> mu_s, 1 - R, a -> mu_s**2, f, mu -> mu_s**3:
+    remainders O(mu_s**3) (rates of a and xi divided by mu_s**2 and mu_s, as in the form)."""
+    from vibroimpact.transform.impact_damper import DAMPER_SYMBOLS, a_sym, coupled_damper_form
+    from vibroimpact.transform.impact_damper import phi_sym as ph
+
+    cf = coupled_damper_form(2)
+    sf = cf.standard_form
+    mu, zeta, f, Om, Dl, r, dW = DAMPER_SYMBOLS
+    a, phv, xi, chi, z = 0.7, 0.4, 0.3, 1.1, 0.6
+    hat = {mu: 0.5, zeta: 0.3, f: 0.8, Om: 1.1, Dl: 1.0, r: 0.4, dW: 0.6}
+    scale = {mu: 3, zeta: 1, f: 3, Om: 0, Dl: 0, r: 2, dW: 1}
+    errs = []
+    for m in (0.1, 0.05, 0.025):
+        vals = {s: v * m ** scale[s] for s, v in hat.items()}
+        at = {a_sym: m**2 * a, ph: phv, xi_sym: m * xi, chi_sym: chi, z_sym: z}
+        div = (m**2, 1, m, 1)
+        exact = [float(e.xreplace(vals).xreplace(at)) / d for e, d in zip(cf.rhs, div,
+                                                                            strict=True)]
+        jex = [float(e.xreplace(vals).xreplace({**at, z_sym: math.pi / 2})) / d
+               for e, d in zip(cf.jump, div, strict=True)]
+        sv = {**hat, a_sym: a, ph: phv, xi_sym: xi, chi_sym: chi, z_sym: z}
+        approx = [sum(m ** (q + 1) * float(sp.sympify(sf.f[q][i]).xreplace(sv))
+                      for q in range(2)) for i in range(4)]
+        japp = [sum(m ** (q + 1) * float(sp.sympify(g[i]).xreplace(sv))
+                    for q, g in enumerate(sf.g)) for i in range(4)]
+        errs.append(max(max(abs(x - y) for x, y in zip(exact, approx, strict=True)),
+                        max(abs(x - y) for x, y in zip(jex, japp, strict=True))))
+    rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert min(rates) > 2.7, (rates, errs)       # O(mu_s**3): 3 per halving

@@ -99,6 +99,9 @@ def results(tmp_path_factory):
         [vi.Parameter("X", 0.05, small=True), vi.Parameter("W", 1.2, 0, low_open=True),
          vi.Parameter("R", 0.95, 0, 1, low_open=True)], forcing_frequency="W")
     out.append(free_clearance_standard_form(moving, 1))
+    from vibroimpact.transform.impact_damper import coupled_damper_form
+
+    out.append(coupled_damper_form(1))
     out.append(compute("fig8"))
     out.append(reproduce(tmp_path_factory.mktemp("fig"), ["fig8"], progress=False))
     from vibroimpact.analysis.methods import compare_methods

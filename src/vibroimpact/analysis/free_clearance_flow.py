@@ -209,3 +209,86 @@ def free_clearance_flows(model: ImpactOscillator, n: int | None, order: int, W: 
         return "non-resonant" if abs(flow.xi(a, W)) > 0.15 * flow.w_r(W) else ""
 
     return first, flow, impact, flags
+
+
+class CoupledDamperSlowFlow:
+    """The impact damper's averaged slow flow in (a, phi, xi, chi): the impulses of the free
+    mass fed back on the primary (:mod:`vibroimpact.transform.impact_damper`).
+
+    ``x = a cos(Omega t + phi)`` for the primary, ``z' = Omega + xi`` and ``chi = z - Omega t``
+    for the bouncing locked 1:1 to the forcing.  At first order, averaged by the engine::
+
+        da/dz   = -zeta a/Omega - f sin(phi)/(2 Omega**2) - 4 Delta mu cos(chi - phi)/pi**2
+        dphi/dz = -(Omega**2 - 1)/(2 Omega**2) - f cos(phi)/(2 Omega**2 a)
+                  - 4 Delta mu sin(chi - phi)/(pi**2 a)
+        dxi/dz  = a cos(chi - phi)/(Delta Omega) - (1 - R) Omega/pi,     dchi/dz = xi/Omega
+
+    (with mu = 0 the primary's steady response and the light-mass flow).
+
+    Parameters
+    ----------
+    model : MultibodyOscillator
+        A damper (:func:`~vibroimpact.transform.impact_damper.damper_values`).
+    order : int
+        1..3.
+    """
+
+    def __init__(self, model, order: int = 1):
+        from ..transform.impact_damper import coupled_damper_form, damper_values
+
+        self.model, self.order = model, int(order)
+        self.form = coupled_damper_form(self.order)
+        self.averaged = average(self.form.standard_form, self.order)
+        self.values = damper_values(model)
+        self._p = [self.values[s.name] for s in self.averaged.parameters]
+        self._f = self.averaged.lambdify()
+        self.first = self if self.order == 1 else CoupledDamperSlowFlow(model, 1)
+        self.Omega, self.Delta = self.values["Omega"], self.values["Delta"]
+
+    def rates(self, y) -> np.ndarray:
+        """The averaged d(a, phi, xi, chi)/dz at eps = 1."""
+        return np.asarray(self._f(0.0, np.asarray(y, float), 1.0, *self._p), float)
+
+    def jacobian(self, y) -> np.ndarray:
+        return jacobian_fd(self.rates, np.asarray(y, float))
+
+    def _start(self):
+        """The light-mass start: the primary's steady response, xi = 0."""
+        v = self.values
+        W, zeta, f = v["Omega"], v["zeta"], v["f"]
+        a0 = abs(f) / math.hypot(W**2 - 1, 2 * zeta * W)
+        ph0 = -math.atan2(2 * zeta * W, 1 - W**2) + (0.0 if f >= 0 else math.pi)
+        return a0, ph0
+
+    def points(self) -> list:
+        """[(a, phi, xi, chi)] of the stationary points: order 1 by damped Newton from the
+        light-mass start with chi - phi on a grid, order N from those."""
+        a0, ph0 = self._start()
+        out = []
+        for d in np.linspace(0.0, 2 * np.pi, 12, endpoint=False):
+            y, ok = newton(self.first.rates, np.array([a0, ph0, 0.0, ph0 + d]), damped=True,
+                           jac=self.first.jacobian)
+            if self.order > 1 and ok:
+                y, ok = newton(self.rates, y, damped=True, jac=self.jacobian)
+            if not ok or not y[0] > 0:
+                continue
+            y = np.array([y[0], math.remainder(y[1], 2 * math.pi), y[2],
+                          math.remainder(y[3], 2 * math.pi)])
+            if not any(np.max(np.abs(np.r_[y[0] - o[0], y[2] - o[2],
+                                           math.remainder(y[1] - o[1], 2 * math.pi),
+                                           math.remainder(y[3] - o[3], 2 * math.pi)])) < 1e-8
+                       for o in out):
+                out.append(y)
+        return out
+
+    def stable(self, y) -> bool:
+        """Every eigenvalue of the Jacobian with a negative real part (order >= 2: at first
+        order the bouncing's pair has a zero trace)."""
+        return bool(np.max(np.linalg.eigvals(self.jacobian(y)).real) < 0)
+
+    def impact_speed(self, y) -> float:
+        """|r'-| = (2 Delta/pi) z'(pi/2-), with the near-identity terms of the order."""
+        names = [p.name for p in self.averaged.parameters]
+        x = self.averaged.to_x(np.asarray(y, float), math.pi / 2 - 1e-12,
+                               params=dict(zip(names, self._p, strict=True)))
+        return 2 * self.Delta / math.pi * (self.Omega + float(x[2]))
