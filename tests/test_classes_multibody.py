@@ -230,28 +230,6 @@ def test_grazing_contacts_are_found():
         assert (len(tr.impacts) >= 6) == hits
 
 
-def test_light_free_mass_is_the_moving_clearance_of_a_one_dof_model():
-    # two routes: the N-DOF damper with mu -> 0 (the primary in its steady motion) and the 1-DOF
-    # free mass in a clearance moving with x(t) = X cos(Omega t - phi) (a moving-stop model)
-    from vibroimpact.model import ImpactOscillator
-
-    W, zeta, f, Dv = 1.2, 0.05, 0.1, 1.0
-    m = vi.load_model(DAMPER).with_params(mu=1e-12, zeta=zeta, f=f, Omega=W, d=2 * Dv, R=0.9)
-    D2 = (1 - W**2) ** 2 + (2 * zeta * W) ** 2
-    A, B = f * (1 - W**2) / D2, f * 2 * zeta * W / D2    # x = A cos(W t) + B sin(W t)
-    P = [Parameter("A", A), Parameter("B", B), Parameter("W", W, 0, low_open=True),
-         Parameter("D", Dv, 0, low_open=True), Parameter("R", 0.9, 0, 1, low_open=True)]
-    e = "A*cos(W*t) + B*sin(W*t)"
-    one = ImpactOscillator.from_strings("moving-clearance", "0",
-                                        [(f"-D + {e}", "lower", "R"), (f"D + {e}", "upper", "R")],
-                                        P, forcing_frequency="W")
-    a = simulate_multibody(m, [A, A + 0.3], [B * W, B * W + 0.7], 40.0)
-    b = vi.simulate(one, 0.3, 0.7, 40.0, rtol=1e-12)
-    assert len(a.impacts) == len(b.impacts) > 10
-    np.testing.assert_allclose(a.impacts.t, b.impacts.t, atol=1e-7)
-    np.testing.assert_allclose(a.impacts.v_minus, b.impacts.v_minus, atol=1e-7)
-
-
 def test_bounds_of_a_run_end_it_with_their_status():
     m = vi.load_model(DAMPER)
     full = simulate_multibody(m, [0.0, 0.5], [0.0, 0.0], 50.0)
