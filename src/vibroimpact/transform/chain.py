@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import sympy as sp
 
+from ..catalog.multibody import MultibodyOscillator
 from ..errors import TransformError, TransformInputError
 from ..forms import StandardForm, eps_sym, safe_lambdify
 from ..model import ImpactOscillator, t_sym
@@ -23,14 +24,17 @@ from ..results import Provenance, Result
 from .ballistic import BALLISTIC_CHAINS, ballistic_form, is_ballistic
 from .forced import forced_standard_form
 from .forced_clearance import clearance_slow_form, clearance_standard_form
+from .free_clearance import free_clearance_slow_form, free_clearance_standard_form, is_free_flight
 from .ordering import auto_chain, ordering_of
 from .slow_variables import BUILDERS, SLOW_FORMS, SlowForm, make_standard_form
 from .unfold import UNFOLDINGS, Unfolded, centre_clearance, unfold
 
-__all__ = ["Transformed", "transform", "CHAINS", "CLEARANCE_CHAIN"]
+__all__ = ["Transformed", "transform", "CHAINS", "CLEARANCE_CHAIN", "FREE_CLEARANCE_CHAIN"]
 
 #: the chain of a forced symmetric clearance (:mod:`vibroimpact.transform.forced_clearance`)
 CLEARANCE_CHAIN = ("clearance", "action-angle", "slow-phase")
+#: the chain of a forced free mass in a clearance (:mod:`vibroimpact.transform.free_clearance`)
+FREE_CLEARANCE_CHAIN = ("clearance", "velocity", "slow-phase")
 
 #: the chains that make sense, with the model class each is meant for
 CHAINS = {
@@ -51,6 +55,9 @@ CHAINS = {
           "speed V and the angle phi of each flight, slow phase chi = 2 n phi - Omega t, "
           "resonance zone V = V_r + eps xi (eps = sqrt(small), flight time near n T)"
        for side, c in BALLISTIC_CHAINS.items()},
+    FREE_CLEARANCE_CHAIN: "forced free mass in a symmetric clearance (e.g. a moving clearance): "
+                          "velocity w = z', slow phase chi = n z - Omega t, resonance zone "
+                          "w = Omega/n + eps xi (eps = sqrt(small))",
 }
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
@@ -375,7 +382,13 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
     ----------
     model : ImpactOscillator or str
         A catalogue model or a user model (e.g. :func:`vibroimpact.load_model`); a string is a
-        catalogue name or the path of a TOML model file (default parameter values).
+        catalogue name or the path of a TOML model file (default parameter values).  A
+        :class:`~vibroimpact.catalog.multibody.MultibodyOscillator` (e.g. the impact damper) is
+        transformed through its light-mass limit
+        (:meth:`~vibroimpact.catalog.multibody.MultibodyOscillator.light_mass_limit`, a moving
+        clearance; ``small`` then names its parameters Xc, Xs, R): the conditions of the limit
+        that fail are in the status (``"warning"``) and the message, the limit in
+        ``details["light_mass_limit"]``.
     small : sequence of str, optional
         The parameters that are small (the eps-ordering).  Default: the parameters the model
         marks ``small=True`` plus the restitution R of the stops (meaning 1 - R << 1).
@@ -396,7 +409,10 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         first-order resonances are listed by :func:`vibroimpact.analysis.resonance.resonances`.
         A forced symmetric clearance takes the chain :data:`CLEARANCE_CHAIN` instead, for
         Omega near n omega(a) (:mod:`vibroimpact.transform.forced_clearance`): x = (xi, chi),
-        phi independent, with the small parameter eps = sqrt(small) of the resonance zone.
+        phi independent, with the small parameter eps = sqrt(small) of the resonance zone;
+        with a free flight (s'' small, e.g. a moving clearance) the chain
+        :data:`FREE_CLEARANCE_CHAIN`, for z' near Omega/n
+        (:mod:`vibroimpact.transform.free_clearance`): x = (xi, chi), z independent.
         A forced one-stop model with a ballistic flight (a constant acceleration towards the
         stop: a ball on a vibrating table) takes ``BALLISTIC_CHAINS`` for the flight time near
         n forcing periods (:mod:`vibroimpact.transform.ballistic`): x = (xi, chi) likewise.
@@ -428,6 +444,8 @@ def transform(model: ImpactOscillator, *, small: Sequence[str] | None = None,
         from ..model_file import resolve_model
 
         model = resolve_model(model, {})
+    if isinstance(model, MultibodyOscillator):
+        return _transform_light_mass(model, small, chain, order, n)
     if not isinstance(model, ImpactOscillator):
         raise TransformError(f"transform needs an ImpactOscillator, got {type(model).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
@@ -517,24 +535,38 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
 
 
 def _transform_clearance(model, small, chain, order, n) -> Transformed:
-    """clearance unfolding -> action-angle -> slow phase (resonance zone) for Omega ~ n omega(a)."""
-    if chain is not None and tuple(chain) != CLEARANCE_CHAIN:
-        raise TransformError(f"model {model.name!r} is a forced clearance: its chain is "
-                             f"{CLEARANCE_CHAIN}, got {tuple(chain)}")
+    """clearance unfolding -> action-angle -> slow phase (resonance zone) for Omega ~ n omega(a);
+    for a free flight clearance unfolding -> velocity -> slow phase for z' ~ Omega/n."""
+    free = is_free_flight(model, small)
+    expected = FREE_CLEARANCE_CHAIN if free else CLEARANCE_CHAIN
+    if chain is not None and tuple(chain) != expected:
+        what = "forced free mass in a clearance" if free else "forced clearance"
+        raise TransformError(f"model {model.name!r} is a {what}: its chain is {expected}, got "
+                             f"{tuple(chain)}")
     ordering = ordering_of(model, small, eps_sym)
-    cf = clearance_standard_form(model, n, order=order, small=small)
-    form = clearance_slow_form(cf)
-    # the form is cached per model structure: the provenance and the checks are this model's
-    prov = Provenance.of(model, method=" -> ".join(CLEARANCE_CHAIN), order=order,
+    if free:
+        cf = free_clearance_standard_form(model, n, order=order, small=small)
+        form = free_clearance_slow_form(cf, small)
+    else:
+        cf = clearance_standard_form(model, n, order=order, small=small)
+        form = clearance_slow_form(cf)
+    return _zone_transformed(model, expected, cf.standard_form, form, ordering, order, n,
+                             unfold(model, "clearance"))
+
+
+def _zone_transformed(model, chain, sf, form, ordering, order, n, z_system) -> Transformed:
+    """The Transformed of a resonance-zone chain (clearance, free clearance, ballistic): the
+    form is cached per model structure, the provenance and the checks are this model's."""
+    prov = Provenance.of(model, method=" -> ".join(chain), order=order,
                          options={"small": list(ordering.names), "n": n})
     values = {p.symbol: model.values[p.name] for p in model.parameters}
     notes = form.checks(values, np.zeros((2, 1)))
-    return Transformed(model=model, chain=CLEARANCE_CHAIN, standard_form=cf.standard_form,
-                       eps=eps_sym, small=ordering.names, z_system=unfold(model, "clearance"),
-                       inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
-                       jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
-                       details=form.display, status="warning" if notes else "ok",
-                       message="; ".join(notes), provenance=prov, _form=form)
+    return Transformed(model=model, chain=chain, standard_form=sf, eps=eps_sym,
+                       small=ordering.names, z_system=z_system, inverse=form.inverse,
+                       time=form.time, rhs=form.rhs, jump=form.jump, jump_odd=form.jump_odd,
+                       jump_phase=form.jump_phase, order=order, details=form.display,
+                       status="warning" if notes else "ok", message="; ".join(notes),
+                       provenance=prov, _form=form)
 
 
 def _transform_ballistic(model, small, chain, order, n) -> Transformed:
@@ -544,15 +576,20 @@ def _transform_ballistic(model, small, chain, order, n) -> Transformed:
         raise TransformError(f"model {model.name!r} has a ballistic flight: its chain is "
                              f"{bf.chain}, got {tuple(chain)}")
     ordering = ordering_of(model, small, eps_sym)
-    form = bf.slow_form
-    prov = Provenance.of(model, method=" -> ".join(bf.chain), order=order,
-                         options={"small": list(ordering.names), "n": n})
-    values = {p.symbol: model.values[p.name] for p in model.parameters}
-    notes = form.checks(values, np.zeros((2, 1)))
-    return Transformed(model=model, chain=bf.chain, standard_form=bf.standard_form, eps=eps_sym,
-                       small=ordering.names, z_system=unfold(model, bf.chain[0]),
-                       inverse=form.inverse, time=form.time, rhs=form.rhs, jump=form.jump,
-                       jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
-                       details=form.display,
-                       status="warning" if notes else "ok", message="; ".join(notes),
-                       provenance=prov, _form=form)
+    return _zone_transformed(model, bf.chain, bf.standard_form, bf.slow_form, ordering, order,
+                             n, unfold(model, bf.chain[0]))
+
+
+def _transform_light_mass(model, small, chain, order, n) -> Transformed:
+    """An N-DOF model through its light-mass limit (a moving clearance), the conditions of the
+    limit that fail in the status and message."""
+    lim = model.light_mass_limit()
+    tr = transform(lim.model, small=small, chain=chain, order=order, n=n)
+    notes = [*lim.conditions, *([tr.message] if tr.message else [])]
+    head = (f"light-mass limit of {model.name!r} (mass ratio {lim.mass_ratio:.3g}): the free "
+            f"mass {model.coordinates[lim.free]!r} in the clearance moving with the steady "
+            "motion of the rest")
+    return replace(tr, status="warning" if notes else tr.status,
+                   message=head + (f"; where it does not hold: {'; '.join(notes)}" if notes
+                                   else ""),
+                   details={**tr.details, "light_mass_limit": lim})
