@@ -230,11 +230,12 @@ def test_refusals_say_what_the_engine_cannot_transform():
                                         [("-1", "lower", "R"), ("1", "upper", "R")], P)
     with pytest.raises(TransformError, match="not polynomial in s and s'"):
         vi.transform(rat, n=1, small=["X", "R"])
-    # an asymmetric clearance
+    # an asymmetric clearance is centred exactly (a free flight is unchanged by the shift)
     asym = ImpactOscillator.from_strings("asym", "X*cos(Omega*t)",
                                          [("-1", "lower", "R"), ("2", "upper", "R")], P)
-    with pytest.raises(TransformError, match="symmetric"):
-        vi.transform(asym, n=1, small=["X", "R"])
+    tr = vi.transform(asym, n=1, small=["X", "R"])
+    assert tr.details["centre"] == sp.Rational(1, 2)
+    assert tr.standard_form == vi.transform(asym.centred(), n=1, small=["X", "R"]).standard_form
     # a wrong chain, a bad n
     m = moving_clearance()
     with pytest.raises(TransformError, match="its chain is"):
@@ -414,3 +415,26 @@ def test_coupled_damper_series_against_its_exact_system():
                         max(abs(x - y) for x, y in zip(jex, japp, strict=True))))
     rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
     assert min(rates) > 2.7, (rates, errs)       # O(mu_s**3): 3 per halving
+
+
+def test_stationary_and_the_cli_take_the_damper(capsys):
+    # vi.stationary of a damper is that of its light-mass limit, the conditions in the
+    # message; the two motions' stability is that of the closed-form symmetric orbits
+    import json
+
+    from vibroimpact.cli import main
+
+    m = vi.load_model(DAMPER).with_params(mu=1e-4, f=0.05, Omega=1.2, R=0.95, d=2.0)
+    st = vi.stationary(m, 2)
+    assert st.message.startswith("light-mass limit of")
+    ref = vi.stationary(m.light_mass_limit().model, 2)
+    assert [s.impact_speed for s in st.solutions] == [s.impact_speed for s in ref.solutions]
+    exact = sorted((o.relative_speed, o.stable) for o in symmetric_orbits(m) if o.admissible)
+    pred = sorted((s.impact_speed, s.stable) for s in st.solutions if s.kind == "nontrivial")
+    assert [s for _, s in pred] == [s for _, s in exact] == [False, True]
+    for (p, _), (e, _) in zip(pred, exact, strict=True):
+        # order 2 is O(eps^2), (1 - R)^2 = 2.5e-3 here; 1 % allows four times that
+        assert abs(p - e) < 0.01 * e
+    assert main(["average", str(DAMPER), "--n", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["chain"] == ["clearance", "velocity", "slow-phase"]

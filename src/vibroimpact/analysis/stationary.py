@@ -49,10 +49,12 @@ from ..errors import VibroImpactError
 from ..model import forcing_frequency, t_sym
 from ..results import Provenance, Result, frame
 from ..transform.ballistic import is_ballistic
+from ..transform.free_clearance import is_free_flight
 from ..transform.unfold import centre_clearance
 from .ballistic_flow import ballistic_stationary
 from .clearance_flow import clearance_flows
 from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN
+from .free_clearance_flow import free_clearance_flows
 from .resonance import resonances_at
 from .response_args import MAX_INDEX, candidate_indices, check_int, check_order
 from .response_flags import linear_data, point_flags
@@ -304,6 +306,7 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         (:func:`~vibroimpact.analysis.ballistic_flow.ballistic_stationary`, default n = 1).
     """
     from ..averaging import SlowFlow, average
+    from ..catalog.multibody import MultibodyOscillator
     from ..model import ImpactOscillator
     from .predict import kind_of, transformed
 
@@ -328,6 +331,13 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
         if missing:
             raise VibroImpactError(f"stationary(slow_flow) needs params for {missing}")
         oscillator = tr.model if tr is not None else None
+    elif isinstance(model, MultibodyOscillator):
+        lim = (model.with_params(**dict(params)) if params else model).light_mass_limit()
+        st = stationary(lim.model, order, domain=domain, n=n)
+        notes = list(lim.conditions)
+        return replace(st, status="warning" if notes and st.status == "ok" else st.status,
+                       message="; ".join([f"light-mass limit of {model.name!r}", *notes,
+                                          st.message]))
     elif isinstance(model, ImpactOscillator):
         order = 1 if order is None else order
         if model.F.has(t_sym):
@@ -585,9 +595,14 @@ def _forced(model, order, n, domain) -> Stationary:
     conds = small_parameter_conditions(model)
     if len(model.stops) == 2:
         n = None if n is None else check_int("n", n, 1, MAX_INDEX)
-        first, flow, impact, flags = clearance_flows(model, n, order, W)
+        if is_free_flight(model):
+            # a free mass in a (moving) clearance: A is the relative speed k z' of the flight
+            first, flow, impact, flags = free_clearance_flows(model, n, order, W)
+            lo, hi = domain or (0.0, math.inf)
+        else:
+            first, flow, impact, flags = clearance_flows(model, n, order, W)
+            lo, hi = domain or (first.Delta * (1 + 1e-4), 50 * first.Delta)
         n = flow.n
-        lo, hi = domain or (first.Delta * (1 + 1e-4), 50 * first.Delta)
     else:
         if n is None:
             cand, _ = candidate_indices(W, W, 0.15, MAX_INDEX)
@@ -610,11 +625,12 @@ def _forced(model, order, n, domain) -> Stationary:
 
         def flags(a):
             return point_flags(W, a, n, abs(lin["gap"]), 0.25, 0.15, lin)
-    x_first = {round(a, 6): (a, chi) for a, chi in first.points(W, lo, hi)}
+    x_first = {(round(a, 6), round(chi, 6)): (a, chi) for a, chi in first.points(W, lo, hi)}
     sols = []
     for a, chi in flow.points(W, lo, hi):
         eig, stable, _, _ = stability(flow.jacobian(a, chi, W))
-        a1 = min(x_first.values(), key=lambda p: abs(p[0] - a)) if x_first else (a, chi)
+        a1 = min(x_first.values(), key=lambda p: abs(p[0] - a) + abs(math.remainder(
+            p[1] - chi, 2 * math.pi))) if x_first else (a, chi)
         f = [x for x in flags(a).split(",") if x]
         notes = [_FLAG_TEXT[x] for x in f]
         sols.append(StationarySolution(

@@ -256,14 +256,17 @@ def _run_forced_clearance(m, args) -> int:
     """A forced symmetric clearance: the chain clearance -> action-angle -> slow phase, for
     Omega ~ n omega(a) (odd n), averaged by quadrature to any order."""
     from ..analysis.clearance_flow import clearance_index
+    from ..analysis.free_clearance_flow import free_clearance_index
     from ..averaging import average
     from ..errors import TransformError
     from ..model import forcing_frequency
     from ..transform import transform
+    from ..transform.free_clearance import is_free_flight
 
     P, c = forcing_frequency(m)
     W = float(c * m.values[P.name])
-    n, _, reason = clearance_index(m, args.n)
+    free = is_free_flight(m)
+    n, _, reason = (free_clearance_index if free else clearance_index)(m, args.n)
     if reason:
         raise TransformError(reason)
     tr = transform(m, n=n, order=args.order)
@@ -275,6 +278,11 @@ def _run_forced_clearance(m, args) -> int:
         print(dumps(data, indent=2))
     elif args.latex:
         print(_latex(tr, sl))
+    elif free:
+        print(f"{_text(tr, sl)}\n\nforced free mass in a clearance: slow flow near z' = "
+              f"{c * P}/{n}, chi = {n}*z - {c * P}*t, z' = w_r + eps xi with w_r = "
+              f"{tr.details['w_r']} (eps = sqrt of the small parameters, eps = 1 in the "
+              f"coefficients){tr.message and chr(10) + '  ' + tr.message}")
     else:
         note = ("" if W > n else f"\n  (at Omega = {W:g} <= n = {n} there is no resonance "
                 "Omega = n omega(a): omega(a) > 1)")
@@ -287,6 +295,7 @@ def _run_forced_clearance(m, args) -> int:
 
 def run(args) -> int:
     from ..averaging import average, check_order
+    from ..catalog.multibody import MultibodyOscillator
     from ..errors import AveragingError, TransformError
     from ..model import t_sym
     from ..model_file import resolve_model
@@ -297,6 +306,8 @@ def run(args) -> int:
     except AveragingError as exc:
         raise UsageError(f"--order: {exc}") from None
     m = resolve_model(args.model, dict(args.params))
+    if isinstance(m, MultibodyOscillator):  # an N-DOF model: through its light-mass limit
+        m = m.light_mass_limit().model
     if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
         return _run_forced(m, args)
     if args.n is not None:
