@@ -151,8 +151,23 @@ def test_gear_frequency_response_where_the_clearance_form_applies():
     a, b = fr.to_frame(), ref.to_frame()
     assert fr.status == "ok" and len(a) == len(b) > 10
     np.testing.assert_allclose(a["A"], b["A"], rtol=1e-9)
-    with pytest.raises(vi.TransformError, match="no static force"):
-        vi.frequency_response(m.with_params(f0=c + 0.05), omega=(1.1, 1.8))
+
+
+def test_gear_frequency_response_off_centre_is_mirror_symmetric():
+    # w -> -w maps the equilibrium c + d onto c - d with the stop distances swapped: the
+    # amplitudes a = |(w, s')| of the two responses agree (an independent symmetry of the
+    # model; the asymmetric flow is checked against exact orbits in test_classes_gear_rattle)
+    m = vi.load_model(GEAR).with_params(R=0.97)
+    c = (m.values["D2"] - m.values["D1"]) / 2
+    up, down = (vi.frequency_response(m.with_params(f0=c + d), omega=(1.5, 2.2))
+                for d in (0.3, -0.3))
+    assert up.status == down.status == "ok"
+    a, b = up.to_frame(), down.to_frame()
+    assert len(a) == len(b) > 10
+    np.testing.assert_allclose(np.sort(a["A"]), np.sort(b["A"]), rtol=1e-9)
+    # and it is not the centred one: the backbone moves with the asymmetry
+    ref = vi.frequency_response(m.with_params(f0=c), omega=(1.5, 2.2)).to_frame()
+    assert abs(np.max(a["A"]) - np.max(ref["A"])) > 1e-3
 
 
 def test_centre_clearance_centres_only_asymmetric_clearances():

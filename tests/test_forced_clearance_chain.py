@@ -179,6 +179,33 @@ def test_stationary_api_orders_2_and_3():
     assert err[2] < 0.1 * err[1] and err[3] < 0.1 * err[1], err
 
 
+def test_symmetric_limit_of_the_asymmetric_derivation():
+    """The off-centre derivation (stops at -D1, D2 as symbols, alpha_1,2 = alpha +-
+    atan(k tan alpha)) with D2 -> D1 afterwards gives the symmetric form's expressions (first
+    order), and both jumps equal: the symmetric case is its limit, not a separate theory."""
+    pars = [vi.Parameter("beta", 0.02, small=True), vi.Parameter("q", 0.1, small=True),
+            vi.Parameter("Omega", W), vi.Parameter("R", 0.9, 0, 1),
+            vi.Parameter("D1", 1.0, 0, low_open=True), vi.Parameter("D2", 1.2, 0, low_open=True)]
+    eq = "-2*beta*v - s + q*cos(Omega*t)"
+    asym = vi.ImpactOscillator.from_strings("a", eq, [("-D1", "lower", "R"), ("D2", "upper", "R")],
+                                            pars)
+    sym = model()
+    a = clearance_standard_form(asym, 1, order=1).standard_form
+    b = clearance_standard_form(sym, 1, order=1).standard_form
+    assert a.alternating and not b.alternating
+    S = {p.symbol.name: p.symbol for p in asym.parameters}
+    D = next(p.symbol for p in sym.parameters if p.name == "Delta")
+    lim = {S["D1"]: D, S["D2"]: D}
+
+    def same(x, y):
+        return sp.simplify(sp.sympify(x).xreplace(lim) - sp.sympify(y)) == 0
+
+    for fa, fb in zip(a.f[0], b.f[0], strict=True):
+        assert same(fa, fb)
+    for ga, go, gb in zip(a.g[0], a.g_odd[0], b.g[0], strict=True):
+        assert same(ga, gb) and same(go, gb)
+
+
 def test_refusals():
     m = model()
     with pytest.raises(TransformError, match="Delta"):
@@ -188,8 +215,9 @@ def test_refusals():
     asym = vi.ImpactOscillator.from_strings(
         "asym", "-s - 2*beta*v + q*cos(Omega*t)", [("-1", "lower", "R"), ("2", "upper", "R")],
         pars)
-    with pytest.raises(TransformError, match="symmetric"):
-        vi.transform(asym, n=1)
+    # stops at -1 and 2 about the equilibrium 0: not refused once centred, but transformed with
+    # alternating jumps (the two stops' laws differ); test_classes_gear_rattle checks them
+    assert vi.transform(asym.centred(), n=1).standard_form.alternating
     with pytest.raises(vi.errors.VibroImpactError, match="Omega > n|Omega = 0.9"):
         vi.stationary(vi.model("forced-clearance", Omega=0.9), order=2)
 

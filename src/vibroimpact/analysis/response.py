@@ -26,7 +26,12 @@ from ..errors import ResponseError
 from ..model import ImpactOscillator, forcing_frequency
 from ..results import Provenance, Result, frame
 from ..transform.unfold import centre_clearance
-from .clearance_flow import ClearanceSlowFlow, ClearanceSlowFlowN, clearance_index
+from .clearance_flow import (
+    ClearanceSlowFlow,
+    ClearanceSlowFlowN,
+    clearance_geometry,
+    clearance_index,
+)
 from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN
 from .orbits import LinearForcedFlight
 from .resonance import resonances_at
@@ -485,32 +490,48 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
     zone (:class:`ClearanceSlowFlowN`), continued from the first-order branches."""
     wlo, whi = float(W[0]), float(W[-1])
     method = "energy-angle slow form, quadrature averages, pseudo-arclength"
+    try:
+        geo = clearance_geometry(model)
+    except ResponseError as e:      # the equilibrium on or beyond a stop: no such flight
+        prov = _provenance(model, method, 1, options, n)
+        return _empty(n or 1, "clearance", (), (wlo, whi), "not_applicable", str(e), prov)
     n, found, reason = clearance_index(model, n, int(max_index or 7))
     prov = _provenance(model, method, 1, options, n)
     if reason:
         return _empty(n, "clearance", found, (wlo, whi), "non_resonant", reason, prov)
-    if order > 1 and whi <= n:
+    wmin = geo.omega_min(n)
+    if order > 1 and whi <= wmin:
         return _empty(n, "clearance", found, (wlo, whi), "non_resonant",
                       f"Omega <= {whi:g} <= n = {n}: the order-{order} slow flow of the "
-                      "clearance lives in the resonance zone Omega = n omega(a) > n", prov)
+                      "clearance lives in the resonance zone Omega = n omega(a) > n"
+                      if geo.symmetric else
+                      f"Omega <= {whi:g} <= {wmin:.6g}: the order-{order} slow flow of the "
+                      "clearance lives in the resonance zone Omega = n omega(a) of orbits "
+                      "reaching both stops", prov)
     flow = ClearanceSlowFlow(model, n)
-    D = flow.Delta
-    lo = A_range[0] if A_range else D * (1 + 1e-4)
+    D, amin = flow.Delta, flow.a_min
+    lo = A_range[0] if A_range else amin * (1 + 1e-4)
     hi = A_range[1] if A_range else 50 * D
     Wfine = np.linspace(wlo, whi, max(201, 2 * len(W)))
     flow.set_grid(wlo, whi, lo, hi)
     roots = [flow.roots(w, lo, hi) for w in Wfine]
     flat = [(w, a) for w, rr in zip(Wfine, roots, strict=True) for a in rr]
-    bb_a = np.geomspace(D * (1 + 1e-4), hi, 600)
+    bb_a = np.geomspace(amin * (1 + 1e-4), hi, 600)
     bb_w = np.array([n * flow.omega(a) for a in bb_a])
     keep = (bb_w >= wlo) & (bb_w <= whi)
     bb = {"omega": bb_w[keep], "A": bb_a[keep], "expr": flow.backbone_text}
     fl0 = LinearForcedFlight.from_model(model)
-    nonimp = nonimpacting(model, W, {"flight": fl0, "d": 0.0, "gap": D})
+    # the linear motion about the equilibrium must stay clear of the nearer stop
+    nonimp = nonimpacting(model, W, {"flight": fl0, "d": geo.centre, "gap": min(geo.d1, geo.d2)})
     base = dict(n=n, kind="clearance", resonant_indices=found,
-                equations=("da/dphi = <v f>/(a omega(a)) - (1-R)(a^2-Delta^2)/(pi a)",
+                equations=(("da/dphi = <v f>/(a omega(a)) - (1-R)(a^2-Delta^2)/(pi a)"
+                            if geo.symmetric else "da/dphi = <v f>/(a omega(a)) - (1-R)"
+                            "(2 a^2 - d1^2 - d2^2)/(2 pi a)"),
                            "dchi/dphi = n - Omega/omega(a) + (Omega/omega^2) <phi_a v f / a>",
-                           "omega(a) = pi/(2 asin(Delta/a)); averages by quadrature"),
+                           ("omega(a) = pi/(2 asin(Delta/a)); averages by quadrature"
+                            if geo.symmetric else "omega(a) = pi/(asin(d1/a) + asin(d2/a)), "
+                            f"d1 = {geo.d1:g}, d2 = {geo.d2:g} from the equilibrium s = "
+                            f"{geo.centre:g}; averages by quadrature")),
                 closed_form=flow.closed_form, omega_range=(wlo, whi), amplitude_range=(lo, hi),
                 backbone=bb, nonimpacting=nonimp, provenance=prov, slow_flow=flow)
     if not flat:
@@ -518,13 +539,13 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
                                  message="no stationary impacting motion in the range",
                                  warnings=("no stationary impacting motion in the range",))
     amax = max(a for _, a in flat)
-    scale = (whi - wlo, amax - D)
+    scale = (whi - wlo, amax - amin)
     box = ((wlo, whi), (lo, hi))
     curves = trace_from_roots(flow, flat, box, scale)
 
     def flag_of(w, a):
         f = []
-        if math.sqrt(max(a * a - D * D, 0.0)) / a < grazing_ratio:
+        if math.sqrt(max(a * a - amin * amin, 0.0)) / a < grazing_ratio:
             f.append("near-grazing")
         if nonimp["exists"][int(np.argmin(np.abs(W - w)))]:
             f.append("coexists-nonimpacting")
@@ -535,7 +556,7 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
     reference = ()
     if order > 1:
         # the resonance zone Omega = n omega(a) needs Omega > n (omega(a) > 1)
-        box = ((max(wlo, n * (1 + 1e-3)), whi), box[1])
+        box = ((max(wlo, geo.omega_min(n) * (1 + 1e-3)), whi), box[1])
         reference = tuple(branches)
         flow = ClearanceSlowFlowN(model, n, order, flow)
         prov = _provenance(model, f"order-{order} averaging of the resonance-zone standard form "
@@ -546,13 +567,17 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
         peak = peak_along(curves)
         base.update(slow_flow=flow, provenance=prov, order=order, reference_branches=reference,
                     equations=(f"dxi/dphi = {flow.E[0]}", f"dchi/dphi = {flow.E[1]}",
-                               "a = Delta/sin(alpha_r + xi), alpha_r = n pi/(2 Omega)"),
+                               "a = Delta/sin(alpha_r + xi), alpha_r = n pi/(2 Omega)"
+                               if geo.symmetric else "a = d1/sin(alpha_1), alpha_1 = alpha + "
+                               "atan(k tan alpha), alpha = alpha_r + xi, alpha_r = n pi/(2 "
+                               "Omega), k = (d1 - d2)/(d1 + d2)"),
                     closed_form=flow.closed_form)
     warnings = []
     graz = [b for b in branches if any("near-grazing" in f for f in b.flags)]
     if graz:
         warnings.append(f"near-grazing: parts of {len(graz)} branch(es) have impact speed "
-                        f"sqrt(a^2 - Delta^2) < {grazing_ratio:g} a (a close to Delta = {D:g}); "
+                        f"sqrt(a^2 - d^2) < {grazing_ratio:g} a at the farther stop (a close to "
+                        f"d = {amin:g}); "
                         "the averaged theory is not valid there and no exact orbit may exist")
     if np.any(nonimp["exists"]):
         om = nonimp["omega"][nonimp["exists"]]

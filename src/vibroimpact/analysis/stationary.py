@@ -636,7 +636,7 @@ def _forced(model, order, n, domain) -> Stationary:
         n = None if n is None else check_int("n", n, 1, MAX_INDEX)
         first, flow, impact, flags = clearance_flows(model, n, order, W)
         n = flow.n
-        lo, hi = domain or (first.Delta * (1 + 1e-4), 50 * first.Delta)
+        lo, hi = domain or (first.a_min * (1 + 1e-4), 50 * first.Delta)
     else:
         if n is None:
             cand, _ = candidate_indices(W, W, 0.15, MAX_INDEX)
