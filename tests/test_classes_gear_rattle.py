@@ -26,6 +26,10 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 import vibroimpact as vi
+from vibroimpact.analysis.newton import newton
+from vibroimpact.analysis.rattle import rattle_boundary
+from vibroimpact.analysis.shooting import Shooting
+from vibroimpact.averaging.core import average
 from vibroimpact.forms import chi_sym
 from vibroimpact.transform.forced_clearance import (
     alpha_sym,
@@ -170,3 +174,193 @@ def test_series_remainder_shrinks_with_its_order():
     for e in (errs, jerrs):
         rates = [math.log2(e[i] / e[i + 1]) for i in range(2)]
         assert min(rates) > 2.6, (rates, e)          # O(mu**3): 3 per halving
+
+
+# ------------------------------------------------------------------ against exact orbits
+WS = 1.8                      # Omega of the stationary tests: the branch clear of grazing
+ALPHA_RS = math.pi / (2 * WS)
+
+
+def scaled(e):
+    """beta, q and 1 - R scaled together by e at fixed Omega = 1.8, f0 = 0."""
+    return gear(beta=0.02 * e, q=0.15 * e, R=1 - 0.03 * e, Omega=WS)
+
+
+def mean_angle(a, d1=D1 + F0, d2=D2 - F0):
+    return 0.5 * (math.asin(d1 / a) + math.asin(d2 / a))
+
+
+def exact_orbit(m, a, chi):
+    """The (2, 1) orbit (lower stop, upper stop, one forcing period) by multiple shooting on
+    the closed-form flights, started from an averaged estimate (a, chi); returns
+    (t at the lower stop, rebound speed there, speed before the upper impact, stable)."""
+    R, T = m.values["R"], 2 * math.pi / WS
+    d1, d2 = D1 + F0, D2 - F0
+    sh = Shooting(m, np.array([0, 1]), 1, 1e-12)
+    y0 = np.array([(-chi / WS) % T, R * math.sqrt(a * a - d1 * d1),
+                   R * math.sqrt(a * a - d2 * d2), T / 2, T / 2])
+    y, ok = sh.solve(y0, maxit=40)
+    assert ok
+    o = sh.orbit(y, ok, None)
+    assert o.admissible and list(o.stop) == [0, 1]
+    return o
+
+
+@pytest.fixture(scope="module")
+def exact_orbits():
+    out = {}
+    for e in (1.0, 0.5, 0.25, 0.125):
+        m = scaled(e)
+        (s,) = [s for s in vi.stationary(m).solutions if s.stable]
+        out[e] = (m, exact_orbit(m, s.x["A"], s.x["chi"]))
+    return out
+
+
+def _errors(N, exact_orbits):
+    """|alpha - alpha_exact| and |chi - chi_exact| at phi = 0+ (just after the lower impact)
+    of the stationary point of the order-N flow, per scale."""
+    tr = vi.transform(scaled(1.0).centred(), n=1, order=N)
+    assert tr.standard_form.alternating
+    sl = average(tr.standard_form, N, method="numeric")
+    f = sl.lambdify()
+    ea, ec = [], []
+    for e, (m, o) in exact_orbits.items():
+        a_ex = mean_angle(math.hypot(D1 + F0, o.v_plus[0]))
+        c_ex = -WS * o.t[0]
+        mc = m.centred()
+        prm = {p.name: (0.03 * e if p.name == "r" else mc.values[p.name]) for p in sl.parameters}
+        pv = [prm[p.name] for p in sl.parameters]
+        y, ok = newton(lambda y, pv=pv: f(0.0, y, 1.0, *pv), np.array([a_ex - ALPHA_RS, c_ex]))
+        assert ok
+        x = sl.to_x(y, 1e-12, params=prm) if N > 1 else y
+        ea.append(abs(ALPHA_RS + x[0] - a_ex))
+        ec.append(abs(math.remainder(x[1] - c_ex, 2 * math.pi)))
+    return ea, ec
+
+
+def _slopes(ea, ec):
+    lg = np.log(list((1.0, 0.5, 0.25, 0.125)))
+    return np.polyfit(lg, np.log(ea), 1)[0], np.polyfit(lg, np.log(ec), 1)[0]
+
+
+@pytest.mark.parametrize("N", [1, 2])
+def test_stationary_errors_shrink_as_theory_says(N, exact_orbits):
+    """The resonance-zone theory (small parameter mu = sqrt(eps)): the mean arc angle at
+    phi = 0+ converges at least as eps**((N+1)/2), the phase as eps**(N/2)."""
+    ea, ec = _errors(N, exact_orbits)
+    sa, sc = _slopes(ea, ec)
+    assert sa > (N + 1) / 2 - 0.1, (sa, ea)
+    assert sc > N / 2 - 0.1, (sc, ec)
+
+
+@pytest.mark.slow
+def test_stationary_errors_order_3(exact_orbits):
+    ea, ec = _errors(3, exact_orbits)
+    sa, sc = _slopes(ea, ec)
+    assert sa > 2 - 0.1 and sc > 1.5 - 0.1, (sa, sc, ea, ec)
+    e1 = _errors(1, exact_orbits)
+    assert ea[-1] < 0.05 * e1[0][-1] and ec[-1] < 0.05 * e1[1][-1]
+
+
+def test_stationary_api_off_centre(exact_orbits):
+    """``stationary(model, order=N)`` of the gear with f0 off-centre: one stable impacting
+    motion, and its lower-stop impact speed |s'-| = s'+/R nearer the exact orbit at order 2
+    than at order 1 (the first-order speed sqrt(a^2 - d1^2) has no near-identity part)."""
+    m, o = exact_orbits[0.25]
+    exact = o.v_plus[0] / m.values["R"]
+    err = {}
+    for N in (1, 2):
+        st = vi.stationary(m, order=N)
+        assert st.status == "ok", st.message
+        (s,) = [s for s in st.solutions if s.stable]
+        err[N] = abs(s.impact_speed - exact)
+    assert err[2] < 0.2 * err[1], err
+    assert err[1] < 0.05 * exact
+
+
+def test_simulated_sweep_follows_the_response():
+    """A quasi-static sweep of the simulator up in Omega (each step from the previous final
+    state, the forcing phase Omega t kept continuous) stays on the stable off-centre branch
+    with both stops hit, and its time-mean amplitude |(s - f0, s')| is within eps (= q) of the
+    first-order response (the averaging theorem's O(eps))."""
+    m = scaled(0.5)
+    fr = vi.frequency_response(m, omega=(1.65, 2.15))
+    assert fr.status == "ok", fr.message
+    (b,) = [b for b in fr.branches if b.stable]
+    order = np.argsort(b.omega)
+    Ws = (1.7, 1.8, 1.9, 2.0, 2.1)
+    (s,) = [s for s in vi.stationary(m.with_params(Omega=Ws[0])).solutions if s.stable]
+    t0, s0, v0 = (-s.x["chi"] / Ws[0]) % (2 * math.pi / Ws[0]), -D1, m.values["R"] * s.impact_speed
+    settle = 40 / (0.015 / math.pi + 0.01)         # 40 first-order decay times
+    for w in np.arange(1.7, 2.1001, 0.05):
+        tr = vi.simulate(m.with_params(Omega=float(w)), s0, v0, t0 + settle, t0=t0)
+        te, T = float(tr.t[-1]), 2 * math.pi / w
+        late = tr.impacts.t > te - 20 * T
+        assert set(tr.impacts.stop[late].tolist()) == {0, 1}
+        if np.isclose(w, Ws).any():
+            sv = tr(np.linspace(te - 20 * T, te, 4001))
+            A_sim = float(np.mean(np.hypot(sv[0] - F0, sv[1])))
+            A_pred = float(np.interp(w, b.omega[order], b.A[order]))
+            assert abs(A_sim - A_pred) < m.values["q"], (w, A_sim, A_pred)
+        t0, s0, v0 = w * te / (w + 0.05), float(tr.s[-1]), float(tr.v[-1])
+
+
+# ------------------------------------------------------------------ the rattle boundary
+def test_rattle_boundary_q_star_is_the_closed_form():
+    m = gear(R=0.97)
+    f0 = np.array([-0.9, -0.5, 0.0, 0.25, 0.7, 1.4])
+    for W in (0.8, 1.2, 2.0):
+        rb = rattle_boundary(m, f0, Omega=W)
+        b = m.values["beta"]
+        ref = np.hypot(1 - W**2, 2 * b * W) * np.minimum(D2 - f0, D1 + f0)
+        np.testing.assert_allclose(rb.q_star, ref, rtol=1e-12)
+        assert rb.omega == W and rb.to_frame().shape[0] == len(f0)
+
+
+@pytest.mark.parametrize("f0", [0.0, 0.5])
+def test_rattle_fold_against_simulation(f0):
+    """Above q_fold a rattling motion (both stops, period 1) persists; 3 % below it the same
+    start decays to the no-rattle motion (q_fold << q*: the two coexist above q_fold)."""
+    W, e = 2.0, 0.5
+    m = gear(beta=0.02 * e, R=1 - 0.03 * e, Omega=W)
+    rb = rattle_boundary(m, [f0])
+    qf = float(rb.q_fold[0])
+    assert rb.status == "ok" and rb.coexistence[0] and qf < 0.1 * rb.q_star[0]
+    (s,) = [s for s in vi.stationary(m.with_params(f0=f0, q=1.1 * qf)).solutions if s.stable]
+    t0 = (-s.x["chi"] / W) % (2 * math.pi / W)
+    rate = 0.03 * e / math.pi + 0.02 * e
+    for fac, rattles in ((1.03, True), (0.97, False)):
+        mq = m.with_params(f0=f0, q=fac * qf)
+        tr = vi.simulate(mq, -D1, mq.values["R"] * s.impact_speed, t0 + 60 / rate, t0=t0)
+        late = tr.impacts.stop[tr.impacts.t > t0 + 40 / rate]
+        assert (set(late.tolist()) == {0, 1}) if rattles else len(late) == 0
+
+
+def test_rattle_boundary_flags_and_bad_input():
+    m = gear(R=0.97)
+    rb = rattle_boundary(m, Omega=1.2, points=11)
+    # at Omega = 1.2 only a nearly centred equilibrium lets an arc reach both stops in
+    # resonance (Omega > pi/(2 alpha_g)); elsewhere the fold is not given, and said so
+    assert rb.status == "warning" and "no two-sided" in rb.message
+    assert np.isnan(rb.q_fold[0]) and "no-two-sided-resonance" in rb.flags[0]
+    d = rb.to_dict()
+    assert d["q_fold"][0] is None and len(d["q_star"]) == 11
+    with pytest.raises(vi.errors.InputError, match="f0 = 1.5 puts the static equilibrium"):
+        rattle_boundary(m, [0.0, 1.5])
+    with pytest.raises(vi.errors.InputError, match="amplitude = 'Q' is not a parameter"):
+        rattle_boundary(m, amplitude="Q")
+    with pytest.raises(vi.errors.InputError, match="Omega must be a finite number > 0"):
+        rattle_boundary(m, Omega=-1.0)
+    with pytest.raises(vi.errors.InputError, match="two stops"):
+        rattle_boundary(vi.model("forced-stop"))
+
+
+def test_equilibrium_outside_the_backlash_is_refused():
+    m = gear(f0=1.6)                  # beyond the upper stop D2 = 1.5
+    with pytest.raises(vi.errors.ResponseError, match="not inside the clearance"):
+        vi.stationary(m)
+    fr = vi.frequency_response(m, omega=(1.5, 2.0))
+    assert fr.status == "not_applicable" and "not inside the clearance" in fr.message
+    # and an Omega too low for a two-sided resonance at order 2: said, not computed
+    with pytest.raises(vi.errors.ResponseError, match="Omega = 1.3 <= 1.36"):
+        vi.stationary(gear(Omega=1.3), order=2)
