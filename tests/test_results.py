@@ -97,6 +97,10 @@ def results(tmp_path_factory):
 
     cmp = compare_methods(vi.model("friction-clearance"), ("describing-function",))
     out += [cmp, cmp.exact]
+    from vibroimpact.analysis.rattle import rattle_boundary
+
+    out.append(rattle_boundary(vi.load_model(Path(__file__).resolve().parents[1] / "examples"
+                                             / "gear_rattle.toml"), [0.0, 0.25], Omega=2.0))
     return [r for r in out if r is not None]
 
 
