@@ -123,7 +123,7 @@ class RattleBoundary(Result):
             ax.fill_between(f, np.where(band, qf, np.nan), np.where(band, qs, np.nan),
                             color="C3", alpha=0.15, lw=0, label="rattle and no-rattle coexist")
         top = np.nanmax(np.concatenate([qs, qf[ok]])) if ok.any() else np.nanmax(qs)
-        ax.fill_between(f, qs, 1.15 * top, color="0.6", alpha=0.15, lw=0,
+        ax.fill_between(f, qs, 1e3 * top, color="0.6", alpha=0.15, lw=0,
                         label="every motion rattles")
         ax.set_xlabel(f"mean force ${self.mean_force}$")
         ax.set_ylabel(f"forcing amplitude ${self.amplitude}$")
