@@ -361,6 +361,18 @@ def test_equilibrium_outside_the_backlash_is_refused():
         vi.stationary(m)
     fr = vi.frequency_response(m, omega=(1.5, 2.0))
     assert fr.status == "not_applicable" and "not inside the clearance" in fr.message
-    # and an Omega too low for a two-sided resonance at order 2: said, not computed
+    # an Omega too low for a two-sided resonance: transform warns with the bound
+    # n pi/(2 alpha_g) = 1.3656 (alpha_g = (pi/2 + asin(1/1.5))/2), stationary refuses it
+    tr = vi.transform(gear(Omega=1.3).centred(), n=1)
+    assert tr.status == "warning" and "Omega = 1.3 <= 1.3656" in tr.message
     with pytest.raises(vi.errors.ResponseError, match="Omega = 1.3 <= 1.36"):
         vi.stationary(gear(Omega=1.3), order=2)
+
+
+def test_even_resonances_appear_off_centre():
+    """Symmetric clearance: v f has only odd harmonics of phi (odd n); off-centre the mirror
+    symmetry is broken and the averaged forcing of even n does not vanish."""
+    from vibroimpact.analysis.clearance_flow import clearance_resonances
+
+    assert clearance_resonances(gear(f0=0.25), max_index=4) == (1, 3)
+    assert clearance_resonances(gear(f0=0.0), max_index=4) == (1, 2, 3, 4)
