@@ -376,3 +376,9 @@ def test_even_resonances_appear_off_centre():
 
     assert clearance_resonances(gear(f0=0.25), max_index=4) == (1, 3)
     assert clearance_resonances(gear(f0=0.0), max_index=4) == (1, 2, 3, 4)
+
+
+def test_response_validation_off_centre_is_declined_with_the_reason():
+    fr = vi.frequency_response(scaled(1.0), omega=(1.7, 1.9), exact=3, simulate=3)
+    assert fr.status == "ok" and not fr.exact and not fr.simulated
+    assert any("off-centre equilibrium" in w for w in fr.warnings)

@@ -338,6 +338,15 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
                                  grazing_ratio=grazing_ratio, detuning_tol=detuning_tol,
                                  kmax=kmax, explicit_max=max_index is not None, order=order,
                                  options=options)
+    if (exact or simulate) and out.kind == "clearance" and out.slow_flow is not None and \
+            not out.slow_flow.geometry.symmetric:
+        # the closed-form orbit finder pairs the symmetric two-impact orbit only, and the sweep
+        # measures the amplitude about the centre: neither applies off-centre
+        exact = simulate = 0
+        out = replace(out, warnings=out.warnings + (
+            "exact / simulate: the symmetric-orbit finder and the sweep's amplitude about the "
+            "centre do not apply to an off-centre equilibrium (find orbits with "
+            "vibroimpact.find_orbit)",))
     if out.status == "ok" and (exact or simulate):
         v = validate_response(out, exact=exact, simulate=simulate, sim_time=sim_time)
         opts = {k: v.provenance.options[k] for k in ("sim_time_per_point",)
@@ -530,8 +539,8 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
                            "dchi/dphi = n - Omega/omega(a) + (Omega/omega^2) <phi_a v f / a>",
                            ("omega(a) = pi/(2 asin(Delta/a)); averages by quadrature"
                             if geo.symmetric else "omega(a) = pi/(asin(d1/a) + asin(d2/a)), "
-                            f"d1 = {geo.d1:g}, d2 = {geo.d2:g} from the equilibrium s = "
-                            f"{geo.centre:g}; averages by quadrature")),
+                            f"d1 = {geo.d1:g}, d2 = {geo.d2:g} (the stop distances from the "
+                            "static equilibrium); averages by quadrature")),
                 closed_form=flow.closed_form, omega_range=(wlo, whi), amplitude_range=(lo, hi),
                 backbone=bb, nonimpacting=nonimp, provenance=prov, slow_flow=flow)
     if not flat:
