@@ -564,7 +564,7 @@ def _clearance_response(model, W, *, n, A_range, grazing_ratio, max_index, optio
     peak = peak_implicit(flow, curves, box)
     reference = ()
     if order > 1:
-        # the resonance zone Omega = n omega(a) needs Omega > n (omega(a) > 1)
+        # the resonance zone Omega = n omega(a) needs Omega > n pi/(2 alpha_g) (> n when symmetric)
         box = ((max(wlo, geo.omega_min(n) * (1 + 1e-3)), whi), box[1])
         reference = tuple(branches)
         flow = ClearanceSlowFlowN(model, n, order, flow)

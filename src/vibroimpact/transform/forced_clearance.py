@@ -1,42 +1,54 @@
-r"""The slow phase of a forced symmetric clearance: action-angle variables, resonance zone.
+r"""The slow phase of a forced clearance: action-angle variables, resonance zone.
 
-A clearance ``|s| <= Delta`` with ``Delta = O(1)`` (stops at -Delta and +Delta, the same R) and
-``s'' = -s + h(s, s', t)``, h small and harmonic in t.  The unperturbed motion (h = 0, R = 1) is
-the unfolded flight of the clearance unfolding (Sec. 4.2, 4.4): arcs of ``s = a sin u`` from stop
-to stop, ``|u| < alpha``, ``sin alpha = Delta/a``, with the frequency ``omega = pi/(2 alpha)``
-(>= 1: the clearance hardens).  Its action-angle variables, with the angle phi uniform in time,
-0 at the lower stop and pi at the upper one (piece sigma = +1 on (0, pi), -1 on (pi, 2 pi),
-``p = phi mod pi``)::
+A clearance with stops at distances ``d1`` (below) and ``d2`` (above) of the static equilibrium
+``s = c`` of the flight, ``d1, d2 = O(1)``, the same R, and ``s'' = -(s - c) + h(s, s', t)``, h
+small and harmonic in t (the gear rattle: c = f0, d1 = D1 + f0, d2 = D2 - f0).  In
+``w = s - c`` the unperturbed motion (h = 0, R = 1) is an arc of ``w = a sin(theta)`` from the
+lower stop (``theta = -alpha_1``) to the upper (``theta = alpha_2``), ``sin alpha_i = d_i/a``;
+with elastic impacts the return leg is the mirror image w -> -w of an upward leg with d1 and d2
+swapped, so both legs last ``alpha_1 + alpha_2 = 2 alpha`` and the frequency is
+``omega = pi/(2 alpha)`` (>= 1: the clearance hardens).  The slow variable is the mean angle
+``alpha = (alpha_1 + alpha_2)/2``; ``d2 sin alpha_1 = d1 sin alpha_2`` makes the stop angles
+explicit, ``alpha_1,2 = alpha +- atan(k tan alpha)``, ``k = (d1 - d2)/(d1 + d2)``
+(:func:`stop_angles`; both alpha when d1 = d2).  The action-angle variables, with the angle phi
+uniform in time, 0 at the lower stop and pi at the upper one (piece sigma = +1 on (0, pi), -1 on
+(pi, 2 pi), ``p = phi mod pi``, ``alpha_sigma`` the angle of the piece's start stop)::
 
-    s = sigma Delta sin(theta)/sin(alpha),  s' = sigma Delta cos(theta)/sin(alpha),
-    theta = alpha (2 p/pi - 1),
+    w = sigma a sin(theta),  s' = sigma a cos(theta),  a = d1/sin(alpha_1),
+    theta = 2 alpha p/pi - alpha_sigma          (symmetric: alpha (2 p/pi - 1), a = Delta/sin alpha)
 
-with ``alpha in (0, pi/2)`` the slow variable (``cot alpha = |s'|/Delta`` at the stop).  Exact in
-h, from ``a' = s' h/a``, ``theta' = 1 - s h/a**2`` and ``phi = (pi/2)(theta/alpha + 1)``::
+Exact in h, from ``a' = sigma cos(theta) h``, ``theta' = 1 - sigma sin(theta) h/a``,
+``d alpha_i/da = -tan(alpha_i)/a`` and ``phi = p + pi (1 - sigma)/2``::
 
-    alpha' = -(sin(alpha)**2/(Delta cos(alpha))) sigma cos(theta) h
-    phi'   = omega [1 - sigma sin(theta) h sin(alpha)/Delta
-                    + (theta/alpha) sigma cos(theta) h sin(alpha)**2/(Delta cos(alpha))]
-    cot(alpha+) = R cot(alpha-)                at phi = j pi  (s'+ = -R s'-)
+    alpha' = -T sigma cos(theta) h,      T = (tan alpha_1 + tan alpha_2)/(2 a)
+    phi'   = omega [1 - sigma sin(theta) h/a - sigma cos(theta) h (tan(alpha_sigma)/a - (2p/pi) T)]
+    cot(alpha_1+) = R cot(alpha_1-)      at phi = 2 j pi        (lower stop, s'+ = -R s'-)
+    cot(alpha_2+) = R cot(alpha_2-)      at phi = (2 j + 1) pi  (upper stop)
+
+the other stop angle following at fixed d (``alpha_2 = asin((d2/d1) sin alpha_1)``): the jumps
+of alpha alternate between two laws (the standard form's ``g`` and ``g_odd``), one law when
+d1 = d2 (then the expressions are those of the symmetric clearance).
 
 The slow phase ``chi = n phi - Omega t`` (``Omega t = n phi - chi`` in h) has
 ``dchi/dphi = n - Omega/phi'``.  Its O(1) part ``n - Omega/omega(alpha)`` vanishes only on the
-resonance manifold ``alpha = alpha_r = n pi/(2 Omega)`` (``Omega = n omega(alpha_r)``, needs
-Omega > n): a *strongly nonlinear resonance*.  Its zone has the width sqrt(eps)
-(Sanders, Verhulst & Murdock, *Averaging methods in nonlinear dynamical systems*, 2007,
-Ch. 7): with every small parameter p -> mu**2 p, R -> 1 - mu**2 r and
+resonance manifold ``alpha = alpha_r = n pi/(2 Omega)`` (``Omega = n omega(alpha_r)``; the mass
+reaches both stops for ``alpha < alpha_g = (pi/2 + asin(min d/max d))/2``, so it needs
+``Omega > n pi/(2 alpha_g)``, i.e. Omega > n when symmetric): a *strongly nonlinear resonance*.
+Its zone has the width sqrt(eps) (Sanders, Verhulst & Murdock, *Averaging methods in nonlinear
+dynamical systems*, 2007, Ch. 7): with every small parameter p -> mu**2 p, R -> 1 - mu**2 r and
 ``alpha = alpha_r + mu xi``, the system in x = (xi, chi) is in the standard form (58) with the
 small parameter mu = sqrt(eps)::
 
     dxi/dphi  = alpha'/(mu phi') = mu f1 + mu**2 f2 + ...
     dchi/dphi = n - Omega/phi'   = -mu (2 Omega/pi) xi + mu**2 ...
-    xi+ - xi- = (atan((1 - R) sin(alpha) cos(alpha)/(1 - (1 - R) cos(alpha)**2)))/mu
+    xi+ - xi- = (alpha+ - alpha-)/mu,  alpha_i+ - alpha_i- = atan(r s c/(1 - r c**2)) at stop i
 
-The series are composed from those of the elementary pieces
-(:mod:`vibroimpact.transform.series`).  The averaged flow to order N has errors O(mu**(N+1)):
-its stationary amplitudes converge as eps**((N+1)/2).  The f_k hold sin(alpha_r (2 p/pi - 1)):
-non-integer frequencies in phi, outside the structured class, so :func:`vibroimpact.average`
-takes the quadrature path.
+(s, c = sin, cos of alpha_i).  The series are composed from those of the elementary pieces
+(:mod:`vibroimpact.transform.series`); those of ``alpha_i(alpha_r + mu xi)`` by Taylor's formula
+with ``d alpha_i/d alpha = 2 tan alpha_i/(tan alpha_1 + tan alpha_2)``.  The averaged flow to
+order N has errors O(mu**(N+1)): its stationary amplitudes converge as eps**((N+1)/2).  The f_k
+hold sin(alpha_r (2 p/pi - 1)): non-integer frequencies in phi, outside the structured class, so
+:func:`vibroimpact.average` takes the quadrature path.
 """
 
 from __future__ import annotations
@@ -56,13 +68,13 @@ from .ordering import ordering_of
 from .slow_variables import SlowForm
 
 __all__ = ["ClearanceForm", "clearance_standard_form", "clearance_slow_form", "xi_sym",
-           "phi_sym", "r_sym", "alpha_sym", "resonance_angle"]
+           "phi_sym", "r_sym", "alpha_sym", "resonance_angle", "stop_angles", "grazing_angle"]
 
 #: alpha = alpha_r + eps xi: the offset from the resonance manifold (eps = mu = sqrt(small))
 xi_sym = sp.Symbol("xi", real=True)
 #: the angle variable of the unfolded flight (0 at the lower stop, pi at the upper)
 phi_sym = sp.Symbol("phi", real=True)
-#: the arc half-angle of the exact system (rhs, jump): sin(alpha) = Delta/a
+#: the mean arc angle of the exact system (rhs, jumps): (asin(d1/a) + asin(d2/a))/2
 alpha_sym = sp.Symbol("alpha", positive=True)
 #: inelasticity r = 1 - R
 r_sym = sp.Symbol("r", real=True)
@@ -71,7 +83,7 @@ MAX_ORDER = 6
 
 
 def resonance_angle(n: int, omega) -> sp.Expr:
-    """``alpha_r = n pi/(2 Omega)``: the arc half-angle on the resonance Omega = n omega(a)."""
+    """``alpha_r = n pi/(2 Omega)``: the mean arc angle on the resonance Omega = n omega(a)."""
     return n * sp.pi / (2 * omega)
 
 
