@@ -307,9 +307,10 @@ class ClearanceSlowFlowN:
 
     The transformation ``transform(model, n=n, order=N)`` (chain clearance -> action-angle ->
     slow phase, :mod:`vibroimpact.transform.forced_clearance`) averaged to order N by the
-    quadrature path of :func:`vibroimpact.average`.  Its state is ``(xi, chi)`` with the arc
-    half-angle ``alpha = alpha_r(Omega) + xi``; here it speaks in the amplitude
-    ``a = Delta/sin(alpha)`` of :class:`ClearanceSlowFlow` (the interface of
+    quadrature path of :func:`vibroimpact.average` (alternating jumps off-centre).  Its state
+    is ``(xi, chi)`` with the mean arc angle ``alpha = alpha_r(Omega) + xi``; here it speaks in
+    the amplitude ``a`` of :class:`ClearanceSlowFlow`, ``a = Delta/sin(alpha)`` (symmetric) or
+    :meth:`ClearanceGeometry.amplitude` (the interface of
     :class:`vibroimpact.analysis.forced_flow.ForcedSlowFlowN`): ``H(a, chi, W)`` are the
     averaged rates of (xi, chi), zero at the same points; ``jacobian`` is d(a', chi')/d(a, chi)
     (the similar matrix: the same eigenvalues).  Its small parameter is sqrt of the model's
