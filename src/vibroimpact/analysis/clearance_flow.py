@@ -114,9 +114,10 @@ def clearance_geometry(model: ImpactOscillator) -> ClearanceGeometry:
     d_lo, d_hi = model.stop_position(lo), model.stop_position(hi)
     d1, d2 = c - d_lo, d_hi - c
     if not (d1 > 0 and d2 > 0):
-        raise ResponseError(f"model {model.name!r}: the static equilibrium s = {c:g} is not "
-                            f"inside the clearance [{d_lo:g}, {d_hi:g}] (the mean force pushes "
-                            "the mass onto a stop): no flight from stop to stop about it")
+        raise ResponseError(f"model {model.name!r}: the static equilibrium is not inside the "
+                            f"clearance (the stops lie {d1:g} below and {d2:g} above it: the "
+                            "mean force pushes the mass onto a stop); no flight from stop to "
+                            "stop about it")
     if abs(d1 - d2) <= 1e-12 * max(d1, d2):
         d2 = d1
     return ClearanceGeometry(float(d1), float(d2), float(c), float(R), fl)

@@ -494,8 +494,9 @@ def clearance_slow_form(cf: ClearanceForm) -> SlowForm:
     def checks(values, x):
         (d1v, d2v, cv), Wv, alr = numbers(values)
         if d1v <= 0 or d2v <= 0:
-            return [f"the static equilibrium s = {cv:.6g} is not inside the clearance (stop "
-                    f"distances {d1v:.6g}, {d2v:.6g}): no flight from stop to stop about it"]
+            return [f"the static equilibrium is not inside the clearance (the stops lie "
+                    f"{d1v:.6g} below and {d2v:.6g} above it): no flight from stop to stop "
+                    "about it"]
         msgs = []
         ag = grazing_angle(d1v, d2v)
         if d1v == d2v and Wv <= n:
