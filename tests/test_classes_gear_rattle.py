@@ -254,7 +254,9 @@ def test_stationary_errors_shrink_as_theory_says(N, exact_orbits):
 
 
 @pytest.mark.slow
+@pytest.mark.ci
 def test_stationary_errors_order_3(exact_orbits):
+    """Order 3 (~20 s of averaging): slopes 2 and 1.5, and far nearer than order 1."""
     ea, ec = _errors(3, exact_orbits)
     sa, sc = _slopes(ea, ec)
     assert sa > 2 - 0.1 and sc > 1.5 - 0.1, (sa, sc, ea, ec)

@@ -317,7 +317,9 @@ def _stop_jump(sc, i, N, symmetric):
     G1 = sp.sin(Ao) * sp.cos(Ai) / (sp.sin(Ai) * sp.cos(Ao))
     total, p, Gk = list(da), list(da), G1
     for k in range(1, N // 2 + 1):
-        total = ser.add(total, ser.mul(_taylor(Gk, N), p))
+        # da**k = O(mu**(2k)): G_k is needed to mu**(N - 2k) only
+        Gs = _taylor(Gk, N - 2 * k) + [sp.S.Zero] * (2 * k)
+        total = ser.add(total, ser.mul(Gs, p))
         p = ser.mul(p, da)
         Gk = (sp.diff(Gk, Ai) + sp.diff(Gk, Ao) * G1) / (k + 1)
     return ser.scale(total, sp.Rational(1, 2))
