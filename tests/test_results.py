@@ -114,6 +114,11 @@ def results(tmp_path_factory):
                          / "bouncing_ball.toml").with_params(a=0.2, R=0.95)
     bst = ballistic_stationary(ball, 1, 2)
     out += [bst, bst.solutions[0], ballistic_transient(ball, 1.0, 3.0, 5, order=2)]
+
+    from vibroimpact.analysis.rattle import rattle_boundary
+
+    out.append(rattle_boundary(vi.load_model(Path(__file__).resolve().parents[1] / "examples"
+                                             / "gear_rattle.toml"), [0.0, 0.25], Omega=2.0))
     return [r for r in out if r is not None]
 
 

@@ -56,6 +56,8 @@ _STAGES: tuple[tuple[str, dict[str, str]], ...] = (
         "predict": "vibroimpact.analysis.predict",
         "Prediction": "vibroimpact.analysis.predict",
         "predict_stationary": "vibroimpact.analysis.predict",
+        "rattle_boundary": "vibroimpact.analysis.rattle",
+        "RattleBoundary": "vibroimpact.analysis.rattle",
         "BallisticStationary": "vibroimpact.analysis.ballistic_flow",
         "ballistic_transient": "vibroimpact.analysis.ballistic_flow",
         "BallisticTransient": "vibroimpact.analysis.ballistic_flow",

@@ -33,8 +33,8 @@ from ..errors import ResponseError
 from ..forms import chi_sym, safe_lambdify
 from ..model import ImpactOscillator, forcing_frequency
 from ..transform.chain import transform
-from ..transform.forced_clearance import clearance_data
 from ..transform.free_clearance import xi_sym
+from ..transform.unfold import unfold
 from .newton import jacobian_fd, newton
 
 __all__ = ["FreeClearanceSlowFlow", "free_clearance_index", "free_clearance_flows"]
@@ -69,7 +69,7 @@ class FreeClearanceSlowFlow:
         self.transformed = transform(model, n=self.n, order=self.order)
         self.averaged = average(self.transformed.standard_form, self.order)
         self.first = self if self.order == 1 else FreeClearanceSlowFlow(model, n, 1)
-        D, _ = clearance_data(model)
+        D = unfold(model, "clearance").half_width
         vals = {p.symbol: model.values[p.name] for p in model.parameters}
         self.Delta = float(D.xreplace(vals))
         self.k = 2.0 * self.Delta / math.pi

@@ -601,7 +601,7 @@ def _forced(model, order, n, domain) -> Stationary:
             lo, hi = domain or (0.0, math.inf)
         else:
             first, flow, impact, flags = clearance_flows(model, n, order, W)
-            lo, hi = domain or (first.Delta * (1 + 1e-4), 50 * first.Delta)
+            lo, hi = domain or (first.a_min * (1 + 1e-4), 50 * first.Delta)
         n = flow.n
     else:
         if n is None:

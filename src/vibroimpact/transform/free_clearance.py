@@ -45,7 +45,6 @@ from ..forms import StandardForm, chi_sym, eps_sym
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .forced_clearance import clearance_data
 from .ordering import ordering_of
 from .slow_variables import SlowForm, velocity
 from .unfold import unfold, z_sym, zdot_sym
@@ -211,12 +210,15 @@ def _perturbation(model, ordering, P):
 def _build(model, n, order, small):
     P, c = forcing_frequency(model)
     ordering = ordering_of(model, small, eps_sym)
-    D, R = clearance_data(model)
+    u = unfold(model, "clearance")   # a symmetric clearance (transform centres one first)
+    if u.rho_lower is not None:
+        raise TransformError(f"model {model.name!r}: the free mass in a clearance needs the same "
+                             "restitution at both stops")
+    D, R = u.half_width, u.R
     if D.free_symbols & set(ordering.small):
         raise TransformError(f"model {model.name!r}: the half clearance {D} is declared small; "
                              "the free mass in a clearance needs Delta = O(1)")
     h, poly = _perturbation(model, ordering, P)
-    u = unfold(model, "clearance")
     k = u.scale
     W = c * P
     wr = W / n
