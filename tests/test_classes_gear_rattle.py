@@ -264,6 +264,11 @@ def test_stationary_errors_order_3(exact_orbits):
     assert ea[-1] < 0.05 * e1[0][-1] and ec[-1] < 0.05 * e1[1][-1]
 
 
+def lower_speed(sol):
+    """|s'-| at the lower stop (``impact_speed_lower`` off-centre; one speed when centred)."""
+    return sol.impact_speed if sol.impact_speed_lower is None else sol.impact_speed_lower
+
+
 def test_stationary_api_off_centre(exact_orbits):
     """``stationary(model, order=N)`` of the gear with f0 off-centre: one stable impacting
     motion, and its lower-stop impact speed |s'-| = s'+/R nearer the exact orbit at order 2
@@ -275,7 +280,7 @@ def test_stationary_api_off_centre(exact_orbits):
         st = vi.stationary(m, order=N)
         assert st.status == "ok", st.message
         (s,) = [s for s in st.solutions if s.stable]
-        err[N] = abs(s.impact_speed - exact)
+        err[N] = abs(lower_speed(s) - exact)
     assert err[2] < 0.2 * err[1], err
     assert err[1] < 0.05 * exact
 
@@ -292,7 +297,7 @@ def test_simulated_sweep_follows_the_response():
     order = np.argsort(b.omega)
     Ws = (1.7, 1.8, 1.9, 2.0, 2.1)
     (s,) = [s for s in vi.stationary(m.with_params(Omega=Ws[0])).solutions if s.stable]
-    t0, s0, v0 = (-s.x["chi"] / Ws[0]) % (2 * math.pi / Ws[0]), -D1, m.values["R"] * s.impact_speed
+    t0, s0, v0 = (-s.x["chi"] / Ws[0]) % (2 * math.pi / Ws[0]), -D1, m.values["R"] * lower_speed(s)
     settle = 40 / (0.015 / math.pi + 0.01)         # 40 first-order decay times
     for w in np.arange(1.7, 2.1001, 0.05):
         tr = vi.simulate(m.with_params(Omega=float(w)), s0, v0, t0 + settle, t0=t0)
@@ -333,7 +338,7 @@ def test_rattle_fold_against_simulation(f0):
     rate = 0.03 * e / math.pi + 0.02 * e
     for fac, rattles in ((1.03, True), (0.97, False)):
         mq = m.with_params(f0=f0, q=fac * qf)
-        tr = vi.simulate(mq, -D1, mq.values["R"] * s.impact_speed, t0 + 60 / rate, t0=t0)
+        tr = vi.simulate(mq, -D1, mq.values["R"] * lower_speed(s), t0 + 60 / rate, t0=t0)
         late = tr.impacts.stop[tr.impacts.t > t0 + 40 / rate]
         assert (set(late.tolist()) == {0, 1}) if rattles else len(late) == 0
 
@@ -384,3 +389,16 @@ def test_response_validation_off_centre_is_declined_with_the_reason():
     fr = vi.frequency_response(scaled(1.0), omega=(1.7, 1.9), exact=3, simulate=3)
     assert fr.status == "ok" and not fr.exact and not fr.simulated
     assert any("off-centre equilibrium" in w for w in fr.warnings)
+
+
+def test_stationary_gives_the_speed_at_each_stop():
+    # off-centre (f0 = 0.5, the centre at 0.25): the upper stop, nearer the equilibrium at
+    # w = d2 = D2 - f0 = 1, is hit at sqrt(a^2 - d2^2), the lower at sqrt(a^2 - d1^2), d1 = 1.5
+    m = gear(Omega=1.8, q=0.3, f0=0.5)
+    for order in (1, 2):
+        (s,) = [s for s in vi.stationary(m, order=order).solutions if s.stable]
+        assert s.impact_speed_lower is not None and s.impact_speed > s.impact_speed_lower
+        if order == 1:
+            a = s.x["A"]
+            assert s.impact_speed == pytest.approx(math.sqrt(a * a - 1.0), rel=1e-12)
+            assert s.impact_speed_lower == pytest.approx(math.sqrt(a * a - 2.25), rel=1e-12)

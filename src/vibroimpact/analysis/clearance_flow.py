@@ -388,21 +388,22 @@ class ClearanceSlowFlowN:
             return None
         return self.amplitude(y[0], W), float(y[1])
 
-    def observables(self, a, chi, W) -> tuple[float, float]:
+    def observables(self, a, chi, W, stop: str = "upper") -> tuple[float, float]:
         """``(impact speed |s'-|, half clearance Delta)``: with the near-identity part at the
-        impact, ``|s'-| = Delta cot(alpha(pi-))`` (symmetric), else the speed at the lower stop
-        ``d1 cot(alpha_1(2 pi-))``."""
+        impact, ``|s'-| = Delta cot(alpha(pi-))`` (symmetric), else the speed at the upper stop
+        (``stop="upper"``, just before phi = pi) or at the lower one (``"lower"``, 2 pi-),
+        ``sqrt(a^2 - d_i^2)`` with a the amplitude of alpha there."""
         x1 = np.array([self.xi(a, W), chi])
         names = [p.name for p in self.averaged.parameters]
         sym = self.geometry.symmetric
-        x = self.averaged.to_x(x1, (1 if sym else 2) * math.pi - 1e-9,
+        x = self.averaged.to_x(x1, (2 if stop == "lower" and not sym else 1) * math.pi - 1e-9,
                                params=dict(zip(names, self._p(W), strict=True)))
         al = self.alpha_r(W) + float(x[0])
         if sym:
             return self.Delta / math.tan(al), self.Delta
-        d1 = self.geometry.d1
+        d = self.geometry.d1 if stop == "lower" else self.geometry.d2
         a_imp = float(self.geometry.amplitude(al))
-        return math.sqrt(max(a_imp * a_imp - d1 * d1, 0.0)), self.Delta
+        return math.sqrt(max(a_imp * a_imp - d * d, 0.0)), self.Delta
 
     def points(self, W, lo, hi) -> list:
         """[(a, chi)] of every stationary point at Omega = W with lo < a < hi, continued from
@@ -442,7 +443,8 @@ def clearance_index(model: ImpactOscillator, n: int | None, max_index: int = 7):
 def clearance_flows(model: ImpactOscillator, n: int | None, order: int, W: float):
     """``(first, flow, impact, flags)`` for the stationary points of a forced clearance at
     Omega = W: the first-order flow, the flow of ``order``, ``impact(a, chi)`` (|s'-| at the
-    order of the flow) and ``flags(a)`` ("near-grazing" when |s'| at the stop < a/4)."""
+    order of the flow: ``(upper stop, lower stop)``, the second None when they are the same)
+    and ``flags(a)`` ("near-grazing" when |s'| at the stop < a/4)."""
     n, _, reason = clearance_index(model, n)
     if reason:
         raise ResponseError(reason)
@@ -453,7 +455,9 @@ def clearance_flows(model: ImpactOscillator, n: int | None, order: int, W: float
         flow = first
 
         def impact(a, chi):
-            return math.sqrt(max(a * a - d1 * d1, 0.0))  # a^2 = w^2 + s'^2 at the lower stop
+            # a^2 = w^2 + s'^2 at each stop, w = d2 (upper) and -d1 (lower)
+            up = math.sqrt(max(a * a - geo.d2 * geo.d2, 0.0))
+            return up, (None if geo.symmetric else math.sqrt(max(a * a - d1 * d1, 0.0)))
     else:
         wmin = geo.omega_min(n)
         if W <= wmin:
@@ -468,7 +472,8 @@ def clearance_flows(model: ImpactOscillator, n: int | None, order: int, W: float
         flow = ClearanceSlowFlowN(model, n, order, first)
 
         def impact(a, chi):
-            return flow.observables(a, chi, W)[0]
+            return (flow.observables(a, chi, W)[0],
+                    None if geo.symmetric else flow.observables(a, chi, W, "lower")[0])
 
     def flags(a):
         # the farther stop grazed: |s'| there small against a

@@ -203,7 +203,7 @@ def free_clearance_flows(model: ImpactOscillator, n: int | None, order: int, W: 
     first = flow.first
 
     def impact(a, chi):
-        return flow.observables(a, chi, W)[0]
+        return flow.observables(a, chi, W)[0], None   # a symmetric clearance: one speed
 
     def flags(a):
         return "non-resonant" if abs(flow.xi(a, W)) > 0.15 * flow.w_r(W) else ""

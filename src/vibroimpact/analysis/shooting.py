@@ -407,7 +407,8 @@ def _detected_period(model, s0, v0, transient, Tf) -> int | None:
     from ..simulate.simulate import simulate
 
     s0, v0 = _settled(model, s0, v0, transient)
-    run = simulate(model, s0, v0, transient + 2 * DETECT_PERIODS * Tf, t0=transient,
+    # two windows of up to DETECT_PERIODS periods from the first impact (within a period)
+    run = simulate(model, s0, v0, transient + (2 * DETECT_PERIODS + 1) * Tf, t0=transient,
                    rtol=1e-10)
     t, v = np.asarray(run.impacts.t, float), np.asarray(run.impacts.v_minus, float)
     if t.size < 2:

@@ -621,7 +621,7 @@ def _forced(model, order, n, domain) -> Stationary:
         lin = linear_data(model)
 
         def impact(a, chi):
-            return flow.observables(a, chi, W)[0]
+            return flow.observables(a, chi, W)[0], None
 
         def flags(a):
             return point_flags(W, a, n, abs(lin["gap"]), 0.25, 0.15, lin)
@@ -633,11 +633,12 @@ def _forced(model, order, n, domain) -> Stationary:
             p[1] - chi, 2 * math.pi))) if x_first else (a, chi)
         f = [x for x in flags(a).split(",") if x]
         notes = [_FLAG_TEXT[x] for x in f]
+        speed, speed_lower = impact(a, chi)
         sols.append(StationarySolution(
             kind="nontrivial", x={"A": float(a), "chi": float(chi)},
             x_first={"A": float(a1[0]), "chi": float(a1[1])},
             eigenvalues=tuple(complex(e) if e.imag else float(e.real) for e in eig),
-            stable=stable, frequency=W / n, impact_speed=impact(a, chi),
+            stable=stable, frequency=W / n, impact_speed=speed, impact_speed_lower=speed_lower,
             valid="near-grazing" not in f, conditions=tuple(notes + conds)))
     prov = Provenance.of(model, method="averaging (forced slow flow)", order=order,
                          options={"n": n, "domain": [lo, hi]})

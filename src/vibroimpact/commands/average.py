@@ -11,6 +11,7 @@ resonance nearest the model's forcing frequency).
 from __future__ import annotations
 
 import argparse
+import sys
 
 from .._json import dumps
 from ..errors import UsageError
@@ -307,7 +308,11 @@ def run(args) -> int:
         raise UsageError(f"--order: {exc}") from None
     m = resolve_model(args.model, dict(args.params))
     if isinstance(m, MultibodyOscillator):  # an N-DOF model: through its light-mass limit
-        m = m.light_mass_limit().model
+        lim = m.light_mass_limit()
+        print(f"note: the light-mass limit of {m.name!r} (mass ratio {lim.mass_ratio:.3g})"
+              + (f"; where it does not hold: {'; '.join(lim.conditions)}" if lim.conditions
+                 else ""), file=sys.stderr)
+        m = lim.model
     if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
         return _run_forced(m, args)
     if args.n is not None:

@@ -499,10 +499,19 @@ def _shifted(tr: Transformed, model: ImpactOscillator) -> Transformed:
 
     prov = Provenance.of(model, method=tr.provenance.method, order=tr.order,
                          options={**tr.provenance.options, "centre": str(c)})
+    u = tr.z_system
     return replace(tr, model=model, inverse=inverse, provenance=prov,
+                   standard_form=_stamped(tr.standard_form, prov),
+                   z_system=replace(u, s_of=u.s_of + c, offset=u.offset + c),
                    details={**tr.details, "centre": c,
                             "centred": f"u = s - ({c}): the clearance centred (exact)"},
                    _form=replace(form, forward=forward, inverse=inverse), _cache={})
+
+
+def _stamped(sf: StandardForm, prov: Provenance) -> StandardForm:
+    """A form cached per model structure, with this model's provenance (not part of equality:
+    the averaging cache still recognises it)."""
+    return sf if sf.provenance == prov else replace(sf, provenance=prov, validate=False)
 
 
 def _transform_forced(model, small, chain, order, n) -> Transformed:
@@ -527,7 +536,8 @@ def _transform_forced(model, small, chain, order, n) -> Transformed:
     # the form is cached per model structure: the provenance is this model's
     prov = Provenance.of(model, method=" -> ".join(default), order=order,
                          options={"small": list(ordering.names), "n": n})
-    return Transformed(model=model, chain=default, standard_form=ff.standard_form, eps=eps_sym,
+    return Transformed(model=model, chain=default, standard_form=_stamped(ff.standard_form, prov),
+                       eps=eps_sym,
                        small=ordering.names, z_system=ff.z_system, inverse=form.inverse,
                        time=form.time, rhs=form.rhs, jump=form.jump,
                        jump_odd=form.jump_odd, jump_phase=form.jump_phase, order=order,
@@ -561,7 +571,7 @@ def _zone_transformed(model, chain, sf, form, ordering, order, n, z_system) -> T
                          options={"small": list(ordering.names), "n": n})
     values = {p.symbol: model.values[p.name] for p in model.parameters}
     notes = form.checks(values, np.zeros((2, 1)))
-    return Transformed(model=model, chain=chain, standard_form=sf, eps=eps_sym,
+    return Transformed(model=model, chain=chain, standard_form=_stamped(sf, prov), eps=eps_sym,
                        small=ordering.names, z_system=z_system, inverse=form.inverse,
                        time=form.time, rhs=form.rhs, jump=form.jump, jump_odd=form.jump_odd,
                        jump_phase=form.jump_phase, order=order, details=form.display,

@@ -72,7 +72,8 @@ class Unfolded:
     scale : sympy.Expr
         ``2 Delta/pi`` for the clearance, 1 otherwise.
     offset : sympy.Expr
-        d, the stop position of a one-sided unfolding (0 for the clearance).
+        d, the stop position of a one-sided unfolding; for the clearance its centre (0 unless
+        ``transform`` centred an asymmetric one).
     half_width : sympy.Expr or None
         Delta of the clearance.
     R : sympy.Expr
@@ -116,9 +117,9 @@ class Unfolded:
     @property
     def unfolding(self) -> sp.Eq:
         """``s = ...(z)``, e.g. ``s = |z| - Delta``."""
-        if self.kind == "clearance":
-            return sp.Eq(sp.Symbol("s", real=True), self.scale * sp.asin(sp.sin(z_sym)),
-                         evaluate=False)
+        if self.kind == "clearance":   # offset: the centre of an asymmetric clearance
+            return sp.Eq(sp.Symbol("s", real=True),
+                         self.offset + self.scale * sp.asin(sp.sin(z_sym)), evaluate=False)
         return sp.Eq(sp.Symbol("s", real=True),
                      self.s_of.xreplace({sigma_sym * z_sym: sp.Abs(z_sym)})
                      .subs(sigma_sym * z_sym, sp.Abs(z_sym)), evaluate=False)
