@@ -56,28 +56,35 @@ class Problem(NamedTuple):
     max_records: int
     dense_output: bool
     scipy_method: str
+    prep: Prepared
 
 
 class Backend:
-    """Interface: ``solve(problem, provenance) -> Trajectory``."""
+    """Interface: ``solve(problem, method) -> Trajectory`` (``method``: the name the provenance
+    records, "stitch", "dopri5", "dop853" or "scipy")."""
 
     name: str
 
-    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:  # pragma: no cover
+    def solve(self, pb: Problem, method: str) -> Trajectory:  # pragma: no cover
         raise NotImplementedError
 
 
 class ScipyBackend(Backend):
     name = "scipy"
 
-    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
+    def solve(self, pb: Problem, method: str) -> Trajectory:
         from .reference import simulate_scipy
 
-        return simulate_scipy(pb, provenance, describe)
+        return simulate_scipy(pb, provenance(pb, method, _now()), describe)
 
 
 class KernelBackend(Backend):
-    """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``."""
+    """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``.
+
+    :meth:`solve` runs the kernel and returns a deferred :class:`Trajectory`: the records are
+    trimmed and the impacts, message, counters and provenance built (:meth:`fields`) when the
+    caller first reads one of them, so that a caller of many short runs pays for the run only.
+    """
 
     m_dense = 0  # dense coefficients per variable kept per record (0: none)
 
@@ -90,13 +97,13 @@ class KernelBackend(Backend):
         ``prep`` is prepared from."""
         raise NotImplementedError  # pragma: no cover
 
-    def interpolant(self, t, s, v, a, rest, dco):
+    def interpolant(self, prep: Prepared, t, s, v, a, rest, dco):
         raise NotImplementedError  # pragma: no cover
 
-    def solve(self, pb: Problem, provenance: Provenance) -> Trajectory:
-        model, t0, t_end, s0, v0 = pb.model, pb.t0, pb.t_end, pb.s0, pb.v0
-        prep = prepared(model)
-        kernel, modules = self.kernel(model)
+    def solve(self, pb: Problem, method: str) -> Trajectory:
+        created = _now()
+        t0, t_end, s0, v0, prep = pb.t0, pb.t_end, pb.s0, pb.v0, pb.prep
+        kernel, modules = self.kernel(pb.model)
         par, iopt, n_cap, h = self.setup(pb, prep)
         # state and fopt: two views of one array (one allocation)
         buf = np.array([t0, s0, v0, 0.0, -1.0,
@@ -107,7 +114,7 @@ class KernelBackend(Backend):
         stuck = False
         for i, (pos, sign, R) in enumerate(prep.stop_list):
             if s0 == pos and sign * v0 <= 0.0:
-                a_away = sign * force(model, t0, pos)
+                a_away = sign * force(pb.model, t0, pos)
                 if sign * v0 < 0.0:
                     state[L.S_V] = -R * v0
                     pre_impact = (t0, v0, state[L.S_V], i)
@@ -119,16 +126,18 @@ class KernelBackend(Backend):
         max_rec = pb.max_records
         n_cap = min(n_cap, max_rec)
         # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
-        rec = np.empty((5, n_cap))
         m = self.m_dense
         if m and pb.dense_output:
-            # the kernel writes column n for every record n >= 1 it makes (0, 1: set here)
-            dco = np.empty((2 * m, n_cap))
+            # records and dense coefficients: row blocks of one allocation (the kernel writes
+            # column n of dco for every record n >= 1 it makes; 0, 1: set here)
+            block = np.empty((5 + 2 * m, n_cap))
+            rec, dco = block[:5], block[5:]
             dco[:, :2] = 0.0
         else:
+            rec = np.empty((5, n_cap))
             dco = _NO_DENSE[m]
         imp = np.empty((4, min(256, imp_cap)))
-        cnt = np.zeros(L.N_COUNTERS, dtype=np.int64)
+        cnt = _NO_COUNTS.copy()
         rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if stuck else 0.0)
         cnt[L.C_RECORDS] = 1
         if pre_impact is not None:
@@ -159,37 +168,87 @@ class KernelBackend(Backend):
                     break
                 imp = _grow(imp, cnt[L.C_IMPACTS],
                             int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
-        counts = cnt.tolist()
+        return Trajectory._deferred(_Run(self, pb, method, created, status, rec, imp, cnt, dco,
+                                         stuck, pre_impact), _LABEL[status], self.name)
+
+
+class _Run:
+    """The raw output of a kernel run, made into the fields of its :class:`Trajectory` group by
+    group, at the first read of one of them (see ``Trajectory._deferred``)."""
+
+    __slots__ = ("backend", "pb", "method", "created", "status", "rec", "imp", "cnt", "dco",
+                 "stuck", "pre_impact", "impacts", "bytes_per_record", "todo")
+
+    #: the group of each field, built together
+    GROUP = {"t": "_records", "s": "_records", "v": "_records", "a": "_records",
+             "counters": "_records", "_interp": "_records", "impacts": "_impacts",
+             "message": "_describe", "sticking": "_describe", "provenance": "_provenance"}
+
+    def __init__(self, backend, pb, method, created, status, rec, imp, cnt, dco, stuck,
+                 pre_impact):
+        self.backend, self.pb, self.method, self.created = backend, pb, method, created
+        self.status, self.rec, self.imp, self.cnt, self.dco = status, rec, imp, cnt, dco
+        self.stuck, self.pre_impact = stuck, pre_impact
+        self.todo = {"_records", "_impacts", "_describe", "_provenance"}
+
+    @property
+    def complete(self) -> bool:
+        return not self.todo
+
+    def build(self, name: str) -> dict:
+        out: dict = {}
+        self.need(self.GROUP[name], out)
+        return out
+
+    def need(self, group: str, out: dict) -> None:
+        if group in self.todo:
+            getattr(self, group)(out)
+            self.todo.discard(group)
+
+    def _records(self, out):
+        """t, s, v, a (trimmed), counters, the interpolant."""
+        pb, rec, imp, dco = self.pb, self.rec, self.imp, self.dco
+        model, t0, s0 = pb.model, pb.t0, pb.s0
+        counts = self.cnt.tolist()
         n, n_imp = counts[L.C_RECORDS], counts[L.C_IMPACTS]
-        if status == _MAX_IMPACTS:
+        if self.status == _MAX_IMPACTS:
             # the integrators stop at the start of the step that holds the next impact: keep the
             # records up to the last impact (its two records), as stitching and scipy do
             n = int(np.searchsorted(rec[0, :n], imp[0, n_imp - 1], side="right"))
-        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+        rec = self.rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
         if dco.shape[1]:
             dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+        self.dco = None
         # accelerations at the initial record(s), before and after an impact at t0 (a record
         # resting on the stop keeps a = 0)
-        if not stuck:
-            rec[3, 0] = force(model, t0, s0, v0)
-        if pre_impact is not None:
-            rec[3, 1] = force(model, t0, s0, pre_impact[2])
-        imp = imp[:, :n_imp].copy()
-        impacts = Impacts(imp[0], imp[1], imp[2], imp[3].astype(int))
-        bytes_per_record = REC_BYTES + 8 * dco.shape[0]
-        message, sticking = describe(status, rec, impacts, model, pb, bytes_per_record)
-        counters = {"steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
-                    "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n}
+        if not self.stuck:
+            rec[3, 0] = force(model, t0, s0, pb.v0)
+        if self.pre_impact is not None:
+            rec[3, 1] = force(model, t0, s0, self.pre_impact[2])
         t, s, v, a, rest = rec[0], rec[1], rec[2], rec[3], rec[4]  # (unpacking is slower)
-        return Trajectory(t, s, v, a, impacts, _LABEL[status], message, self.name, counters,
-                          provenance, sticking, self.interpolant(t, s, v, a, rest, dco))
+        out.update(t=t, s=s, v=v, a=a, counters={
+            "steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
+            "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
+            _interp=self.backend.interpolant(pb.prep, t, s, v, a, rest, dco))
+        self.bytes_per_record = REC_BYTES + 8 * dco.shape[0]
+
+    def _impacts(self, out):
+        imp = self.imp[:, :self.cnt[L.C_IMPACTS]].copy()
+        out["impacts"] = self.impacts = Impacts._of(imp)
+
+    def _describe(self, out):
+        """message, sticking."""
+        self.need("_records", out)
+        self.need("_impacts", out)
+        out["message"], out["sticking"] = describe(self.status, self.rec, self.impacts,
+                                                   self.pb.model, self.pb, self.bytes_per_record)
+
+    def _provenance(self, out):
+        out["provenance"] = provenance(self.pb, self.method, self.created)
 
 
 class StitchBackend(KernelBackend):
     name = "stitch"
-
-    def __init__(self, kind: tuple):
-        self.kind = kind
 
     def kernel(self, model):
         global _STITCH
@@ -202,8 +261,8 @@ class StitchBackend(KernelBackend):
     def setup(self, pb, prep):
         return prep.lin, prep.stitch_iopt, 1024, 0.0
 
-    def interpolant(self, t, s, v, a, rest, dco):
-        _, f0, k, c = self.kind
+    def interpolant(self, prep, t, s, v, a, rest, dco):
+        _, f0, k, c = prep.kind
         return LinearFlight(t, s, v, rest, f0, k, c)
 
 
@@ -230,7 +289,7 @@ class RungeKuttaBackend(KernelBackend):
         h = min(pb.h_max, 0.5 * tq)  # first trial step
         return prep.par, iopt, n_cap, h
 
-    def interpolant(self, t, s, v, a, rest, dco):
+    def interpolant(self, prep, t, s, v, a, rest, dco):
         return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
 
 
@@ -379,34 +438,32 @@ _DONE, _STICKING, _SLIP_LIMIT = Status.DONE, Status.STICKING, Status.SLIP_LIMIT
 _MAX_STEPS, _STEP_TOO_SMALL = Status.MAX_STEPS, Status.STEP_TOO_SMALL
 _MAX_IMPACTS, _MAX_RECORDS = Status.MAX_IMPACTS, Status.MAX_RECORDS
 _NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
+_NO_COUNTS = np.zeros(L.N_COUNTERS, dtype=np.int64)  # copied: faster than np.zeros
 
 
 
-def backend(method: str, kind) -> Backend:
-    """The backend of ``method`` ("stitch" with the flight ``kind``, "dopri5", "dop853",
-    "scipy")."""
-    if method == "stitch":
-        return StitchBackend(kind)
-    return _BACKENDS[method]
-
-
-_BACKENDS = {"scipy": ScipyBackend(), "dopri5": RungeKuttaBackend(5),
-             "dop853": RungeKuttaBackend(8)}  # stateless: one of each
+#: the backend of each method (stateless: one of each)
+BACKENDS = {"stitch": StitchBackend(), "scipy": ScipyBackend(), "dopri5": RungeKuttaBackend(5),
+            "dop853": RungeKuttaBackend(8)}
 
 #: smallest admissible ``chatter_velocity`` relative to the scale of the motion: below it the
 #: rebound speeds stop decaying at rounding noise and chatter is never summed
 CHATTER_REL_MIN = 1e-9
 
 
-def provenance(model: ImpactOscillator, method: str, options: dict) -> Provenance:
-    """``Provenance.of(model, method=method, options=options)``, the model's part (equation
-    text, parameters, stops) built once per model and method: printing F costs ~0.5 ms."""
-    memo = prepared(model).provenance
+def provenance(pb: Problem, method: str, created: str) -> Provenance:
+    """``Provenance.of(model, method=method, options=...)`` of the run ``pb``, created at
+    ``created``; the model's part (equation text, parameters, stops) built once per model and
+    method: printing F costs ~0.5 ms."""
+    memo = pb.prep.provenance
     base = memo.get(method)
     if base is None:
-        base = memo[method] = Provenance.of(model, method=method)
+        base = memo[method] = Provenance.of(pb.model, method=method)
+    options = {"rtol": pb.rtol, "atol": pb.atol, "method": method, "max_step": pb.h_max,
+               "chatter_velocity": pb.chatter_v, "s0": pb.s0, "v0": pb.v0, "t0": pb.t0,
+               "t_end": pb.t_end}
     return Provenance(base.model, base.equation, dict(base.parameters), list(base.stops),
-                      base.version, method, None, options, _now())
+                      base.version, method, None, options, created)
 
 
 _CLOCK = [-1, ""]  # the last second formatted, and its text
@@ -463,8 +520,14 @@ def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velo
     max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
     max_steps = _count("max_steps", max_steps, 1)
     max_records = _count("max_records", max_records, 16)
+    if method == "auto":
+        method = "stitch" if prep.kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
+    elif method == "stitch" and prep.kind is None:
+        raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
+                              f"coefficients (damped oscillator or free mass); model "
+                              f"{model.name!r} has F = {model.F}; use method='dopri5'")
     return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
-                   max_steps, max_records, bool(dense_output), scipy_method), method
+                   max_steps, max_records, bool(dense_output), scipy_method, prep), method
 
 
 def _real(name: str, x) -> float:

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..errors import SimulationError
-
 if TYPE_CHECKING:
     from ..model import ImpactOscillator
     from .trajectory import Trajectory
@@ -85,31 +83,21 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     """
     if _DRIVER is None:
         _import_driver()
-    backend, prepared, problem, provenance = _DRIVER
+    backends, problem = _DRIVER
     pb, method = problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step,
                          chatter_velocity, max_impacts, max_steps, max_records, scipy_method,
                          dense_output)
-    kind = prepared(model).kind
-    if method == "auto":
-        method = "stitch" if kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
-    if method == "stitch" and kind is None:
-        raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
-                              f"coefficients (damped oscillator or free mass); model "
-                              f"{model.name!r} has F = {model.F}; use method='dopri5'")
-    options = {"rtol": pb.rtol, "atol": pb.atol, "method": method, "max_step": pb.h_max,
-               "chatter_velocity": pb.chatter_v, "s0": pb.s0, "v0": pb.v0, "t0": pb.t0,
-               "t_end": pb.t_end}
-    return backend(method, kind).solve(pb, provenance(model, method, options))
+    return backends[method].solve(pb, method)
 
 
-_DRIVER = None  # (backend, prepared, problem, provenance) of ._backends, at the first call
+_DRIVER = None  # (BACKENDS, problem) of ._backends, at the first call
 
 
 def _import_driver() -> None:
     global _DRIVER
-    from ._backends import backend, prepared, problem, provenance
+    from ._backends import BACKENDS, problem
 
-    _DRIVER = backend, prepared, problem, provenance
+    _DRIVER = BACKENDS, problem
 
 
 __all__ = ["simulate", "MAX_RECORDS"]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,14 @@ class Impacts:
     v_minus: np.ndarray
     v_plus: np.ndarray
     stop: np.ndarray
+
+    @classmethod
+    def _of(cls, imp: np.ndarray) -> Impacts:
+        """The impacts of the rows (t, v-, v+, stop) of ``imp``, its fields set as the generated
+        ``__init__`` sets them, without its ``object.__setattr__`` per field."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(t=imp[0], v_minus=imp[1], v_plus=imp[2], stop=imp[3].astype(int))
+        return obj
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -76,16 +84,45 @@ class Trajectory(Result):
     counters: dict[str, int]
     provenance: Provenance
     sticking: list[tuple[float, float, int]] = field(default_factory=list)
-    _interp: Any = field(default=None, repr=False, compare=False)
+    # a factory, not a default: a class attribute would hide the field of a deferred instance
+    _interp: Any = field(default_factory=lambda: None, repr=False, compare=False)
+
+    @classmethod
+    def _deferred(cls, pending, status: str, method: str) -> Trajectory:
+        """A trajectory whose other fields ``pending.build(name)`` computes at the first read of
+        one of them (a dict of the fields it made, ``name``'s among them; ``pending.complete``
+        once all are made): ``simulate`` returns the kernel's raw records, and a caller pays
+        for the arrays, impacts, message or provenance only when it reads them."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(status=status, method=method, _pending=pending)
+        return obj
+
+    def __getattr__(self, name: str):
+        # reached only for names not in the instance: the fields of a deferred trajectory
+        d = self.__dict__
+        pending = d.get("_pending")
+        if pending is None or name not in _FIELDS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        d.update(pending.build(name))
+        if pending.complete:
+            d.pop("_pending", None)
+        return d[name]
+
+    def __getstate__(self):
+        if "_pending" in self.__dict__:
+            for name in _FIELDS:
+                getattr(self, name)
+        return self.__dict__
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         try:
             tq = np.asarray(t, dtype=float)
         except (TypeError, ValueError):
             raise SimulationError(f"t must be a number or an array of numbers, got {t!r}") from None
-        if tq.size and (tq.min() < self.t[0] - 1e-12 or tq.max() > self.t[-1] + 1e-12):
-            raise SimulationError(f"t must lie in the simulated interval [{self.t[0]:g}, "
-                                  f"{self.t[-1]:g}]")
+        t = self.t
+        if tq.size and (tq.min() < t[0] - 1e-12 or tq.max() > t[-1] + 1e-12):
+            raise SimulationError(f"t must lie in the simulated interval [{t[0]:g}, "
+                                  f"{t[-1]:g}]")
         s, v = self._interp(tq)
         return s, v
 
@@ -138,3 +175,6 @@ class Trajectory(Result):
         from ..plotting import plot_trajectory
 
         return plot_trajectory(self, ax=ax, velocity=velocity, **kwargs)
+
+
+_FIELDS = frozenset(f.name for f in fields(Trajectory))
