@@ -18,6 +18,7 @@ import functools
 import hashlib
 import importlib.util
 import os
+import re
 import sys
 import tempfile
 import threading
@@ -30,8 +31,26 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from ..model import ImpactOscillator, s_sym, t_sym, v_sym
+from . import _dopri5
 
 _TEMPLATE = Path(__file__).with_name("_kernels.py")
+
+#: the DOPRI5 tableau under the names the template gives it; its entries ``PA[i, j]`` are
+#: written into the generated code as float literals (the same values, so the same numbers):
+#: numba types and lowers each constant-array load of the template on its own, and the literals
+#: make the step of a new model compile about three times faster
+_TABLEAU = {"PA": _dopri5.A, "PB": _dopri5.B, "PC": _dopri5.C, "PD": _dopri5.D, "PE": _dopri5.E}
+_ENTRY = re.compile(r"\b(P[ABCDE])\[(\d+)(?:, (\d+))?\]")
+
+
+def _literal(match: re.Match) -> str:
+    index = tuple(int(g) for g in match.groups()[1:] if g is not None)
+    return f"({float(_TABLEAU[match.group(1)][index])!r})"
+
+
+def template_source() -> str:
+    """The kernel template ``_kernels.py`` with the DOPRI5 coefficients as literals."""
+    return _ENTRY.sub(_literal, _TEMPLATE.read_text())
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
 
@@ -93,7 +112,7 @@ def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
 
 @functools.lru_cache(maxsize=128)
 def _kernel_module(F, param_names, name, order) -> ModuleType:
-    body = _TEMPLATE.read_text() + "\n\n# ---- generated for model " + repr(name) + "\n"
+    body = template_source() + "\n\n# ---- generated for model " + repr(name) + "\n"
     body += rhs_source(F, param_names) + "\n\n" + _METHOD[order]
     key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
     with _LOCK:
