@@ -1,9 +1,11 @@
 """Fixed costs of the simulator against a recorded revision, measured in the same run.
 
 Rows:
-  call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1], no impact) of
-         oscillator-stop (stitch) and of friction-stop (dopri5), kernels warm; best of rounds
-         of the mean time per call
+  call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1]) of
+         oscillator-stop (stitch) and of friction-stop (dopri5, 19 steps and an impact),
+         kernels warm; best of rounds of the mean time per call. "+ read" also reads
+         ``.impacts`` and ``.message`` of the result (a trajectory builds its fields at their
+         first read), and "+ all" reads every field (``to_dict()`` and ``.t``)
   jit    a new model with a cold kernel cache: ``import vibroimpact`` (numba is imported at
          the first simulation, no longer with the package) and the first ``vi.simulate``
          (dopri5) of friction-stop in a fresh process and cache directory, i.e. code generation
@@ -39,17 +41,26 @@ import json, sys, time
 import vibroimpact as vi
 repeat = int(sys.argv[1])
 out = {}
+def call(m, method):
+    return vi.simulate(m, 0.0, 0.1, 1.0, method=method)
+def read(m, method):
+    tr = vi.simulate(m, 0.0, 0.1, 1.0, method=method)
+    return tr.impacts, tr.message
+def read_all(m, method):
+    tr = vi.simulate(m, 0.0, 0.1, 1.0, method=method)
+    return tr.to_dict(), tr.t
 for name, method in (("oscillator-stop", "stitch"), ("friction-stop", "dopri5")):
     m = vi.model(name)
     vi.simulate(m, 0.0, 0.1, 1.0, method=method)
-    best = float("inf")
-    for _ in range(repeat):
-        n = 2000
-        t0 = time.perf_counter()
-        for _ in range(n):
-            vi.simulate(m, 0.0, 0.1, 1.0, method=method)
-        best = min(best, (time.perf_counter() - t0) / n)
-    out[method] = best
+    for label, fn in (("", call), (" + read", read), (" + all", read_all)):
+        best = float("inf")
+        for _ in range(repeat):
+            n = 2000
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn(m, method)
+            best = min(best, (time.perf_counter() - t0) / n)
+        out[method + label] = best
 print(json.dumps(out))
 """
 
@@ -104,18 +115,18 @@ def main(argv=None):
             call = run(src, CALL, cache, str(args.repeat))
             res[label] = (jit, warm, call)
     (bj, bw, bc), (cj, cw, cc) = res.values()
-    rows = [
-        ("call: vi.simulate fixed cost, stitch [us]", 1e6 * bc["stitch"], 1e6 * cc["stitch"]),
-        ("call: vi.simulate fixed cost, dopri5 [us]", 1e6 * bc["dopri5"], 1e6 * cc["dopri5"]),
+    rows = [(f"call: vi.simulate fixed cost, {k} [us]", 1e6 * bc[k], 1e6 * cc[k])
+            for k in cc if k in bc]
+    rows += [
         ("jit: import + first call, new model, cold [s]", bj["first"], cj["first"]),
         ("jit: import + first call, warm cache [s]", bw["first"], cw["first"]),
         ("run: friction-stop dopri5 1e-8, t <= 3000 [s]", min(bj["run"], bw["run"]),
          min(cj["run"], cw["run"])),
     ]
     names = list(res)
-    print(f"{'':48} {names[0]:>18} {names[1]:>12} {'ratio':>7}")
+    print(f"{'':50} {names[0]:>18} {names[1]:>12} {'ratio':>7}")
     for label, b, c in rows:
-        print(f"{label:48} {b:18.4g} {c:12.4g} {b / c:6.2f}x")
+        print(f"{label:50} {b:18.4g} {c:12.4g} {b / c:6.2f}x")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,10 @@ rtol = 1e-14 for P2 (checked against scipy DOP853 at 1e-13 in tests/test_simulat
 Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impact
 (vibroimpact's method="scipy"). Rows "=err M@TOL" are the fastest vibroimpact run (method M at
 tolerance TOL, searched over rtol x 10^(k/2)) whose error is no larger than scipy's: the
-speed-up at equal error. JIT time (first call in a fresh cache) is reported apart.
+speed-up at equal error of the Runge-Kutta kernels. Rows "auto (M)" are what a user gets by
+default, vi.simulate(..., rtol=rtol) with method="auto", M the method it chose (exact stitching
+for P1, whose flights are linear; dopri5 or dop853 for P2). JIT time (first call in a fresh
+cache) is reported apart.
 
 Exact-stitching throughput (last lines): impacts/s of the API call vi.simulate(method="stitch")
 and of the numba kernel alone, on the same long no-decay case (beta = 0, R = 1, t in
@@ -33,6 +36,14 @@ import numpy as np
 import vibroimpact as vi
 from vibroimpact.simulate import _stitching
 from vibroimpact.simulate.codegen import kernel_module
+
+
+def sim(*args, **kw):
+    """vi.simulate, with its impacts read (a trajectory builds its fields at their first read:
+    the timings include that)."""
+    tr = vi.simulate(*args, **kw)
+    _ = tr.impacts
+    return tr
 
 
 def best_time(fn, repeat, min_time=0.05):
@@ -111,11 +122,11 @@ def main(argv=None):
     for name, prob in (("P1", P1), ("P2", P2)):
         ref = refs[name]
         for rtol in (1e-6, 1e-10):
-            ts, sc = best_time(lambda prob=prob, rtol=rtol: vi.simulate(
+            ts, sc = best_time(lambda prob=prob, rtol=rtol: sim(
                 *prob, method="scipy", rtol=rtol, atol=rtol), 2)
             rows = [("scipy RK45", ts, sc)]
             for meth in ("dopri5", "dop853"):
-                tv, tr = best_time(lambda prob=prob, rtol=rtol, meth=meth: vi.simulate(
+                tv, tr = best_time(lambda prob=prob, rtol=rtol, meth=meth: sim(
                     *prob, method=meth, rtol=rtol, atol=rtol), args.repeat)
                 rows.append((f"vi {meth}", tv, tr))
             # at equal error: the fastest vibroimpact run whose error is no larger than scipy's
@@ -127,19 +138,22 @@ def main(argv=None):
                     x = vi.simulate(*prob, method=meth, rtol=tol, atol=tol)
                     e_x, dn_x = err(x, ref)
                     if e_x <= e_sc and dn_x == 0:
-                        tx, _ = best_time(lambda prob=prob, tol=tol, meth=meth: vi.simulate(
+                        tx, _ = best_time(lambda prob=prob, tol=tol, meth=meth: sim(
                             *prob, method=meth, rtol=tol, atol=tol), args.repeat)
                         if best is None or tx < best[1]:
                             best = (f"{meth}@{tol:.0e}", tx, x)
             if best is not None:
                 rows.append(("=err " + best[0], best[1], best[2]))
+            ta, tr = best_time(lambda prob=prob, rtol=rtol: sim(
+                *prob, rtol=rtol, atol=rtol), args.repeat)
+            rows.append((f"auto ({tr.method})", ta, tr))
             for label, t, x in rows:
                 e, dn = err(x, ref)
                 sp = f"{ts / t:9.0f}x" if label != "scipy RK45" else ""
                 print(f"{name:7} {rtol:6.0e} {label:>20} {t:10.4f} {len(x.impacts) / t:11.0f} "
                       f"{e:9.1e} {dn:3d} {sp:>10}")
         if name == "P1":
-            tv, tr = best_time(lambda: vi.simulate(*P1, method="stitch"), args.repeat)
+            tv, tr = best_time(lambda: sim(*P1, method="stitch"), args.repeat)
             e, dn = err(tr, ref)
             rate = len(tr.impacts) / tv
             print(f"{name:7} {'exact':>6} {'vi stitch':>20} {tv:10.4f} {rate:11.0f} "
@@ -149,7 +163,7 @@ def main(argv=None):
     m = vi.model("oscillator-stop", beta=0.0, R=1.0, Delta=0.01)
     t_nd = 2e5 * np.pi
     rounds = max(args.repeat, 5)
-    ts, tr = all_times(lambda: vi.simulate(m, 0.5, 0.5, t_nd, method="stitch"), rounds)
+    ts, tr = all_times(lambda: sim(m, 0.5, 0.5, t_nd, method="stitch"), rounds)
     n_nd = len(tr.impacts)
     print(f"\nexact stitching, P1 with beta = 0, R = 1 (no decay), t in [0, 2e5 pi], {n_nd} "
           f"impacts:")
@@ -178,9 +192,34 @@ def main(argv=None):
     ts, n = all_times(lambda: kernel(0.02, 0.99, 200.0, 2000, *small), rounds)
     print(f"exact stitching kernel alone on P1 itself (beta = 0.01, R = 0.99; 2000 runs of "
           f"[0, 200], {n // 2000} impacts each): {fmt_rate(n, ts)}")
-    ts, tr = all_times(lambda: vi.simulate(*P1, method="stitch"), rounds, min_time=0.2)
+    ts, tr = all_times(lambda: sim(*P1, method="stitch"), rounds, min_time=0.2)
     print(f"  API on P1 itself (one vi.simulate call of {len(tr.impacts)} impacts, fixed Python "
           f"cost included): {fmt_rate(len(tr.impacts), ts)}")
+    # the Runge-Kutta kernel alone on P1 (what is left at zero fixed cost): the compiled dopri5
+    # and dop853 loops with preallocated buffers, against the API call of the same run
+    for meth, order, rtol in (("dopri5", 5, 1e-6), ("dop853", 8, 3e-6)):
+        mod = kernel_module(P1[0], order)
+        prm = np.array(P1[0].numeric.p, dtype=float)
+        stops1 = np.array([[-0.01], [1.0], [0.99]])
+        iopt1 = np.array([1, 10**8, order], dtype=np.int64)
+        fopt1 = np.array([200.0, np.inf, rtol, rtol, np.inf, 10 * rtol])
+        m_d = 4 if order == 5 else 7
+        bufs = (np.empty((5, 4096)), np.empty((4, 512)), np.empty((2 * m_d, 4096)))
+
+        def rk(mod=mod, prm=prm, stops1=stops1, iopt1=iopt1, fopt1=fopt1, bufs=bufs, rtol=rtol,
+               order=order):
+            rec, imp, dco = bufs
+            cnt = np.zeros(5, dtype=np.int64)
+            cnt[0] = 1
+            rec[:, 0] = (0.0, 0.5, 0.5, 0.0, 0.0)
+            state = np.array([0.0, 0.5, 0.5, 0.5 * rtol ** (0.125 if order == 8 else 0.2), -1.0])
+            mod.integrate(state, prm, stops1, fopt1, iopt1, rec, imp, cnt, dco)
+            return int(cnt[1])
+        tk, n = all_times(rk, rounds)
+        ta, tr = all_times(lambda meth=meth, rtol=rtol: sim(*P1, method=meth, rtol=rtol,
+                                                            atol=rtol), rounds)
+        print(f"{meth} on P1 at rtol {rtol:g} ({n} impacts, {tr.counters['steps']} steps): kernel "
+              f"alone {1e6 * tk[0]:.1f} us, API call {1e6 * ta[0]:.1f} us (best of {rounds})")
 
 if __name__ == "__main__":
     main()
