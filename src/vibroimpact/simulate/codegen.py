@@ -100,6 +100,17 @@ _METHOD = {5: "_step = _step5\nM_DENSE, N_EVAL, EXPO = 4, 6, -0.2\n",
            8: "_step = _step8\nM_DENSE, N_EVAL, EXPO = 7, 15, -1.0 / 8.0\n"}
 
 
+#: appended for an autonomous F: the kernel never scans for a release from a stop (with no
+#: forcing the contact force does not change while the mass rests, see ``integrate``), so the
+#: scan is not compiled (a stub with its result for a force that never lets go)
+_AUTONOMOUS = """
+
+@njit(cache=True, error_model="numpy")
+def _release_time(t, t_end, pos, sign, p, dt):
+    return t_end
+"""
+
+
 def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
     """The compiled kernel module for ``model`` and the method of ``order`` (5: DOPRI5,
     8: DOP853), generated and imported once per process.
@@ -114,6 +125,8 @@ def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
 def _kernel_module(F, param_names, name, order) -> ModuleType:
     body = template_source() + "\n\n# ---- generated for model " + repr(name) + "\n"
     body += rhs_source(F, param_names) + "\n\n" + _METHOD[order]
+    if t_sym not in F.free_symbols:
+        body += _AUTONOMOUS
     key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
     with _LOCK:
         mod = _LOADED.get(key)
