@@ -75,3 +75,18 @@ def test_an_unknown_attribute_is_an_attribute_error():
         _ = tr.nope
     assert getattr(tr, "_repr_latex_", None) is None
     assert tr.t_end == 40.0
+
+
+def test_threads_reading_one_trajectory_get_the_same_fields():
+    from concurrent.futures import ThreadPoolExecutor
+
+    ref = run("dopri5")
+    for name in FIELDS:
+        getattr(ref, name)
+    for _ in range(20):
+        tr = run("dopri5")
+        with ThreadPoolExecutor(4) as ex:
+            got = list(ex.map(lambda name, tr=tr: (name, getattr(tr, name)),
+                              ["message", "t", "impacts", "provenance"] * 2))
+        assert all(value is getattr(tr, name) for name, value in got)
+        same(tr, ref)

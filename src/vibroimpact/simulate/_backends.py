@@ -82,8 +82,8 @@ class KernelBackend(Backend):
     """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``.
 
     :meth:`solve` runs the kernel and returns a deferred :class:`Trajectory`: the records are
-    trimmed and the impacts, message, counters and provenance built (:meth:`fields`) when the
-    caller first reads one of them, so that a caller of many short runs pays for the run only.
+    trimmed and the impacts, message, counters and provenance built (by :class:`_Run`) when the
+    caller first reads them, so that a caller pays only for the parts it reads.
     """
 
     m_dense = 0  # dense coefficients per variable kept per record (0: none)
@@ -218,7 +218,6 @@ class _Run:
         rec = self.rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
         if dco.shape[1]:
             dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
-        self.dco = None
         # accelerations at the initial record(s), before and after an impact at t0 (a record
         # resting on the stop keeps a = 0)
         if not self.stuck:

@@ -51,6 +51,8 @@ def _literal(match: re.Match) -> str:
 def template_source() -> str:
     """The kernel template ``_kernels.py`` with the DOPRI5 coefficients as literals."""
     return _ENTRY.sub(_literal, _TEMPLATE.read_text())
+
+
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
 

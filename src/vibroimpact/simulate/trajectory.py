@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -100,12 +101,14 @@ class Trajectory(Result):
     def __getattr__(self, name: str):
         # reached only for names not in the instance: the fields of a deferred trajectory
         d = self.__dict__
-        pending = d.get("_pending")
-        if pending is None or name not in _FIELDS:
+        if name not in _FIELDS or "_pending" not in d:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        d.update(pending.build(name))
-        if pending.complete:
-            d.pop("_pending", None)
+        with _BUILDING:  # one thread builds; another one reading meanwhile waits for it
+            if name not in d:
+                pending = d["_pending"]
+                d.update(pending.build(name))
+                if pending.complete:
+                    del d["_pending"]
         return d[name]
 
     def __getstate__(self):
@@ -178,3 +181,4 @@ class Trajectory(Result):
 
 
 _FIELDS = frozenset(f.name for f in fields(Trajectory))
+_BUILDING = threading.Lock()
