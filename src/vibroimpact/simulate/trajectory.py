@@ -72,6 +72,10 @@ class Trajectory(Result):
 
     Call ``traj(t)`` for the dense state ``(s, v)`` at any times in [t[0], t[-1]]
     (right-continuous at impacts: the state after the impact).
+
+    A trajectory of the compiled backends builds its arrays, impacts, message and provenance
+    at their first read (the run itself is done by then), so that many short runs whose
+    results are only partly read cost little.
     """
 
     t: np.ndarray
