@@ -179,10 +179,11 @@ class _Run:
     __slots__ = ("backend", "pb", "method", "created", "status", "rec", "imp", "cnt", "dco",
                  "stuck", "pre_impact", "impacts", "bytes_per_record", "todo")
 
-    #: the group of each field, built together
-    GROUP = {"t": "_records", "s": "_records", "v": "_records", "a": "_records",
-             "counters": "_records", "_interp": "_records", "impacts": "_impacts",
-             "message": "_describe", "sticking": "_describe", "provenance": "_provenance"}
+    #: the group built at the first read of each field: the provenance, and everything else
+    #: (the callers of many runs read the impacts with the status, final state or sticking
+    #: intervals; a group of its own for each costs more in first reads than it saves)
+    GROUP = {"provenance": "_provenance", **dict.fromkeys(
+        ("impacts", "t", "s", "v", "a", "counters", "_interp", "message", "sticking"), "_describe")}
 
     def __init__(self, backend, pb, method, created, status, rec, imp, cnt, dco, stuck,
                  pre_impact):
@@ -236,7 +237,7 @@ class _Run:
         out["impacts"] = self.impacts = Impacts._of(imp)
 
     def _describe(self, out):
-        """message, sticking."""
+        """message, sticking (and the records and impacts they need)."""
         self.need("_records", out)
         self.need("_impacts", out)
         out["message"], out["sticking"] = describe(self.status, self.rec, self.impacts,

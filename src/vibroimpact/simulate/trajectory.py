@@ -89,8 +89,7 @@ class Trajectory(Result):
     counters: dict[str, int]
     provenance: Provenance
     sticking: list[tuple[float, float, int]] = field(default_factory=list)
-    # a factory, not a default: a class attribute would hide the field of a deferred instance
-    _interp: Any = field(default_factory=lambda: None, repr=False, compare=False)
+    _interp: Any = field(default=None, repr=False, compare=False)
 
     @classmethod
     def _deferred(cls, pending, status: str, method: str) -> Trajectory:
@@ -101,19 +100,6 @@ class Trajectory(Result):
         obj = object.__new__(cls)
         obj.__dict__.update(status=status, method=method, _pending=pending)
         return obj
-
-    def __getattr__(self, name: str):
-        # reached only for names not in the instance: the fields of a deferred trajectory
-        d = self.__dict__
-        if name not in _FIELDS or "_pending" not in d:
-            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        with _BUILDING:  # one thread builds; another one reading meanwhile waits for it
-            if name not in d:
-                pending = d["_pending"]
-                d.update(pending.build(name))
-                if pending.complete:
-                    del d["_pending"]
-        return d[name]
 
     def __getstate__(self):
         if "_pending" in self.__dict__:
@@ -184,5 +170,37 @@ class Trajectory(Result):
         return plot_trajectory(self, ax=ax, velocity=velocity, **kwargs)
 
 
-_FIELDS = frozenset(f.name for f in fields(Trajectory))
+class _Deferred:
+    """The field ``name`` of a deferred :class:`Trajectory`, built at its first read.
+
+    A non-data descriptor, set on the class after the dataclass is made: an instance's own
+    ``__dict__`` entry (every field of a built trajectory) is found first, so a built field is
+    read as fast as before; the descriptor is reached only for a field not built yet (as
+    ``functools.cached_property``), without the failed lookup a ``__getattr__`` would cost.
+    """
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        name = self.name
+        with _BUILDING:  # one thread builds; another one reading meanwhile waits for it
+            if name not in d:
+                pending = d.get("_pending")
+                if pending is None:
+                    raise AttributeError(f"{cls.__name__!r} object has no attribute {name!r}")
+                d.update(pending.build(name))
+                if pending.complete:
+                    del d["_pending"]
+        return d[name]
+
+
+_FIELDS = tuple(f.name for f in fields(Trajectory))
 _BUILDING = threading.Lock()
+for _name in _FIELDS:
+    setattr(Trajectory, _name, _Deferred(_name))
