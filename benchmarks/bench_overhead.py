@@ -4,8 +4,8 @@ Rows:
   call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1]) of
          oscillator-stop (stitch) and of friction-stop (dopri5, 19 steps and an impact),
          kernels warm; best of rounds of the mean time per call. "+ read" also reads
-         ``.impacts`` and ``.message`` of the result (a trajectory builds its fields at their
-         first read), and "+ all" reads every field (``to_dict()`` and ``.t``)
+         ``.impacts`` and ``.message`` of the result, and "+ all" reads every field
+         (``to_dict()`` and ``.t``; the provenance is built at its first read)
   jit    a new model with a cold kernel cache: ``import vibroimpact`` (numba is imported at
          the first simulation, no longer with the package) and the first ``vi.simulate``
          (dopri5) of friction-stop in a fresh process and cache directory, i.e. code generation

@@ -39,8 +39,7 @@ from vibroimpact.simulate.codegen import kernel_module
 
 
 def sim(*args, **kw):
-    """vi.simulate, with its impacts read (a trajectory builds its fields at their first read:
-    the timings include that)."""
+    """vi.simulate, with its impacts read (what a caller of the simulator reads)."""
     tr = vi.simulate(*args, **kw)
     _ = tr.impacts
     return tr

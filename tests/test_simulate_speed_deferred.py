@@ -1,5 +1,5 @@
-"""A trajectory of the compiled backends builds its fields at their first read: whatever is read
-first, and however it is copied, it holds the same numbers."""
+"""A trajectory of the compiled backends builds its provenance at its first read: whatever is
+read first, and however it is copied, it holds the same numbers and the same provenance."""
 
 from __future__ import annotations
 

@@ -81,9 +81,8 @@ class ScipyBackend(Backend):
 class KernelBackend(Backend):
     """Driver of a compiled kernel ``kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)``.
 
-    :meth:`solve` runs the kernel and returns a deferred :class:`Trajectory`: the records are
-    trimmed and the impacts, message, counters and provenance built (by :class:`_Run`) when the
-    caller first reads them, so that a caller pays only for the parts it reads.
+    :meth:`solve` runs the kernel and returns its :class:`Trajectory`, whose provenance is built
+    at its first read (:class:`_Provenance`).
     """
 
     m_dense = 0  # dense coefficients per variable kept per record (0: none)
@@ -168,83 +167,46 @@ class KernelBackend(Backend):
                     break
                 imp = _grow(imp, cnt[L.C_IMPACTS],
                             int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
-        return Trajectory._deferred(_Run(self, pb, method, created, status, rec, imp, cnt, dco,
-                                         stuck, pre_impact), _LABEL[status], self.name)
-
-
-class _Run:
-    """The raw output of a kernel run, made into the fields of its :class:`Trajectory` group by
-    group, at the first read of one of them (see ``Trajectory._deferred``)."""
-
-    __slots__ = ("backend", "pb", "method", "created", "status", "rec", "imp", "cnt", "dco",
-                 "stuck", "pre_impact", "impacts", "bytes_per_record", "todo")
-
-    #: the group built at the first read of each field: the provenance, and everything else
-    #: (the callers of many runs read the impacts with the status, final state or sticking
-    #: intervals; a group of its own for each costs more in first reads than it saves)
-    GROUP = {"provenance": "_provenance", **dict.fromkeys(
-        ("impacts", "t", "s", "v", "a", "counters", "_interp", "message", "sticking"), "_describe")}
-
-    def __init__(self, backend, pb, method, created, status, rec, imp, cnt, dco, stuck,
-                 pre_impact):
-        self.backend, self.pb, self.method, self.created = backend, pb, method, created
-        self.status, self.rec, self.imp, self.cnt, self.dco = status, rec, imp, cnt, dco
-        self.stuck, self.pre_impact = stuck, pre_impact
-        self.todo = {"_records", "_impacts", "_describe", "_provenance"}
-
-    @property
-    def complete(self) -> bool:
-        return not self.todo
-
-    def build(self, name: str) -> dict:
-        out: dict = {}
-        self.need(self.GROUP[name], out)
-        return out
-
-    def need(self, group: str, out: dict) -> None:
-        if group in self.todo:
-            getattr(self, group)(out)
-            self.todo.discard(group)
-
-    def _records(self, out):
-        """t, s, v, a (trimmed), counters, the interpolant."""
-        pb, rec, imp, dco = self.pb, self.rec, self.imp, self.dco
-        model, t0, s0 = pb.model, pb.t0, pb.s0
-        counts = self.cnt.tolist()
+        counts = cnt.tolist()
         n, n_imp = counts[L.C_RECORDS], counts[L.C_IMPACTS]
-        if self.status == _MAX_IMPACTS:
+        if status == _MAX_IMPACTS:
             # the integrators stop at the start of the step that holds the next impact: keep the
             # records up to the last impact (its two records), as stitching and scipy do
             n = int(np.searchsorted(rec[0, :n], imp[0, n_imp - 1], side="right"))
-        rec = self.rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
         if dco.shape[1]:
             dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
         # accelerations at the initial record(s), before and after an impact at t0 (a record
         # resting on the stop keeps a = 0)
-        if not self.stuck:
-            rec[3, 0] = force(model, t0, s0, pb.v0)
-        if self.pre_impact is not None:
-            rec[3, 1] = force(model, t0, s0, self.pre_impact[2])
+        if not stuck:
+            rec[3, 0] = force(pb.model, t0, s0, v0)
+        if pre_impact is not None:
+            rec[3, 1] = force(pb.model, t0, s0, pre_impact[2])
+        impacts = Impacts._of(imp[:, :n_imp].copy())
+        message, sticking = describe(status, rec, impacts, pb.model, pb,
+                                     REC_BYTES + 8 * dco.shape[0])
         t, s, v, a, rest = rec[0], rec[1], rec[2], rec[3], rec[4]  # (unpacking is slower)
-        out.update(t=t, s=s, v=v, a=a, counters={
-            "steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
-            "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
-            _interp=self.backend.interpolant(pb.prep, t, s, v, a, rest, dco))
-        self.bytes_per_record = REC_BYTES + 8 * dco.shape[0]
+        return Trajectory._deferred(_Provenance(pb, method, created), {
+            "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
+            "message": message, "method": self.name, "sticking": sticking,
+            "counters": {"steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
+                         "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
+            "_interp": self.interpolant(prep, t, s, v, a, rest, dco)})
 
-    def _impacts(self, out):
-        imp = self.imp[:, :self.cnt[L.C_IMPACTS]].copy()
-        out["impacts"] = self.impacts = Impacts._of(imp)
 
-    def _describe(self, out):
-        """message, sticking (and the records and impacts they need)."""
-        self.need("_records", out)
-        self.need("_impacts", out)
-        out["message"], out["sticking"] = describe(self.status, self.rec, self.impacts,
-                                                   self.pb.model, self.pb, self.bytes_per_record)
+class _Provenance:
+    """The provenance of a run, built at its first read (see ``Trajectory._deferred``): the
+    callers of many runs seldom read it, and it costs about a tenth of a short run."""
 
-    def _provenance(self, out):
-        out["provenance"] = provenance(self.pb, self.method, self.created)
+    __slots__ = ("pb", "method", "created")
+
+    complete = True  # the one field left to build
+
+    def __init__(self, pb, method, created):
+        self.pb, self.method, self.created = pb, method, created
+
+    def build(self, name: str) -> dict:
+        return {"provenance": provenance(self.pb, self.method, self.created)}
 
 
 class StitchBackend(KernelBackend):

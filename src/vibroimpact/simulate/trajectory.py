@@ -73,9 +73,7 @@ class Trajectory(Result):
     Call ``traj(t)`` for the dense state ``(s, v)`` at any times in [t[0], t[-1]]
     (right-continuous at impacts: the state after the impact).
 
-    A trajectory of the compiled backends builds its arrays, impacts, message and provenance
-    at their first read (the run itself is done by then), so that many short runs whose
-    results are only partly read cost little.
+    A trajectory of the compiled backends builds its provenance at its first read.
     """
 
     t: np.ndarray
@@ -92,13 +90,14 @@ class Trajectory(Result):
     _interp: Any = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def _deferred(cls, pending, status: str, method: str) -> Trajectory:
-        """A trajectory whose other fields ``pending.build(name)`` computes at the first read of
-        one of them (a dict of the fields it made, ``name``'s among them; ``pending.complete``
-        once all are made): ``simulate`` returns the kernel's raw records, and a caller pays
-        for the arrays, impacts, message or provenance only when it reads them."""
+    def _deferred(cls, pending, built: dict) -> Trajectory:
+        """A trajectory with the fields ``built``, whose other fields ``pending.build(name)``
+        makes at the first read of one of them (a dict of the fields it made, ``name``'s among
+        them; ``pending.complete`` once all are made)."""
         obj = object.__new__(cls)
-        obj.__dict__.update(status=status, method=method, _pending=pending)
+        d = obj.__dict__
+        d.update(built)
+        d["_pending"] = pending
         return obj
 
     def __getstate__(self):
