@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import threading
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -24,6 +25,14 @@ class Impacts:
     v_minus: np.ndarray
     v_plus: np.ndarray
     stop: np.ndarray
+
+    @classmethod
+    def _of(cls, imp: np.ndarray) -> Impacts:
+        """The impacts of the rows (t, v-, v+, stop) of ``imp``, its fields set as the generated
+        ``__init__`` sets them, without its ``object.__setattr__`` per field."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(t=imp[0], v_minus=imp[1], v_plus=imp[2], stop=imp[3].astype(int))
+        return obj
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -63,6 +72,8 @@ class Trajectory(Result):
 
     Call ``traj(t)`` for the dense state ``(s, v)`` at any times in [t[0], t[-1]]
     (right-continuous at impacts: the state after the impact).
+
+    A trajectory of the compiled backends builds its provenance at its first read.
     """
 
     t: np.ndarray
@@ -78,14 +89,32 @@ class Trajectory(Result):
     sticking: list[tuple[float, float, int]] = field(default_factory=list)
     _interp: Any = field(default=None, repr=False, compare=False)
 
+    @classmethod
+    def _deferred(cls, pending, built: dict) -> Trajectory:
+        """A trajectory with the fields ``built``, whose other fields ``pending.build(name)``
+        makes at the first read of one of them (a dict of the fields it made, ``name``'s among
+        them; ``pending.complete`` once all are made)."""
+        obj = object.__new__(cls)
+        d = obj.__dict__
+        d.update(built)
+        d["_pending"] = pending
+        return obj
+
+    def __getstate__(self):
+        if "_pending" in self.__dict__:
+            for name in _FIELDS:
+                getattr(self, name)
+        return self.__dict__
+
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         try:
             tq = np.asarray(t, dtype=float)
         except (TypeError, ValueError):
             raise SimulationError(f"t must be a number or an array of numbers, got {t!r}") from None
-        if tq.size and (tq.min() < self.t[0] - 1e-12 or tq.max() > self.t[-1] + 1e-12):
-            raise SimulationError(f"t must lie in the simulated interval [{self.t[0]:g}, "
-                                  f"{self.t[-1]:g}]")
+        t = self.t
+        if tq.size and (tq.min() < t[0] - 1e-12 or tq.max() > t[-1] + 1e-12):
+            raise SimulationError(f"t must lie in the simulated interval [{t[0]:g}, "
+                                  f"{t[-1]:g}]")
         s, v = self._interp(tq)
         return s, v
 
@@ -138,3 +167,39 @@ class Trajectory(Result):
         from ..plotting import plot_trajectory
 
         return plot_trajectory(self, ax=ax, velocity=velocity, **kwargs)
+
+
+class _Deferred:
+    """The field ``name`` of a deferred :class:`Trajectory`, built at its first read.
+
+    A non-data descriptor, set on the class after the dataclass is made: an instance's own
+    ``__dict__`` entry (every field of a built trajectory) is found first, so a built field is
+    read as fast as before; the descriptor is reached only for a field not built yet (as
+    ``functools.cached_property``), without the failed lookup a ``__getattr__`` would cost.
+    """
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        name = self.name
+        with _BUILDING:  # one thread builds; another one reading meanwhile waits for it
+            if name not in d:
+                pending = d.get("_pending")
+                if pending is None:
+                    raise AttributeError(f"{cls.__name__!r} object has no attribute {name!r}")
+                d.update(pending.build(name))
+                if pending.complete:
+                    del d["_pending"]
+        return d[name]
+
+
+_FIELDS = tuple(f.name for f in fields(Trajectory))
+_BUILDING = threading.Lock()
+for _name in _FIELDS:
+    setattr(Trajectory, _name, _Deferred(_name))
