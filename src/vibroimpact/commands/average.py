@@ -254,8 +254,9 @@ def _run_forced_ballistic(m, args) -> int:
 
 
 def _run_forced_clearance(m, args) -> int:
-    """A forced symmetric clearance: the chain clearance -> action-angle -> slow phase, for
-    Omega ~ n omega(a) (odd n), averaged by quadrature to any order."""
+    """A forced clearance: the chain clearance -> action-angle -> slow phase, for
+    Omega ~ n omega(a) (odd n when the equilibrium is at the centre, any n off it), or for a free
+    mass clearance -> velocity -> slow phase; averaged to any order."""
     from ..analysis.clearance_flow import clearance_index
     from ..analysis.free_clearance_flow import free_clearance_index
     from ..averaging import average

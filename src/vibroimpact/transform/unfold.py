@@ -207,8 +207,8 @@ def unfold(m: ImpactOscillator, kind: str) -> Unfolded:
         raise TransformError(
             f"model {m.name!r}: asymmetric clearance, stops at {lo.position} and {hi.position}; "
             "s = (2 Delta/pi) Pi(z) (Eq. 25, 44) needs stops at -Delta and +Delta; the shift "
-            f"u = s - ({c}) to the centre is exact: transform model.centred() (its inverse "
-            "gives u; model.centred().absolute maps back to s)")
+            f"u = s - ({c}) to the centre is exact (model.centred(); transform applies it "
+            "itself)")
     D = hi.position
     k = 2 * D / sp.pi
     s_of = k * Pi_sym
