@@ -8,7 +8,7 @@ Run as a script: ``python examples/plot_classes_gear_rattle.py [out.png]``.
 -D1 <= s <= D2.
 
 Left, :func:`vibroimpact.analysis.rattle.rattle_boundary` at Omega = 2: the exact no-rattle
-boundary q*(f0) = |D(Omega)| min(D2 - f0, D1 + f0) (above it no impact-free motion exists, every
+boundary ``q*(f0) = |D(Omega)| min(D2 - f0, D1 + f0)`` (above it no impact-free motion exists, every
 motion rattles) and the fold q_fold(f0) of the two-sided rattling branch from first-order
 averaging (above it a rattling motion exists; shaded: both coexist).  Markers: simulations
 started on the linear steady motion (o: stays impact-free, x: rattles) and on the averaged
