@@ -37,6 +37,11 @@ from vibroimpact.analysis.rattle import rattle_boundary
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()
 
 
+def _lower(sol):
+    """|s'-| at the lower stop, where the simulations start (one speed when centred)."""
+    return sol.impact_speed if sol.impact_speed_lower is None else sol.impact_speed_lower
+
+
 def _rattles(m, s0, v0, t0, t_end):
     """True when the simulated motion still impacts in the last third of [t0, t_end]."""
     tr = vi.simulate(m, s0, v0, t_end, t0=t0)
@@ -69,7 +74,7 @@ def boundary_panel(ax, m, W):
                 continue
             s = stable[0]
             t0 = (-s.x["chi"] / W) % (2 * np.pi / W)
-            keep = _rattles(mq, -m.values["D1"], m.values["R"] * s.impact_speed, t0, t0 + settle)
+            keep = _rattles(mq, -m.values["D1"], m.values["R"] * _lower(s), t0, t0 + settle)
             ax.plot(f + 0.03, q, "m+" if keep else "gs", ms=5, mfc="none")
     for mk, lab in (("rx", "linear start: rattles"), ("bo", "linear start: no impact"),
                     ("m+", "rattling start: keeps rattling"),
@@ -95,7 +100,7 @@ def response_panel(ax, m):
     Ws = np.arange(1.6, 2.1501, 0.05)
     (s,) = [s for s in vi.stationary(mf.with_params(Omega=Ws[0])).solutions if s.stable]
     t0 = (-s.x["chi"] / Ws[0]) % (2 * np.pi / Ws[0])
-    s0, v0 = -mf.values["D1"], mf.values["R"] * s.impact_speed
+    s0, v0 = -mf.values["D1"], mf.values["R"] * _lower(s)
     settle = 40 / (mf.values["beta"] + (1 - mf.values["R"]) / np.pi)
     for w in Ws:
         tr = vi.simulate(mf.with_params(Omega=float(w)), s0, v0, t0 + settle, t0=t0)
