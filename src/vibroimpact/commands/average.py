@@ -78,6 +78,7 @@ def _numeric_E(sl, values) -> list | None:
 
 def _data(tr, sl) -> dict:
     sf = tr.standard_form
+    sfd = sf.to_dict()
     u = tr.z_system
     vals = dict(tr.model.values)
     num = _numeric_E(sl, vals)
@@ -89,14 +90,8 @@ def _data(tr, sl) -> dict:
         "small": list(tr.small),
         "unfolded": {"unfolding": f"s = {u.unfolding.rhs}", "equation": f"z'' = {u.equation}",
                      "jump": f"z'+ - z'- = {u.jump}", "at": u.where},
-        "standard_form": {
-            "x": [str(x) for x in sf.x], "phi": str(sf.phi), "eps": str(sf.eps),
-            "f": [[str(e) for e in row] for row in sf.f],
-            "g": [[str(e) for e in row] for row in sf.g],
-            "g_odd": (None if sf.g_odd is None
-                      else [[str(e) for e in row] for row in sf.g_odd]),
-            "jump_phase": str(sf.jump_phase),
-        },
+        "standard_form": {k: sfd[k] for k in ("x", "phi", "eps", "f", "g", "g_odd",
+                                               "jump_phase")},
         "inverse": {k: str(e) for k, e in tr.inverse.items()},
         "time": {"kind": tr.time[0], "expression": str(tr.time[1])},
         "slow_flow": {

@@ -54,7 +54,7 @@ from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance
 from . import series as ser
 from .forced_clearance import MAX_ORDER, phi_sym, r_sym, xi_sym
-from .ordering import ordering_of
+from .ordering import model_key, ordering_of
 from .slow_variables import SlowForm
 
 __all__ = ["BallisticForm", "ballistic_form", "is_ballistic", "ballistic_flight",
@@ -237,7 +237,7 @@ def ballistic_form(model: ImpactOscillator, n: int, *, order: int = 1,
             not 1 <= order <= MAX_ORDER:
         raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r}")
     names = ordering_of(model, small, eps_sym).names      # checks small
-    key = (model.F, model.stops, model.parameters, int(n), int(order), names)
+    key = (model_key(model), int(n), int(order), names)
     if key not in _FORMS:
         _FORMS[key] = _build(model, int(n), int(order), names)
     _check_towards_stop(model, _FORMS[key])

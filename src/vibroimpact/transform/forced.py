@@ -37,7 +37,7 @@ from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
 from ..model import ImpactOscillator, forcing_frequency, t_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import auto_chain, ordering_of
+from .ordering import auto_chain, model_key, ordering_of, small_key
 from .slow_variables import SlowForm, van_der_pol
 from .unfold import Unfolded, sigma_sym, unfold, z_sym
 
@@ -49,11 +49,6 @@ nu_sym = sp.Symbol("nu", real=True)
 r_sym = sp.Symbol("r", real=True)
 #: cos chi, sin chi as state variables of the embedded standard form
 C_sym, S_sym = sp.symbols("C S", real=True)
-
-
-def model_key(model) -> tuple:
-    """What a forced form depends on: equation, stops and parameter declarations."""
-    return model.F, model.stops, model.parameters
 
 
 @dataclass(frozen=True)
@@ -184,15 +179,10 @@ def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
         A_range = (float(A_range[0]), float(A_range[1]))
     except (TypeError, ValueError, IndexError):
         raise TransformError(f"A_range must be (low, high), got {A_range!r}") from None
-    try:
-        small_key = None if small is None else \
-            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
-    except TypeError:
-        raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
-                             f"{small!r}") from None
-    key = (model_key(model), n, order, A_range, small_key)
+    small = small_key(small)
+    key = (model_key(model), n, order, A_range, small)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, n, order, A_range, small_key)
+        _FORMS[key] = _build(model, n, order, A_range, small)
     return _FORMS[key]
 
 

@@ -64,7 +64,7 @@ from ..forms import StandardForm, chi_sym, eps_sym
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import ordering_of
+from .ordering import model_key, ordering_of, small_key
 from .slow_variables import SlowForm
 
 __all__ = ["ClearanceForm", "clearance_standard_form", "clearance_slow_form", "xi_sym",
@@ -232,15 +232,10 @@ def clearance_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
         raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r} (the "
                              "averaging's highest order; the series grow fast with it)")
     order = int(order)
-    try:
-        small_key = None if small is None else \
-            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
-    except TypeError:
-        raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
-                             f"{small!r}") from None
-    key = (model.F, model.stops, model.parameters, int(n), order, small_key)
+    small = small_key(small)
+    key = (model_key(model), int(n), order, small)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), order, small_key)
+        _FORMS[key] = _build(model, int(n), order, small)
     return _FORMS[key]
 
 

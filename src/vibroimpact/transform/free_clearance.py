@@ -45,7 +45,7 @@ from ..forms import StandardForm, chi_sym, eps_sym
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import ordering_of
+from .ordering import model_key, ordering_of, small_key
 from .slow_variables import SlowForm, velocity
 from .unfold import unfold, z_sym, zdot_sym
 
@@ -174,15 +174,10 @@ def free_clearance_standard_form(model: ImpactOscillator, n: int, *, order: int 
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
             not 1 <= order <= MAX_ORDER:
         raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r}")
-    try:
-        small_key = None if small is None else \
-            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
-    except TypeError:
-        raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
-                                  f"{small!r}") from None
-    key = (model.F, model.stops, model.parameters, int(n), int(order), small_key)
+    small = small_key(small)
+    key = (model_key(model), int(n), int(order), small)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), int(order), small_key)
+        _FORMS[key] = _build(model, int(n), int(order), small)
     return _FORMS[key]
 
 

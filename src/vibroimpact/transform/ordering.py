@@ -8,7 +8,24 @@ from ..errors import TransformError, TransformInputError
 from ..model import ImpactOscillator, s_sym, v_sym
 from .slow_variables import Ordering
 
-__all__ = ["auto_chain", "ordering_of"]
+__all__ = ["auto_chain", "ordering_of", "model_key", "small_key"]
+
+
+def model_key(model) -> tuple:
+    """What a form cached per model structure depends on: equation, stops and parameter
+    declarations (not the parameter values)."""
+    return model.F, model.stops, model.parameters
+
+
+def small_key(small) -> tuple | None:
+    """``small`` as a hashable cache key (the names in order, repeats dropped; None for the
+    model's default), or a TransformInputError."""
+    try:
+        return None if small is None else \
+            tuple(dict.fromkeys([small] if isinstance(small, str) else small))
+    except TypeError:
+        raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
+                                  f"{small!r}") from None
 
 
 def _check_one_stop_flight(m: ImpactOscillator) -> None:
