@@ -334,10 +334,8 @@ def stationary(model, order: int | None = None, *, second_order: str = "perturba
     elif isinstance(model, MultibodyOscillator):
         lim = (model.with_params(**dict(params)) if params else model).light_mass_limit()
         st = stationary(lim.model, order, domain=domain, n=n)
-        notes = list(lim.conditions)
-        return replace(st, status="warning" if notes and st.status == "ok" else st.status,
-                       message="; ".join([f"light-mass limit of {model.name!r}", *notes,
-                                          st.message]))
+        return replace(st, status="warning" if lim.conditions and st.status == "ok"
+                       else st.status, message=f"{lim.summary()}; {st.message}")
     elif isinstance(model, ImpactOscillator):
         order = 1 if order is None else order
         if model.F.has(t_sym):

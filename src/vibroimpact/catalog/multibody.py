@@ -129,6 +129,14 @@ class LightMassLimit:
     def holds(self) -> bool:
         return not self.conditions
 
+    def summary(self, *notes: str) -> str:
+        """One line: the reduction, its mass ratio, and where it does not hold (the failing
+        conditions, then ``notes``, e.g. those of what was computed on it)."""
+        failing = [*self.conditions, *(n for n in notes if n)]
+        return (f"{self.model.reference} (mass ratio {self.mass_ratio:.3g}): "
+                f"{self.model.description}"
+                + (f"; where it does not hold: {'; '.join(failing)}" if failing else ""))
+
 
 @dataclass(frozen=True, eq=False)
 class MultibodyOscillator:

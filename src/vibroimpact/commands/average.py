@@ -305,9 +305,7 @@ def run(args) -> int:
     m = resolve_model(args.model, dict(args.params))
     if isinstance(m, MultibodyOscillator):  # an N-DOF model: through its light-mass limit
         lim = m.light_mass_limit()
-        print(f"note: the light-mass limit of {m.name!r} (mass ratio {lim.mass_ratio:.3g})"
-              + (f"; where it does not hold: {'; '.join(lim.conditions)}" if lim.conditions
-                 else ""), file=sys.stderr)
+        print(f"note: {lim.summary()}", file=sys.stderr)
         m = lim.model
     if m.F.has(t_sym):  # forcing: standard form (58) near a resonance
         return _run_forced(m, args)

@@ -595,11 +595,6 @@ def _transform_light_mass(model, small, chain, order, n) -> Transformed:
     limit that fail in the status and message."""
     lim = model.light_mass_limit()
     tr = transform(lim.model, small=small, chain=chain, order=order, n=n)
-    notes = [*lim.conditions, *([tr.message] if tr.message else [])]
-    head = (f"light-mass limit of {model.name!r} (mass ratio {lim.mass_ratio:.3g}): the free "
-            f"mass {model.coordinates[lim.free]!r} in the clearance moving with the steady "
-            "motion of the rest")
-    return replace(tr, status="warning" if notes else tr.status,
-                   message=head + (f"; where it does not hold: {'; '.join(notes)}" if notes
-                                   else ""),
+    return replace(tr, status="warning" if lim.conditions or tr.message else tr.status,
+                   message=lim.summary(tr.message),
                    details={**tr.details, "light_mass_limit": lim})
