@@ -424,8 +424,13 @@ class StandardForm(Result):
         return frame(rows)
 
     def _repr_latex_(self) -> str:
-        r"""Eq. (58) in LaTeX: each state's rate, one line per order, then its jump at
-        ``phi = jump_phase + j pi``."""
+        r"""Eq. (58) in LaTeX (:meth:`latex_rows` in an ``aligned`` block)."""
+        return "$\\begin{aligned}" + " \\\\ ".join(self.latex_rows()) + "\\end{aligned}$"
+
+    def latex_rows(self) -> list[str]:
+        r"""The rows of Eq. (58) in LaTeX, aligned at ``&=``: each state's rate, one line per
+        order, then its jump at ``phi = jump_phase + j pi`` (each parity's own when
+        alternating)."""
         eps, phi = sp.latex(self.eps), sp.latex(self.phi)
         if self.eps.name == "epsilon":
             eps = r"\varepsilon"
@@ -449,7 +454,7 @@ class StandardForm(Result):
                      + series([row[i].xreplace(before) for row in terms])
                      + (f" \\qquad ({phi} = {where})" if i == 0 else "")
                      for i, x in enumerate(self.x)]
-        return "$\\begin{aligned}" + " \\\\ ".join(rows) + "\\end{aligned}$"
+        return rows
 
     # ------------------------------------------------------------------ pieces
     @cached_property

@@ -126,18 +126,7 @@ def _latex(tr, sl) -> str:
             f"s &= {sp.latex(u.unfolding.rhs)} \\\\",
             f"\\ddot z &= {sp.latex(u.equation)} \\quad (z \\ne {where}) \\\\",
             f"\\dot z_+ - \\dot z_- &= {sp.latex(u.jump)} \\\\"]
-    for i, x in enumerate(sf.x):
-        terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(sf.f_k(k + 1)[i])}"
-                           r"\right)" for k in range(len(sf.f))) or "0"
-        rows.append(f"\\frac{{d{sp.latex(x)}}}{{d{sp.latex(sf.phi)}}} &= {terms} \\\\")
-    parities = (((sf.g, "2j\\pi"), (sf.g_odd, "(2j + 1)\\pi")) if sf.alternating
-                else ((sf.g, "j\\pi"),))
-    for jumps, where_j in parities:
-        for i, x in enumerate(sf.x):
-            terms = " + ".join(f"{sp.latex(sf.eps)}^{{{k + 1}}} \\left({sp.latex(row[i])}"
-                               r"\right)" for k, row in enumerate(jumps)) or "0"
-            rows.append(f"{sp.latex(x)}_+ - {sp.latex(x)}_- &= {terms} \\quad "
-                        f"({sp.latex(sf.phi)} = {sp.latex(sf.jump_phase)} + {where_j}) \\\\")
+    rows += [row + " \\\\" for row in sf.latex_rows()]
     rows.append(sl.latex())
     rows.append(r"\end{aligned}")
     return "\n".join(rows)
