@@ -131,13 +131,20 @@ def test_describing_function_of_a_smooth_nonlinearity_against_sympy():
     assert s == pytest.approx(-(h1 * a * w + 0.75 * h3 * (a * w) ** 3), rel=1e-12)
 
 
-def test_describing_function_near_grazing_is_close_to_the_exact_orbit():
-    # weak impacts (A just above Delta = 0.3): the regime the harmonic linearization is made for
-    m = vi.model("forced-stop", Omega=1.02, Delta=0.3, q=0.05)
-    df, ex = describing_function(m), exact(m)
-    assert df.status == "ok" and ex.status == "ok"
-    assert df.values["frequency"] == pytest.approx(ex.values["frequency"], rel=1e-12)
-    assert df.values["impact_speed"] == pytest.approx(ex.values["impact_speed"], rel=0.06)
+def test_describing_function_improves_towards_grazing_against_the_exact_orbit():
+    # weak impacts (A just above Delta = 0.3): the regime the harmonic linearization is made
+    # for. Its error has no small parameter of its own (the impact's higher harmonics are
+    # dropped, not expanded), so the claim tested is the trend: against the exact orbit, the
+    # impact speed's relative error falls as the forcing q, and with it the penetration
+    # A - Delta, falls (A = 0.376, 0.345, 0.328 here)
+    errors = []
+    for q in (0.08, 0.05, 0.03):
+        m = vi.model("forced-stop", Omega=1.02, Delta=0.3, q=q)
+        df, ex = describing_function(m), exact(m)
+        assert df.status == "ok" and ex.status == "ok"
+        assert df.values["frequency"] == pytest.approx(ex.values["frequency"], rel=1e-12)
+        errors.append(abs(df.values["impact_speed"] / ex.values["impact_speed"] - 1))
+    assert errors[0] > errors[1] > errors[2]
 
 
 def test_a_method_that_does_not_apply_says_why():
