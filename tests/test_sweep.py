@@ -150,11 +150,11 @@ def test_stationary_adapter_picks_the_stable_nontrivial_solution(monkeypatch):
 
     def fake(model, order):
         sols = (NS(kind="trivial", x={"A": 0.0}, stable=False, frequency=math.nan,
-                   impact_speed=0.0, valid=False),
+                   impact_speed=0.0, impact_speed_lower=None, valid=False),
                 NS(kind="nontrivial", x={"A": 0.3}, stable=False, frequency=1.1,
-                   impact_speed=0.3, valid=True),
+                   impact_speed=0.3, impact_speed_lower=None, valid=True),
                 NS(kind="nontrivial", x={"A": 0.6 + order}, stable=True, frequency=0.9,
-                   impact_speed=0.61, valid=True))
+                   impact_speed=0.61, impact_speed_lower=None, valid=True))
         if model.values["Delta"] > 0.1:
             return NS(solutions=(), status="none", message="no nontrivial solution")
         if order == 2 and model.values["Delta"] > 0.06:
@@ -188,6 +188,24 @@ def test_stationary_task_first_order_closed_form():
         assert r["status"] == "ok", r["message"]
         assert r["order1_amplitude"] == pytest.approx(A1, rel=1e-8)
         assert r["order1_stable"] is True
+
+
+def test_both_task_compares_like_with_like_off_centre():
+    # an off-centre backlash (examples/backlash_self_excited.toml, f0 = 0.3): the two stops'
+    # speeds differ, and the simulation's column is the mean |v-| over the impacts of both;
+    # the prediction's column is the same mean, so its error against the simulation is the
+    # averaging error, O(eps^2) at order 2 (halving eps: at least 2**1.5 smaller), where the
+    # upper stop's speed alone would be off by O(1)
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "backlash_self_excited.toml")
+    errors = []
+    for eps in (0.04, 0.02):
+        res = sweep("both", {"h1": [-eps]}, {"R": 1 - eps}, model=path,
+                    executor="serial", progress=False, options={"orders": (2,)})
+        (r,) = res.rows
+        assert r["status"] == "ok" and r["sim_stationary"], r["message"]
+        errors.append(abs(r["order2_impact_speed"] - r["sim_impact_speed"]))
+    assert errors[1] < errors[0] / 2**1.5
+    assert errors[0] < 0.01 * r["sim_impact_speed"]
 
 
 # ------------------------------------------------------------------------------------ resume

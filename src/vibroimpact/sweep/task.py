@@ -15,7 +15,9 @@ Built-in tasks
     :func:`~vibroimpact.analysis.stationary.stationary` at each order of ``orders``; columns
     ``order{k}_amplitude, order{k}_impact_speed, order{k}_frequency, order{k}_stable,
     order{k}_valid, order{k}_n_solutions, order{k}_status, order{k}_message`` of the stable
-    nontrivial solution (else the first nontrivial one, else the trivial one).
+    nontrivial solution (else the first nontrivial one, else the trivial one). The impact speed
+    is the mean ``|v-|`` over the impacts of a period, as ``sim_impact_speed`` measures it: the
+    mean of the two stops' speeds where they differ (an off-centre clearance).
 ``"both"``
     Both of the above.
 """
@@ -238,7 +240,9 @@ def stationary_columns(model: ImpactOscillator, opts: Mapping[str, Any]
             if sol is not None:
                 # the slow flow has one amplitude-like variable (A, or the energy E)
                 cols[p + "amplitude"] = float(next(iter(sol.x.values())))
-                cols[p + "impact_speed"] = float(sol.impact_speed)
+                cols[p + "impact_speed"] = float(
+                    sol.impact_speed if sol.impact_speed_lower is None
+                    else 0.5 * (sol.impact_speed + sol.impact_speed_lower))
                 cols[p + "frequency"] = float(sol.frequency)
                 cols[p + "stable"] = bool(sol.stable)
                 cols[p + "valid"] = bool(sol.valid)
