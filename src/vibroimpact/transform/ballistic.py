@@ -48,13 +48,13 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from ..errors import TransformError, TransformInputError
+from ..errors import TransformError
 from ..forms import StandardForm, chi_sym, eps_sym, safe_lambdify
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance
 from . import series as ser
 from .forced_clearance import MAX_ORDER, phi_sym, r_sym, xi_sym
-from .ordering import model_key, ordering_of
+from .ordering import model_key, ordering_of, zone_index
 from .slow_variables import SlowForm
 
 __all__ = ["BallisticForm", "ballistic_form", "is_ballistic", "ballistic_flight",
@@ -230,16 +230,12 @@ def ballistic_form(model: ImpactOscillator, n: int, *, order: int = 1,
         not declared small), no acceleration towards the stop (G = 0, G not O(1), or pointing
         away from the stop), a perturbation not polynomial in s, s'.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise TransformInputError(f"resonance index n must be an integer >= 1 (the flight time "
-                                  f"2V/g near n forcing periods), got {n!r}")
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
-            not 1 <= order <= MAX_ORDER:
-        raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r}")
+    n, order = zone_index(n, order, MAX_ORDER,
+                          " (the flight time 2V/g near n forcing periods)")
     names = ordering_of(model, small, eps_sym).names      # checks small
-    key = (model_key(model), int(n), int(order), names)
+    key = (model_key(model), n, order, names)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), int(order), names)
+        _FORMS[key] = _build(model, n, order, names)
     _check_towards_stop(model, _FORMS[key])
     return _FORMS[key]
 

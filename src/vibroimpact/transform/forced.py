@@ -32,12 +32,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import TransformError, TransformInputError
+from ..errors import TransformError
 from ..forms import A_sym, StandardForm, chi_sym, eps_sym, psi_sym
 from ..model import ImpactOscillator, forcing_frequency, t_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import auto_chain, model_key, ordering_of, small_key
+from .ordering import auto_chain, model_key, ordering_of, small_key, zone_index
 from .slow_variables import SlowForm, van_der_pol
 from .unfold import Unfolded, sigma_sym, unfold, z_sym
 
@@ -137,11 +137,6 @@ class ForcedForm(Result):
 _FORMS: dict = {}
 
 
-def _check_index(n) -> None:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise TransformInputError(f"resonance index n must be an integer >= 1, got {n!r}")
-
-
 def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
                          A_range: tuple[float, float] = (1e-3, 1e3),
                          small=None) -> ForcedForm:
@@ -171,10 +166,7 @@ def forced_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
     TransformError
         Not one stop, forcing not harmonic, unperturbed flight not ``z'' + z = 0``.
     """
-    _check_index(n)
-    n = int(n)
-    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise TransformInputError(f"order must be an integer >= 1, got {order!r}")
+    n, order = zone_index(n, order)
     try:
         A_range = (float(A_range[0]), float(A_range[1]))
     except (TypeError, ValueError, IndexError):

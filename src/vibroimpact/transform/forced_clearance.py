@@ -59,12 +59,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import TransformError, TransformInputError
+from ..errors import TransformError
 from ..forms import StandardForm, chi_sym, eps_sym
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import model_key, ordering_of, small_key
+from .ordering import model_key, ordering_of, small_key, zone_index
 from .slow_variables import SlowForm
 
 __all__ = ["ClearanceForm", "clearance_standard_form", "clearance_slow_form", "xi_sym",
@@ -225,17 +225,11 @@ def clearance_standard_form(model: ImpactOscillator, n: int, *, order: int = 1,
     small : sequence of str, optional
         As in :func:`vibroimpact.transform.transform`.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise TransformInputError(f"resonance index n must be an integer >= 1, got {n!r}")
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
-            not 1 <= order <= MAX_ORDER:
-        raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r} (the "
-                             "averaging's highest order; the series grow fast with it)")
-    order = int(order)
+    n, order = zone_index(n, order, MAX_ORDER)
     small = small_key(small)
-    key = (model_key(model), int(n), order, small)
+    key = (model_key(model), n, order, small)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), order, small)
+        _FORMS[key] = _build(model, n, order, small)
     return _FORMS[key]
 
 

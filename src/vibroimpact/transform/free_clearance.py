@@ -40,12 +40,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import TransformError, TransformInputError
+from ..errors import TransformError
 from ..forms import StandardForm, chi_sym, eps_sym
 from ..model import ImpactOscillator, forcing_frequency, s_sym, t_sym, v_sym
 from ..results import Provenance, Result
 from . import series as ser
-from .ordering import model_key, ordering_of, small_key
+from .ordering import model_key, ordering_of, small_key, zone_index
 from .slow_variables import SlowForm, velocity
 from .unfold import unfold, z_sym, zdot_sym
 
@@ -169,15 +169,11 @@ def free_clearance_standard_form(model: ImpactOscillator, n: int, *, order: int 
         Not a symmetric clearance, Delta declared small, a flight that is not free at O(1), h
         not polynomial in s, s' or not vanishing with the small parameters.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise TransformInputError(f"resonance index n must be an integer >= 1, got {n!r}")
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
-            not 1 <= order <= MAX_ORDER:
-        raise TransformInputError(f"order must be an integer in 1..{MAX_ORDER}, got {order!r}")
+    n, order = zone_index(n, order, MAX_ORDER)
     small = small_key(small)
-    key = (model_key(model), int(n), int(order), small)
+    key = (model_key(model), n, order, small)
     if key not in _FORMS:
-        _FORMS[key] = _build(model, int(n), int(order), small)
+        _FORMS[key] = _build(model, n, order, small)
     return _FORMS[key]
 
 

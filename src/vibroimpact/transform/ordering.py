@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import numpy as np
 import sympy as sp
 
 from ..errors import TransformError, TransformInputError
 from ..model import ImpactOscillator, s_sym, v_sym
 from .slow_variables import Ordering
 
-__all__ = ["auto_chain", "ordering_of", "model_key", "small_key"]
+__all__ = ["auto_chain", "ordering_of", "model_key", "small_key", "zone_index"]
 
 
 def model_key(model) -> tuple:
@@ -26,6 +27,22 @@ def small_key(small) -> tuple | None:
     except TypeError:
         raise TransformInputError(f"small must be a parameter name or a sequence of names, got "
                                   f"{small!r}") from None
+
+
+def zone_index(n, order, max_order: int | None = None, meaning: str = "") -> tuple[int, int]:
+    """``(n, order)`` of a resonance-zone form as ints: the resonance index n >= 1 (``meaning``
+    says what it counts) and the order in 1..max_order (>= 1 without a bound), or a
+    TransformInputError naming the valid range."""
+    def integer(x):
+        return not isinstance(x, bool) and isinstance(x, (int, np.integer))
+
+    if not integer(n) or n < 1:
+        raise TransformInputError(f"resonance index n must be an integer >= 1{meaning}, "
+                                  f"got {n!r}")
+    if not integer(order) or order < 1 or (max_order is not None and order > max_order):
+        valid = ">= 1" if max_order is None else f"in 1..{max_order}"
+        raise TransformInputError(f"order must be an integer {valid}, got {order!r}")
+    return int(n), int(order)
 
 
 def _check_one_stop_flight(m: ImpactOscillator) -> None:
