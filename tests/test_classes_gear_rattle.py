@@ -385,10 +385,29 @@ def test_even_resonances_appear_off_centre():
     assert clearance_resonances(gear(f0=0.0), max_index=4) == (1, 2, 3, 4)
 
 
-def test_response_validation_off_centre_is_declined_with_the_reason():
-    fr = vi.frequency_response(scaled(1.0), omega=(1.7, 1.9), exact=3, simulate=3)
-    assert fr.status == "ok" and not fr.exact and not fr.simulated
-    assert any("off-centre equilibrium" in w for w in fr.warnings)
+def test_response_validation_off_centre_against_shooting_and_simulation():
+    """frequency_response(exact=, simulate=) off the centre: each predicted point is paired
+    with the exact orbit shot from it (one impact per stop and period), and the simulated
+    up-sweep with the nearest stable prediction. The first-order errors fall with eps as the
+    resonance-zone theory bounds them (A as the arc angle, eps**1; chi as eps**(1/2); the
+    same 0.1 margin as above), the stabilities agree, and only the points near grazing (a
+    near the farther stop's d2, flagged by the response) have no exact orbit."""
+    err = {}
+    for e in (1.0, 0.5):
+        fr = vi.frequency_response(scaled(e), omega=(1.7, 1.9), exact=3, simulate=3)
+        assert fr.status == "ok" and fr.exact and fr.simulated
+        paired = [r for r in fr.exact if np.isfinite(r["A_exact"])]
+        unpaired = [r for r in fr.exact if not np.isfinite(r["A_exact"])]
+        assert len(paired) == 6 and all(r["stable_exact"] == r["stable_pred"] for r in paired)
+        assert all(r["A_pred"] < 1.01 * (D2 - F0) for r in unpaired)  # a_min = d2 = 1.5
+        assert not unpaired or any("near-grazing" in w for w in fr.warnings)
+        up = [r for r in fr.simulated if r["direction"] == "up"]
+        assert all(r["impacting"] and r["period1"] for r in up)
+        err[e] = (max(r["error_A"] for r in paired), max(r["error_phase"] for r in paired),
+                  max(r["error_A"] for r in up))
+    (a1, c1, s1), (a2, c2, s2) = err[1.0], err[0.5]
+    assert a1 / a2 > 2 ** 0.9 and s1 / s2 > 2 ** 0.9, err
+    assert c1 / c2 > 2 ** 0.4, err
 
 
 def test_stationary_gives_the_speed_at_each_stop():

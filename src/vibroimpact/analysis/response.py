@@ -273,8 +273,8 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
     ----------
     model : ImpactOscillator
         E.g. ``vibroimpact.model("forced-stop", beta=0.01, q=0.01, R=0.99, Delta=0.01)``;
-        one stop or a symmetric clearance, harmonic forcing ``cos(Omega t)``; the model's value
-        of Omega is ignored.
+        one stop or a clearance (its equilibrium at the centre or not), harmonic forcing
+        ``cos(Omega t)``; the model's value of Omega is ignored.
     omega : (lo, hi) or array
         Forcing frequencies (the curve is traced continuously over [min, max]); at most
         :data:`~vibroimpact.analysis.response_args.MAX_FREQUENCIES`.
@@ -338,15 +338,6 @@ def frequency_response(model: ImpactOscillator, omega=(1.8, 2.2), *, n: int | No
                                  grazing_ratio=grazing_ratio, detuning_tol=detuning_tol,
                                  kmax=kmax, explicit_max=max_index is not None, order=order,
                                  options=options)
-    if (exact or simulate) and out.kind == "clearance" and out.slow_flow is not None and \
-            not out.slow_flow.geometry.symmetric:
-        # the closed-form orbit finder pairs the symmetric two-impact orbit only, and the sweep
-        # measures the amplitude about the centre: neither applies off-centre
-        exact = simulate = 0
-        out = replace(out, warnings=out.warnings + (
-            "exact / simulate: the symmetric-orbit finder and the sweep's amplitude about the "
-            "centre do not apply to an off-centre equilibrium (find orbits with "
-            "vibroimpact.find_orbit)",))
     if out.status == "ok" and (exact or simulate):
         v = validate_response(out, exact=exact, simulate=simulate, sim_time=sim_time)
         opts = {k: v.provenance.options[k] for k in ("sim_time_per_point",)

@@ -6,8 +6,8 @@ FrequencyResponse` and returns a :class:`ResponseValidation` with
 
 * ``exact``: the averaged stationary points at each Omega paired with the exact period-1 orbits
   (:func:`vibroimpact.analysis.orbits.periodic_orbits`, :func:`~vibroimpact.analysis.orbits.
-  clearance_orbits`) by an optimal assignment in ``|dA|/A + |dchi|/pi``; unpaired points on
-  either side get a row of their own;
+  clearance_orbits`; off the centre of a clearance, :func:`offcentre_orbits`) by an optimal
+  assignment in ``|dA|/A + |dchi|/pi``; unpaired points on either side get a row of their own;
 * ``simulated``: a :func:`simulated_frequency_sweep` up and down in Omega (each point continues
   from the previous final state), against the nearest stable prediction.
 
@@ -27,14 +27,16 @@ from ..model import ImpactOscillator, forcing_frequency
 from ..results import Provenance, Result, frame
 from ..simulate import simulate as simulate_model
 from .forced_flow import ForcedSlowFlow, ForcedSlowFlowN, wrap
-from .orbits import LinearForcedFlight, clearance_orbits, periodic_orbits
+from .orbits import clearance_orbits, periodic_orbits
 from .response_args import MAX_INDEX, check_int, check_order, count_arg
 from .response_flags import linear_data
+from .shooting import ImpactOrbit, Shooting
 from .stationary import stationary_points
 from .validity import check_model
 
 __all__ = ["ResponseValidation", "validate_response", "exact_errors", "match_orbits",
-           "match_clearance", "pair_rows", "assign", "simulated_frequency_sweep"]
+           "match_clearance", "offcentre_orbits", "match_offcentre", "pair_rows", "assign",
+           "simulated_frequency_sweep"]
 
 
 @dataclass(frozen=True)
@@ -127,11 +129,17 @@ def validate_response(response, *, exact: int | bool = 25, simulate: int | bool 
     W = flow.Wsym.name
     if exact:
         Ws = np.linspace(wlo, whi, 25 if exact is True else int(exact))
-        if clearance:
+        if clearance and flow.geometry.symmetric:
             for w in Ws:
                 orbs = clearance_orbits(model.with_params(**{W: float(w)}), n)
                 rows += match_clearance(float(w), stationary_points(flow, float(w), alo, ahi),
                                         orbs)
+        elif clearance:
+            geo = flow.geometry
+            for w in Ws:
+                pred = stationary_points(flow, float(w), alo, ahi)
+                orbs = offcentre_orbits(model.with_params(**{W: float(w)}), n, pred)
+                rows += match_offcentre(float(w), pred, orbs, geo.centre)
         else:
             try:
                 periodic_orbits(model.with_params(**{W: float(Ws[0])}), n, samples=8)
@@ -144,11 +152,14 @@ def validate_response(response, *, exact: int | bool = 25, simulate: int | bool 
                     rows += match_orbits(float(w), pred, orbs, flow)
     if simulate:
         Ws = np.linspace(wlo, whi, 25 if simulate is True else int(simulate))
+        centre = 0.0
         if clearance:
-            D = flow.Delta
-            a0 = response.peak["A"] if response.peak else 1.5 * D
-            rate = flow.r / math.pi + LinearForcedFlight.from_model(model).c / 2
-            s0, v0, lo, hi = -D, math.sqrt(max(a0 * a0 - D * D, 1e-12)), alo, ahi
+            geo = flow.geometry      # the lower stop at centre - d1
+            a0 = response.peak["A"] if response.peak else 1.5 * flow.Delta
+            rate = (1.0 - geo.R) / math.pi + geo.flight.c / 2
+            s0, v0, lo, hi = (geo.centre - geo.d1, math.sqrt(max(a0 * a0 - geo.d1 ** 2, 1e-12)),
+                              alo, ahi)
+            centre = geo.centre
         else:
             lin = linear_data(model)
             rate = float(flow.rate_expr.xreplace({A_sym: 1}))  # first-order decay rate
@@ -156,9 +167,9 @@ def validate_response(response, *, exact: int | bool = 25, simulate: int | bool 
             s0, v0, lo, hi = lin["d"], lin["g"] * A0, 1e-12, 1e9
         t_settle = sim_time or 60.0 / max(rate, 1e-6)
         sim = (simulated_frequency_sweep(model, Ws, s0=s0, v0=v0, t_settle=t_settle,
-                                         direction="up")
+                                         direction="up", centre=centre)
                + simulated_frequency_sweep(model, Ws[::-1], s0=s0, v0=v0, t_settle=t_settle,
-                                           direction="down"))
+                                           direction="down", centre=centre))
         for r in sim:
             stab = [a for a, _, st in stationary_points(flow, r["omega"], lo, hi) if st]
             r["A_pred_stable"] = (min(stab, key=lambda a: abs(a - r["A"])) if stab
@@ -279,20 +290,71 @@ def match_clearance(w, pred, orbs):
                      lambda o: (o.amplitude, float(wrap(-o.phase)), o.v_plus))
 
 
+def offcentre_orbits(model: ImpactOscillator, n: int, pred) -> list[ImpactOrbit]:
+    """Exact orbits of an off-centre forced clearance with one impact at each stop per n
+    forcing periods, one shot from each predicted stationary point ``(a, chi, stable)``.
+
+    Multiple shooting on the closed-form flights (:class:`~vibroimpact.analysis.shooting.
+    Shooting`), started from the unperturbed flight of amplitude a about the static equilibrium:
+    the lower impact at ``Omega t = -chi`` (phi = 0), the upper one half the period later, the
+    rebound speeds ``R sqrt(a^2 - d_i^2)``. The converged, admissible orbits, each once (two
+    predictions may lead to one orbit; an orbit no prediction is near is not sought).
+    """
+    from .clearance_flow import clearance_geometry
+
+    geo = clearance_geometry(model)
+    lo = next(i for i, st in enumerate(model.stops) if st.side == "lower")
+    hi = 1 - lo
+    W = geo.flight.W
+    T = n * 2 * math.pi / W
+    sh = Shooting(model, [lo, hi], n)
+    prov = Provenance.of(model, method="shooting", options={"n": n, "impacts": 2})
+    out: list[ImpactOrbit] = []
+    for a, chi, _ in pred:
+        if a <= geo.a_min:
+            continue
+        y0 = np.array([(-chi / W) % T, geo.R * math.sqrt(a * a - geo.d1 ** 2),
+                       geo.R * math.sqrt(a * a - geo.d2 ** 2), T / 2, T / 2])
+        y, ok = sh.solve(y0, maxit=40)
+        o = sh.orbit(y, ok, prov)
+        if o.status != "ok":
+            continue
+        if not any(abs(o.t[0] - p.t[0]) < 1e-8 * T and abs(o.v_plus[0] - p.v_plus[0])
+                   < 1e-8 * (1 + abs(p.v_plus[0])) for p in out):
+            out.append(o)
+    return out
+
+
+def match_offcentre(w, pred, orbs, centre: float):
+    """Pair predictions with the exact orbits of :func:`offcentre_orbits`: ``A`` of an orbit is
+    the time mean of ``sqrt((s - centre)^2 + s'^2)`` over its period (the a of the averaged
+    theory, as for :func:`match_clearance`), chi is compared at the lower impact, and ``v`` is
+    the impact speed there."""
+    def exact_of(o):
+        t, s, v = o.path(800)
+        h = np.hypot(s - centre, v)
+        amp = float(np.sum(0.5 * (h[1:] + h[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+        return amp, float(wrap(-w * o.t[0])), float(abs(o.v_minus[0]))
+
+    return pair_rows(w, pred, orbs, exact_of)
+
+
 def simulated_frequency_sweep(model: ImpactOscillator, omegas, *, s0: float, v0: float,
                               t_settle: float, n_window: int = 8,
-                              direction: str = "up") -> list[dict]:
+                              direction: str = "up", centre: float = 0.0) -> list[dict]:
     """Quasi-static simulated frequency sweep: each Omega continues from the previous final
     state, simulated for ``t_settle``.
 
     The forcing phase is kept continuous across a change of Omega (the new start time t0'
     satisfies Omega' t0' = Omega t_end).  Each point reports the time mean of
     ``sqrt((s - d)^2 + s'^2)`` over the last impact period (or forcing period when there is no
-    impact), whether the motion impacts, and whether it is period-1 (equal impact velocities).
+    impact), whether the motion impacts, and whether it is period-1 (equal impact velocities at
+    each stop). ``d`` is the stop of a one-stop model, ``centre`` (the static equilibrium) for a
+    clearance.
     """
     W = forcing_frequency(model)[0].name
-    # amplitude about the stop (one stop, z = |s - d|) or about the centre (clearance)
-    d = model.stop_position(0) if len(model.stops) == 1 else 0.0
+    # amplitude about the stop (one stop, z = |s - d|) or about the equilibrium (clearance)
+    d = model.stop_position(0) if len(model.stops) == 1 else centre
     rows = []
     t0, s, v = 0.0, float(s0), float(v0)
     phase = 0.0
@@ -312,10 +374,15 @@ def simulated_frequency_sweep(model: ImpactOscillator, omegas, *, s0: float, v0:
         Tf = 2 * math.pi / w
         imp = tr.impacts.t[tr.impacts.t > te - n_window * Tf]
         impacting = len(imp) >= 2
+        # the last period of the motion: one flight at a stop, or in a symmetric clearance
+        # (whose two flights are mirror images); both flights off the centre
+        back = 3 if centre != 0.0 and len(imp) >= 3 else 2
         if impacting:
-            ta, tb = imp[-2], imp[-1]
-            vm = np.abs(tr.impacts.v_minus[tr.impacts.t > te - n_window * Tf])
-            period1 = bool(np.ptp(vm) <= 1e-3 * np.max(vm))
+            ta, tb = imp[-back], imp[-1]
+            last = tr.impacts.t > te - n_window * Tf
+            vm, at = np.abs(tr.impacts.v_minus[last]), tr.impacts.stop[last]
+            period1 = all(bool(np.ptp(vm[at == k]) <= 1e-3 * np.max(vm))
+                          for k in np.unique(at))
         else:
             ta, tb = te - Tf, te
             period1 = False
