@@ -429,11 +429,9 @@ class StandardForm(Result):
 
     def latex_rows(self) -> list[str]:
         r"""The rows of Eq. (58) in LaTeX, aligned at ``&=``: each state's rate, one line per
-        order, then its jump at ``phi = jump_phase + j pi`` (each parity's own when
-        alternating)."""
-        eps, phi = sp.latex(self.eps), sp.latex(self.phi)
-        if self.eps.name == "epsilon":
-            eps = r"\varepsilon"
+        order, then its jump at ``phi = jump_phase + j pi`` (per parity when alternating)."""
+        phi, eps = sp.latex(self.phi), (r"\varepsilon" if self.eps.name == "epsilon"
+                                        else sp.latex(self.eps))
 
         def series(terms):
             out = [f"{eps}{f'^{{{k}}}' if k > 1 else ''} \\left({sp.latex(e)}\\right)"
@@ -443,8 +441,7 @@ class StandardForm(Result):
         rows = [f"\\frac{{d{sp.latex(x)}}}{{d{phi}}} &= " + series([row[i] for row in self.f])
                 for i, x in enumerate(self.x)]
         j = sp.Symbol("j")
-        # the jumps are functions of the state before them, x^-
-        before = {x: sp.Symbol(f"{sp.latex(x)}^{{-}}") for x in self.x}
+        before = {x: sp.Symbol(f"{sp.latex(x)}^{{-}}") for x in self.x}  # jumps act on x^-
         parities = (((self.g, 2 * j), (self.g_odd, 2 * j + 1)) if self.alternating
                     else ((self.g, j),))
         for terms, mult in parities:
