@@ -237,8 +237,7 @@ class RungeKuttaBackend(KernelBackend):
         self.m_dense = 7 if order == 8 else 4
 
     def kernel(self, model):
-        mod = kernels(model, self.order)
-        return mod.integrate, (mod,)
+        return kernels(model, self.order).select()
 
     def setup(self, pb, prep):
         # the kernels only read iopt: one array per (order, step budget) and model
@@ -324,15 +323,15 @@ def _grow(buf, n, cap):
 
 
 def kernels(model, order: int = 5):
-    """The compiled kernel module of ``model`` for the method of ``order`` (5: DOPRI5,
-    8: DOP853), memoised for the (immutable) instance."""
+    """The kernels of ``model`` for the method of ``order`` (5: DOPRI5, 8: DOP853): its
+    ``_tiers.Tier`` (generic kernel first, its own later), memoised for the instance."""
     prep = prepared(model)
-    mod = prep.kernels.get(order)
-    if mod is None:
-        from .codegen import kernel_module
+    tier = prep.kernels.get(order)
+    if tier is None:
+        from ._tiers import tier as tier_of
 
-        mod = prep.kernels[order] = kernel_module(model, order)
-    return mod
+        tier = prep.kernels[order] = tier_of(model, order)
+    return tier
 
 
 def force(model, t, s, v=0.0):
@@ -341,8 +340,8 @@ def force(model, t, s, v=0.0):
     if lin is not None:
         return lin[0] - lin[1] * s - lin[2] * v
     prep = prepared(model)
-    mod = next(iter(prep.kernels.values())) if prep.kernels else kernels(model)
-    return float(call_repairing_cache(mod.rhs, (mod,), t, s, v, prep.par))
+    tier = next(iter(prep.kernels.values())) if prep.kernels else kernels(model)
+    return float(call_repairing_cache(tier.rhs, tier.rhs_modules, t, s, v, prep.par))
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):

@@ -14,6 +14,7 @@ the kernel recompiled (``_cache.call_repairing_cache``); both with a ``RuntimeWa
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import importlib.util
@@ -102,6 +103,12 @@ _METHOD = {5: "_step = _step5\nM_DENSE, N_EVAL, EXPO = 4, 6, -0.2\n",
            8: "_step = _step8\nM_DENSE, N_EVAL, EXPO = 7, 15, -1.0 / 8.0\n"}
 
 
+def method_source(order: int) -> str:
+    """The lines appended to the template (after the model's functions) for the method of
+    ``order``: the same text in the specialised and in the generic kernel module."""
+    return _METHOD[order]
+
+
 #: appended for an autonomous F: the kernel never scans for a release from a stop (with no
 #: forcing the contact force does not change while the mass rests, see ``integrate``), so the
 #: scan is not compiled (a stub with its result for a force that never lets go)
@@ -112,31 +119,146 @@ def _release_time(t, t_end, pos, sign, p, dt):
     return t_end
 """
 
+#: the model's functions: generated per model, arguments of the generic kernel
+MODEL_FUNCTIONS = ("rhs", "rate")
+
+_RHS_HEADER = "import math\n\nfrom numba import njit\n\n\n"
+
+
+def kernel_source(model: ImpactOscillator, order: int = 5) -> str:
+    """The text of the specialised kernel module of ``model`` for the method of ``order``."""
+    return _kernel_source(model.F, model.param_names, model.name, order)
+
+
+@functools.lru_cache(maxsize=128)
+def _kernel_source(F, param_names, name, order) -> str:
+    body = template_source() + "\n\n# ---- generated for model " + repr(name) + "\n"
+    body += rhs_source(F, param_names) + "\n\n" + method_source(order)
+    if t_sym not in F.free_symbols:
+        body += _AUTONOMOUS
+    return body
+
 
 def kernel_module(model: ImpactOscillator, order: int = 5) -> ModuleType:
     """The compiled kernel module for ``model`` and the method of ``order`` (5: DOPRI5,
-    8: DOP853), generated and imported once per process.
+    8: DOP853), generated and imported once per process: the template with the model's
+    ``rhs`` and ``rate`` inlined into the steps (the fastest run, the longest compilation).
 
     Keyed by the symbolic structure (F and the parameter order) and the method, not by
     parameter values.
     """
-    return _kernel_module(model.F, model.param_names, model.name, order)
+    return load(kernel_source(model, order), "vi")
+
+
+def rhs_module(model: ImpactOscillator) -> ModuleType:
+    """The module of the model's ``rhs`` and ``rate`` alone (the same text as in
+    :func:`kernel_module`): what the generic kernel needs of a new model."""
+    return _rhs_module(model.F, model.param_names, model.name)
 
 
 @functools.lru_cache(maxsize=128)
-def _kernel_module(F, param_names, name, order) -> ModuleType:
-    body = template_source() + "\n\n# ---- generated for model " + repr(name) + "\n"
-    body += rhs_source(F, param_names) + "\n\n" + _METHOD[order]
-    if t_sym not in F.free_symbols:
-        body += _AUTONOMOUS
-    key = hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
+def _rhs_module(F, param_names, name) -> ModuleType:
+    body = _RHS_HEADER + "# ---- generated for model " + repr(name) + "\n"
+    return load(body + rhs_source(F, param_names), "vi_rhs")
+
+
+@functools.lru_cache(maxsize=4)
+def generic_source(order: int) -> str:
+    """The text of the generic kernel module of the method of ``order``: the template and the
+    method lines, rewritten by :func:`with_model_arguments`, so that ``integrate(rhs, rate,
+    state, ...)`` takes the addresses of the model's compiled functions as leading arguments.
+    The same statements as in the specialised module, hence the same arithmetic."""
+    return with_model_arguments(template_source() + "\n\n" + method_source(order))
+
+
+def generic_module(order: int) -> ModuleType:
+    """The generic kernel module of the method of ``order``, compiled once for every model
+    (per cache directory and numba version)."""
+    return load(generic_source(order), "vi_generic")
+
+
+def with_model_arguments(source: str, names: tuple[str, ...] = MODEL_FUNCTIONS) -> str:
+    """``source`` (a kernel module) with the model functions ``names`` turned into arguments.
+
+    Their definitions are removed. Every top-level function that calls one of them, directly
+    or through other functions (or a module-level alias such as ``_step = _step5``), gets the
+    addresses of the ones it needs as leading parameters, in the order of ``names``; a call
+    ``rhs(t, s, v, p)`` becomes ``call_at(rhs, t, s, v, p)`` (``_fnptr.call_at``), and a call
+    of a function that needs them passes them on. Any other use of these names raises
+    ``ValueError``: the rewrite must see every path by which a model function is reached.
+    """
+    tree = ast.parse(source)
+    defs = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name not in names]
+    # what each name calls: a function (all its definitions: a later one rebinds the name) or
+    # a module-level alias (all the functions it is bound to)
+    callees: dict[str, set[str]] = {}
+    for fn in defs:
+        callees.setdefault(fn.name, set()).update(
+            c.func.id for c in ast.walk(fn) if isinstance(c, ast.Call)
+            and isinstance(c.func, ast.Name))
+    for n in tree.body:
+        if (isinstance(n, ast.Assign) and len(n.targets) == 1
+                and isinstance(n.targets[0], ast.Name) and isinstance(n.value, ast.Name)):
+            callees.setdefault(n.targets[0].id, set()).add(n.value.id)
+    need = {name: called & set(names) for name, called in callees.items()}
+    changed = True
+    while changed:  # the transitive closure over the call graph
+        changed = False
+        for name, called in callees.items():
+            for c in called:
+                extra = need.get(c, set()) - need[name]
+                if extra:
+                    need[name] |= extra
+                    changed = True
+
+    def passed(name):
+        return [ast.Name(x, ast.Load()) for x in names if x in need.get(name, ())]
+
+    for fn in defs:
+        name = fn.name
+        calls = [c for c in ast.walk(fn) if isinstance(c, ast.Call)]
+        seen = {id(c.func) for c in calls}
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Name) and id(node) not in seen and (
+                    node.id in names or need.get(node.id)):
+                raise ValueError(f"{name} uses {node.id!r} other than by a call: the model "
+                                 "functions cannot be made arguments")
+        for c in calls:
+            if isinstance(c.func, ast.Name) and c.func.id in names:
+                c.args[:0] = [ast.Name(c.func.id, ast.Load())]
+                c.func = ast.Name("call_at", ast.Load())
+            elif isinstance(c.func, ast.Name):
+                c.args[:0] = passed(c.func.id)
+        fn.args.args[:0] = [ast.arg(x.id) for x in passed(name)]
+    body = [n for n in tree.body if not (isinstance(n, ast.FunctionDef) and n.name in names)]
+    first = next(i for i, n in enumerate(body) if isinstance(n, (ast.Import, ast.ImportFrom)))
+    body.insert(first, ast.ImportFrom("vibroimpact.simulate._fnptr", [ast.alias("call_at")], 0))
+    tree.body = body
+    return ast.unparse(tree) + "\n"
+
+
+def module_path(body: str, prefix: str) -> Path:
+    """Where :func:`load` writes the module of text ``body``: ``<cache>/models/<prefix>_<hash>.py``
+    (the hash covers the text and the numba version)."""
+    return cache_dir() / "models" / f"{prefix}_{_key(body)}.py"
+
+
+def kernel_path(model: ImpactOscillator, order: int = 5) -> Path:
+    """The file of :func:`kernel_module` (neither written nor imported here)."""
+    return module_path(kernel_source(model, order), "vi")
+
+
+def load(body: str, prefix: str) -> ModuleType:
+    """The module of text ``body``, written once to :func:`module_path` and imported once per
+    process."""
+    key = _key(body)
     with _LOCK:
         mod = _LOADED.get(key)
         if mod is not None:
             return mod
-        folder = cache_dir() / "models"
+        path = module_path(body, prefix)
+        folder = path.parent
         folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"vi_{key}.py"
         if not _intact(path, key):
             if path.exists():
                 warnings.warn(f"vibroimpact: the generated kernel {str(path)!r} was damaged "
@@ -147,7 +269,7 @@ def _kernel_module(F, param_names, name, order) -> ModuleType:
             with os.fdopen(fd, "w") as fh:
                 fh.write(body)
             os.replace(tmp, path)
-        name = f"vibroimpact._generated.vi_{key}"
+        name = f"vibroimpact._generated.{path.stem}"
         spec = importlib.util.spec_from_file_location(name, path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
@@ -156,10 +278,14 @@ def _kernel_module(F, param_names, name, order) -> ModuleType:
         return mod
 
 
+def _key(body: str) -> str:
+    return hashlib.sha1((body + numba.__version__).encode()).hexdigest()[:20]
+
+
 def _intact(path: Path, key: str) -> bool:
     """Whether ``path`` exists and holds the text whose hash is ``key``."""
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError):
         return False
-    return hashlib.sha1((text + numba.__version__).encode()).hexdigest()[:20] == key
+    return _key(text) == key
