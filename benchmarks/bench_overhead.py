@@ -6,27 +6,39 @@ Rows:
          kernels warm; best of rounds of the mean time per call. "+ read" also reads
          ``.impacts`` and ``.message`` of the result, and "+ all" reads every field
          (``to_dict()`` and ``.t``; the provenance is built at its first read)
-  jit    a new model with a cold kernel cache: ``import vibroimpact`` (numba is imported at
-         the first simulation, no longer with the package) and the first ``vi.simulate``
-         (dopri5) of friction-stop in a fresh process and cache directory, i.e. code generation
-         + numba compilation + disk write, after another model (forced-stop) has been run once
-         from the same source tree (so that what is compiled once per installation is
-         compiled); then "warm", the same in later processes that load the cache (best of 3)
+  jit    the compilation a user waits for, each row the first ``vi.simulate`` (dopri5, t in
+         [0, 1]) of friction-stop in a new process, ``import vibroimpact`` included, unless said:
+         - "empty": a fresh source tree and an empty cache directory: nothing compiled before,
+           neither what is compiled once per installation (the event location, beside the
+           package) nor once per cache directory (the generic kernels)
+         - "new model" (cold): friction-stop never compiled in this cache directory, which
+           has run another model (forced-stop) once, so that what is compiled once per
+           installation or cache directory is compiled: the generic kernel and friction-stop's
+           own rhs and rate only (the baseline compiles its whole specialised kernel)
+         - "new model, same process": the same first call timed in a process that has just
+           run forced-stop (numba imported and warm), no import counted
+         - "switch": the call after which friction-stop leaves the generic kernel for its own
+           (the specialised compilation the tiers defer; the baseline pays it at the first
+           call: its "new model, same process" row is printed beside it)
+         - "warm": later processes, the specialised kernel in the cache (best of 3)
   run    a long run of the compiled kernel on the same model (friction-stop, dopri5, rtol 1e-8,
-         t in [0, 3000]), to show that the warm path did not get slower
+         t in [0, 30000]: 0.27 M steps) in the warm processes, the specialised kernel, to show
+         that the warm path did not get slower; and on the generic kernel, in the cold process
 
-The baseline is the source tree of a git revision (default 9bea781, before the driver over
-backends), extracted with ``git archive`` into a temporary directory and run in subprocesses
-with its own PYTHONPATH and its own cache directory; the current tree (copied without its
-__pycache__) is run the same way.
+The baseline is the source tree of a git revision (default 838325a, before the tiered
+kernels), extracted with ``git archive`` into a temporary directory and run in subprocesses
+with its own PYTHONPATH and its own cache directories; the current tree (copied without its
+__pycache__) is run the same way. The runs of the two trees are interleaved, step by step; the
+cold steps are repeated ``--rounds`` times in fresh trees and directories (best of them).
 
-Run:  python benchmarks/bench_overhead.py [--baseline REV] [--repeat N]
+Run:  python benchmarks/bench_overhead.py [--baseline REV] [--repeat N] [--rounds N]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -71,12 +83,33 @@ import vibroimpact as vi
 m = vi.model(sys.argv[1])
 vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
 t2 = time.perf_counter()
+out = {"first": t2 - t1}
+if len(sys.argv) > 2 and sys.argv[2] == "switch":
+    # leave the generic kernel now (the tiers do it after SWITCH_SECONDS of generic run time)
+    from vibroimpact.simulate import _backends
+    tier = _backends.kernels(m, 5)
+    if hasattr(tier, "specialise"):
+        tier.specialise()
+        t3 = time.perf_counter()
+        vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
+        out["switch"] = time.perf_counter() - t3
 best = float("inf")
 for _ in range(5):
     t3 = time.perf_counter()
-    vi.simulate(m, 0.0, 0.1, 3000.0, method="dopri5", rtol=1e-8)
+    vi.simulate(m, 0.0, 0.1, 30000.0, method="dopri5", rtol=1e-8)
     best = min(best, time.perf_counter() - t3)
-print(json.dumps({"first": t2 - t1, "run": best}))
+out["run"] = best
+print(json.dumps(out))
+"""
+
+SAME = """
+import json, time
+import vibroimpact as vi
+vi.simulate(vi.model("forced-stop"), 0.0, 0.1, 1.0, method="dopri5")
+m = vi.model("friction-stop")
+t1 = time.perf_counter()
+vi.simulate(m, 0.0, 0.1, 1.0, method="dopri5")
+print(json.dumps({"first": time.perf_counter() - t1}))
 """
 
 
@@ -88,45 +121,82 @@ def run(src: Path, code: str, cache: Path, *args) -> dict:
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
+def trees(tmp: Path, baseline: str) -> dict[str, Path]:
+    """Fresh copies of the baseline's and the current source trees (no numba cache)."""
+    base = tmp / "baseline"
+    base.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", baseline, "src"],
+                             capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+    shutil.copytree(ROOT / "src", tmp / "current" / "src",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return {f"baseline {baseline}": base / "src", "current": tmp / "current" / "src"}
+
+
+def cold(tmp: Path, baseline: str) -> tuple[dict[str, dict], dict[str, Path]]:
+    """One round of the cold rows (fresh trees and cache directories), trees interleaved; and
+    the trees (their cache directories ``<tmp>/<label>-a`` hold friction-stop)."""
+    src = trees(tmp, baseline)
+    out = {label: {} for label in src}
+    for label, tree in src.items():  # nothing compiled: the tree nor the cache directory
+        out[label]["empty"] = run(tree, JIT, tmp / f"{label}-a", "forced-stop")["first"]
+    for label in src:  # a second directory with forced-stop only, for the in-process row
+        shutil.copytree(tmp / f"{label}-a", tmp / f"{label}-b")
+    for label, tree in src.items():
+        jit = run(tree, JIT, tmp / f"{label}-a", "friction-stop")
+        out[label]["new model"], out[label]["run generic"] = jit["first"], jit["run"]
+    for label, tree in src.items():
+        out[label]["same process"] = run(tree, SAME, tmp / f"{label}-b")["first"]
+    for label, tree in src.items():
+        out[label]["switch"] = run(tree, JIT, tmp / f"{label}-a", "friction-stop",
+                                   "switch").get("switch", math.nan)
+    return out, src
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--baseline", default="9bea781")
+    ap.add_argument("--baseline", default="838325a")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=1, help="rounds of the cold rows")
     args = ap.parse_args(argv)
+    rounds = []
     with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        base = tmp / "baseline"
-        base.mkdir()
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.baseline, "src"],
-                                 capture_output=True, check=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
-        # the current tree copied too: both start without numba's cache of the package
-        shutil.copytree(ROOT / "src", tmp / "current" / "src",
-                        ignore=shutil.ignore_patterns("__pycache__"))
-        trees = {f"baseline {args.baseline}": base / "src", "current": tmp / "current" / "src"}
-        res = {}
-        for label, src in trees.items():
-            run(src, JIT, tmp / f"install-{len(res)}", "forced-stop")
-            cache = tmp / f"cache-{len(res)}"
-            jit = run(src, JIT, cache, "friction-stop")  # cold: a fresh cache directory
-            # the same cache, now filled: best of three processes (the machine may be shared)
-            warms = [run(src, JIT, cache, "friction-stop") for _ in range(3)]
-            warm = {k: min(w[k] for w in warms) for k in warms[0]}
-            call = run(src, CALL, cache, str(args.repeat))
-            res[label] = (jit, warm, call)
-    (bj, bw, bc), (cj, cw, cc) = res.values()
-    rows = [(f"call: vi.simulate fixed cost, {k} [us]", 1e6 * bc[k], 1e6 * cc[k])
-            for k in cc if k in bc]
+        for k in range(args.rounds):
+            (Path(tmp) / str(k)).mkdir()
+            out, src = cold(Path(tmp) / str(k), args.baseline)
+            rounds.append(out)
+        labels = list(src)
+        res = {label: {key: min(r[label][key] for r in rounds) for key in rounds[0][label]}
+               for label in labels}
+        cache = {label: Path(tmp) / str(args.rounds - 1) / f"{label}-a" for label in labels}
+        warms = {label: [] for label in labels}
+        for _ in range(3):  # the specialised kernel cached: best of three processes
+            for label in labels:
+                warms[label].append(run(src[label], JIT, cache[label], "friction-stop"))
+        calls = {label: run(src[label], CALL, cache[label], str(args.repeat))
+                 for label in labels}
+    for label in labels:
+        res[label]["warm"] = min(w["first"] for w in warms[label])
+        res[label]["run"] = min(w["run"] for w in warms[label])
+    (bl, cl) = labels
+    b, c = res[bl], res[cl]
+    rows = [(f"call: vi.simulate fixed cost, {k} [us]", 1e6 * calls[bl][k], 1e6 * calls[cl][k])
+            for k in calls[cl] if k in calls[bl]]
     rows += [
-        ("jit: import + first call, new model, cold [s]", bj["first"], cj["first"]),
-        ("jit: import + first call, warm cache [s]", bw["first"], cw["first"]),
-        ("run: friction-stop dopri5 1e-8, t <= 3000 [s]", min(bj["run"], bw["run"]),
-         min(cj["run"], cw["run"])),
+        ("jit: import + first call, empty cache dir [s]", b["empty"], c["empty"]),
+        ("jit: import + first call, new model (cold) [s]", b["new model"], c["new model"]),
+        ("jit: first call, new model, same process [s]", b["same process"], c["same process"]),
+        ("jit: the switch to the specialised kernel [s]", b["same process"], c["switch"]),
+        ("jit: import + first call, warm cache [s]", b["warm"], c["warm"]),
+        ("run: friction-stop dopri5 1e-8, t <= 30000 [s]", b["run"], c["run"]),
+        ("run: the same on the generic kernel [s]", b["run"], c["run generic"]),
     ]
-    names = list(res)
-    print(f"{'':50} {names[0]:>18} {names[1]:>12} {'ratio':>7}")
-    for label, b, c in rows:
-        print(f"{label:50} {b:18.4g} {c:12.4g} {b / c:6.2f}x")
+    print(f"{'':50} {labels[0]:>18} {labels[1]:>12} {'ratio':>7}")
+    for label, x, y in rows:
+        print(f"{label:50} {x:18.4g} {y:12.4g} {x / y:6.2f}x")
+    print("(switch: the baseline compiles the specialised kernel at the first call; its column "
+          "repeats its same-process row.\n run on the generic kernel: the baseline column is its "
+          "specialised kernel)")
 
 
 if __name__ == "__main__":

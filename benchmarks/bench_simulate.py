@@ -27,15 +27,19 @@ Run:  python benchmarks/bench_simulate.py [--repeat N]
 from __future__ import annotations
 
 import argparse
-import os
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+from bench_overhead import cold  # a sibling: the folder of the script is on sys.path
 
 import vibroimpact as vi
 from vibroimpact.simulate import _stitching
+from vibroimpact.simulate._backends import kernels
 from vibroimpact.simulate.codegen import kernel_module
+
+JIT_BASELINE = "838325a"  # the revision before the tiered kernels
 
 
 def sim(*args, **kw):
@@ -95,14 +99,21 @@ def main(argv=None):
     P1 = (vi.model("oscillator-stop", beta=0.01, R=0.99, Delta=0.01), 0.5, 0.5, 200.0)
     P2 = (vi.model("friction-stop"), 0.0, 0.1, 3000.0)
 
-    # JIT time, measured in a fresh cache directory (compile + write), then a warm cache
+    # JIT time, in subprocesses with fresh source trees and cache directories, this tree beside
+    # the baseline revision (see bench_overhead.py for the definitions); then the kernels of
+    # P1 and P2 used below are their specialised ones (compiled here if need be)
     with tempfile.TemporaryDirectory() as tmp:
-        os.environ["VIBROIMPACT_CACHE_DIR"] = tmp
-        t0 = time.perf_counter()
-        vi.simulate(P2[0].with_params(), 0.0, 0.1, 1.0, method="dopri5")
-        jit = time.perf_counter() - t0
-        del os.environ["VIBROIMPACT_CACHE_DIR"]
-    print(f"JIT compile of the dopri5 kernel for a new model (cold cache): {jit:.2f} s")
+        jit, _ = cold(Path(tmp), JIT_BASELINE)
+    (bl, b), (_, c) = jit.items()
+    for key, what in (("new model", "import + first call of a new model, generic kernel cached"),
+                      ("same process", "first call of a new model after another model"),
+                      ("switch", "later switch to the model's specialised kernel"),
+                      ("empty", "import + first call, empty cache and fresh install")):
+        base = "compiled at the first call" if key == "switch" else f"{b[key]:.2f} s"
+        print(f"JIT (dopri5, friction-stop) {what}: {c[key]:.2f} s ({bl}: {base})")
+    for m in (P1[0], P2[0]):
+        for order in (5, 8):
+            kernels(m, order).specialise()
     for m in (P1[0], P2[0]):
         for meth in ("dopri5", "dop853"):
             vi.simulate(m, 0.5 if m is P1[0] else 0.0, 0.1, 1.0, method=meth)
