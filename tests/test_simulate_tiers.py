@@ -170,9 +170,8 @@ _REPORT = ("import vibroimpact as vi\n"
            "m = vi.model('friction-stop')\n"
            "tr = vi.simulate(m, 0.0, 0.1, 50.0, method='dopri5')\n"
            "k = kernels(m, 5)\n"
-           "d = k.specialised.integrate if k.specialised else k.select()[1][0].integrate\n"
-           "hits = [sum(f.stats.cache_hits.values()) for f in (d, k.rhs)]\n"
-           "print('specialised' if k.specialised else 'generic', *hits, tr.status,"
+           "hits = [sum(d.stats.cache_hits.values()) for d in k.dispatchers()]\n"
+           "print('specialised' if k.specialised else 'generic', hits[0], hits[-1], tr.status,"
            " len(tr.impacts), repr(float(tr.s[-1])))\n")
 
 
@@ -199,7 +198,7 @@ def test_generic_kernel_and_model_functions_are_cached_on_disk(tmp_path):
     _seed_generic(tmp_path)
     (first, err1), (second, err2) = _report(tmp_path), _report(tmp_path)
     assert first[0] == second[0] == "generic" and "Warning" not in err1 + err2
-    assert int(first[1]) >= 1 and first[2] == "0"  # the generic kernel loaded, rhs compiled
+    assert int(first[1]) >= 1 and first[2] == "0"  # the generic kernel loaded, rate compiled
     assert int(second[1]) >= 1 and int(second[2]) >= 1  # then both loaded: no compilation
     assert first[3:] == second[3:]
     assert len(list((tmp_path / "models").glob("vi_rhs_*.py"))) == 1

@@ -79,7 +79,7 @@ class Tier:
         if generic is None:  # the generic kernel unless the specialised one is compiled
             generic = not self.marker.exists()
         if generic:
-            mod = codegen.rhs_module(model)
+            mod = self._functions = codegen.rhs_module(model)
             self.rhs, self.rhs_modules = mod.rhs, (mod,)
             self._generic = codegen.generic_module(order)
             self.slow = (self._run_generic, (self._generic, mod))
@@ -96,6 +96,15 @@ class Tier:
             self.specialise()
             return self.fast
         return self.slow
+
+    def dispatchers(self) -> tuple:
+        """The numba dispatchers that the current kernel runs: the specialised ``integrate``,
+        or the generic ``integrate`` and the model's ``rhs`` and ``rate`` (to inspect numba's
+        cache statistics)."""
+        if self.specialised is not None:
+            return (self.specialised.integrate,)
+        mod = self._functions
+        return (self._generic.integrate, mod.rhs, mod.rate)
 
     def specialise(self) -> None:
         """Use the specialised kernel from the next call on (compiled at that call, unless
@@ -132,7 +141,7 @@ class Tier:
     def _bind(self, args):
         """Compile (or load from numba's cache) the model's functions and the generic kernel
         for the types of ``args``, so that the timed calls only run."""
-        mod = self.rhs_modules[0]
+        mod = self._functions
         f_rhs, f_rate = address(mod.rhs), address(mod.rate)
         integrate = self._generic.integrate
         integrate.compile((numba.int64, numba.int64, *(numba.typeof(a) for a in args)))

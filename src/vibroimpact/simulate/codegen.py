@@ -1,11 +1,21 @@
-"""Compile a model's right-hand side, from its sympy form, into a disk-cached numba kernel.
+"""Compile a model's right-hand side, from its sympy form, into disk-cached numba kernels.
 
-The kernel template ``_kernels.py`` and the generated ``rhs(t, s, v, p)`` are written together to
-``<cache>/models/vi_<hash>.py`` and imported; numba's ``cache=True`` then stores the machine code
-beside it, so a second process (or a sweep worker) pays no JIT time. The hash covers the template,
-the generated code and the numba version, so a changed model or kernel never reuses stale code.
-Parameters enter through the flat array ``p`` in the order of ``model.parameters``: one compiled
-kernel serves every parameter value.
+Three kinds of generated module, each written once to ``<cache>/models/<prefix>_<hash>.py`` and
+imported, numba's ``cache=True`` storing the machine code beside it, so that a second process
+(or a sweep worker) pays no JIT time:
+
+- ``vi_<hash>``, the *specialised* kernel of a model and method (:func:`kernel_module`): the
+  kernel template ``_kernels.py``, the generated ``rhs(t, s, v, p)`` and ``rate(t, s, v, p)``
+  and the method lines, the model inlined into the steps;
+- ``vi_generic_<hash>``, the *generic* kernel of a method (:func:`generic_module`), for every
+  model: the same template and method lines, rewritten (:func:`with_model_arguments`) to take
+  the addresses of the model's compiled functions as arguments;
+- ``vi_rhs_<hash>``, the model's ``rhs`` and ``rate`` alone (:func:`rhs_module`), for it.
+
+``_tiers`` chooses between the two kernels. Each hash covers the module's text and the numba
+version, so a changed model or kernel never reuses stale code. Parameters enter through the
+flat array ``p`` in the order of ``model.parameters``: one compiled kernel serves every
+parameter value.
 
 A damaged cache repairs itself: a generated module whose text no longer matches its hash (a
 truncated write) is written again, and a numba cache file that cannot be loaded is removed and
