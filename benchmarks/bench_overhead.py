@@ -8,9 +8,11 @@ Rows:
          (``to_dict()`` and ``.t``; the provenance is built at its first read)
   jit    the compilation a user waits for, each row the first ``vi.simulate`` (dopri5, t in
          [0, 1]) of friction-stop in a new process, ``import vibroimpact`` included, unless said:
-         - "empty": a fresh source tree and an empty cache directory: nothing compiled before,
-           neither what is compiled once per installation (the event location, beside the
-           package) nor once per cache directory (the generic kernels)
+         - "empty cache, new tree": a fresh source tree and an empty cache directory: nothing
+           compiled before, neither what is compiled once per installation (the event
+           location, beside the package) nor once per cache directory (the generic kernels)
+         - "empty cache dir": the same in a new cache directory of a tree that has run once
+           (what the baseline called cold: its whole kernel compiled; here the generic one)
          - "new model" (cold): friction-stop never compiled in this cache directory, which
            has run another model (forced-stop) once, so that what is compiled once per
            installation or cache directory is compiled: the generic kernel and friction-stop's
@@ -140,6 +142,8 @@ def cold(tmp: Path, baseline: str) -> tuple[dict[str, dict], dict[str, Path]]:
     out = {label: {} for label in src}
     for label, tree in src.items():  # nothing compiled: the tree nor the cache directory
         out[label]["empty"] = run(tree, JIT, tmp / f"{label}-a", "forced-stop")["first"]
+    for label, tree in src.items():  # the tree compiled, the cache directory empty
+        out[label]["empty dir"] = run(tree, JIT, tmp / f"{label}-c", "friction-stop")["first"]
     for label in src:  # a second directory with forced-stop only, for the in-process row
         shutil.copytree(tmp / f"{label}-a", tmp / f"{label}-b")
     for label, tree in src.items():
@@ -183,7 +187,8 @@ def main(argv=None):
     rows = [(f"call: vi.simulate fixed cost, {k} [us]", 1e6 * calls[bl][k], 1e6 * calls[cl][k])
             for k in calls[cl] if k in calls[bl]]
     rows += [
-        ("jit: import + first call, empty cache dir [s]", b["empty"], c["empty"]),
+        ("jit: import + first call, empty cache, new tree [s]", b["empty"], c["empty"]),
+        ("jit: import + first call, empty cache dir [s]", b["empty dir"], c["empty dir"]),
         ("jit: import + first call, new model (cold) [s]", b["new model"], c["new model"]),
         ("jit: first call, new model, same process [s]", b["same process"], c["same process"]),
         ("jit: the switch to the specialised kernel [s]", b["same process"], c["switch"]),

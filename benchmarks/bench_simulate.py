@@ -108,6 +108,7 @@ def main(argv=None):
     for key, what in (("new model", "import + first call of a new model, generic kernel cached"),
                       ("same process", "first call of a new model after another model"),
                       ("switch", "later switch to the model's specialised kernel"),
+                      ("empty dir", "import + first call, empty cache directory"),
                       ("empty", "import + first call, empty cache and fresh install")):
         base = "compiled at the first call" if key == "switch" else f"{b[key]:.2f} s"
         print(f"JIT (dopri5, friction-stop) {what}: {c[key]:.2f} s ({bl}: {base})")

@@ -85,6 +85,7 @@ class _Printer(PythonCodePrinter):
         return f"(1.0 if {x} > 0 else (0.0 if {x} < 0 else 0.5))"
 
 
+@functools.lru_cache(maxsize=128)
 def rhs_source(F: sp.Expr, param_names: tuple[str, ...]) -> str:
     """Source of ``rhs(t, s, v, p)`` for the acceleration ``F`` (parameter i as ``p[i]``), and of
     ``rate(t, s, v, p)``, the local time scale that bounds the integrator's step."""
@@ -199,13 +200,14 @@ def with_model_arguments(source: str, names: tuple[str, ...] = MODEL_FUNCTIONS) 
     """
     tree = ast.parse(source)
     defs = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name not in names]
+    nodes = {id(fn): list(ast.walk(fn)) for fn in defs}  # one walk of each function
     # what each name calls: a function (all its definitions: a later one rebinds the name) or
     # a module-level alias (all the functions it is bound to)
     callees: dict[str, set[str]] = {}
     for fn in defs:
         callees.setdefault(fn.name, set()).update(
-            c.func.id for c in ast.walk(fn) if isinstance(c, ast.Call)
-            and isinstance(c.func, ast.Name))
+            c.func.id for c in nodes[id(fn)]
+            if isinstance(c, ast.Call) and isinstance(c.func, ast.Name))
     for n in tree.body:
         if (isinstance(n, ast.Assign) and len(n.targets) == 1
                 and isinstance(n.targets[0], ast.Name) and isinstance(n.value, ast.Name)):
@@ -225,21 +227,21 @@ def with_model_arguments(source: str, names: tuple[str, ...] = MODEL_FUNCTIONS) 
         return [ast.Name(x, ast.Load()) for x in names if x in need.get(name, ())]
 
     for fn in defs:
-        name = fn.name
-        calls = [c for c in ast.walk(fn) if isinstance(c, ast.Call)]
-        seen = {id(c.func) for c in calls}
-        for node in ast.walk(fn):
-            if isinstance(node, ast.Name) and id(node) not in seen and (
+        calls = [c for c in nodes[id(fn)]
+                 if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)]
+        callee = {id(c.func) for c in calls}
+        for node in nodes[id(fn)]:
+            if isinstance(node, ast.Name) and id(node) not in callee and (
                     node.id in names or need.get(node.id)):
-                raise ValueError(f"{name} uses {node.id!r} other than by a call: the model "
+                raise ValueError(f"{fn.name} uses {node.id!r} other than by a call: the model "
                                  "functions cannot be made arguments")
         for c in calls:
-            if isinstance(c.func, ast.Name) and c.func.id in names:
+            if c.func.id in names:
                 c.args[:0] = [ast.Name(c.func.id, ast.Load())]
                 c.func = ast.Name("call_at", ast.Load())
-            elif isinstance(c.func, ast.Name):
+            else:
                 c.args[:0] = passed(c.func.id)
-        fn.args.args[:0] = [ast.arg(x.id) for x in passed(name)]
+        fn.args.args[:0] = [ast.arg(x.id) for x in passed(fn.name)]
     body = [n for n in tree.body if not (isinstance(n, ast.FunctionDef) and n.name in names)]
     first = next(i for i, n in enumerate(body) if isinstance(n, (ast.Import, ast.ImportFrom)))
     body.insert(first, ast.ImportFrom("vibroimpact.simulate._fnptr", [ast.alias("call_at")], 0))
