@@ -118,17 +118,18 @@ def test_switch_to_the_specialised_kernel_after_the_threshold(monkeypatch):
 
 
 def test_a_new_model_starts_on_the_generic_kernel(never_switch):
+    # a model of its own (never switched, so never compiled specialised in any cache directory)
     m = ImpactOscillator("tiers-new", -s_sym + 0.02 * v_sym - 0.05 * v_sym**3,
                          (Stop(-0.05, "lower", 0.9),))
     tier = _tiers.tier(m, 5)
-    assert tier.marker.exists() == (tier.fast is not None)
-    if tier.fast is None:  # not compiled in this cache directory before
-        kernel, modules = tier.select()
-        assert modules == (codegen.generic_module(5), codegen.rhs_module(m))
+    assert tier.fast is None and not tier.marker.exists()
+    assert tier.select()[1] == (codegen.generic_module(5), codegen.rhs_module(m))
     tr = vi.simulate(m, 0.0, 0.1, 50.0, method="dopri5")
-    assert tr.status == "done" and len(tr.impacts) > 3
-    # one compiled generic kernel for every model
-    assert len(codegen.generic_module(5).integrate.signatures) <= 1
+    assert tr.status == "done" and len(tr.impacts) > 3 and tier.spent > 0.0
+    assert tier.specialised is None and not codegen.kernel_path(m, 5).exists()
+    # one compiled generic kernel serves every model
+    _run(FORCED_BALL, "generic", "dopri5", 0.0, 0.0, 10.0)
+    assert len(codegen.generic_module(5).integrate.signatures) == 1
 
 
 def test_rewrite_passes_the_model_functions_through_the_call_graph():
