@@ -14,11 +14,14 @@ Two kernels compute the same run, bit for bit (the same statements, see
 A :class:`Tier` (one per model structure and method, shared by every parameter value) runs
 the specialised kernel when it is compiled on disk already (a marker file written after its
 first compilation: a stat, no numba cache loaded), else the generic one; and it switches to the
-specialised kernel once the generic one has run :data:`SWITCH_SECONDS` in this process. That
-threshold is about the specialised compilation time, the rule of ski rental: the tiers then
-cost at most that compilation, once, over compiling at once (today's single tier), and a
-long-used model reaches the fast kernel after a couple of seconds and keeps it on disk. The
+specialised kernel once the generic one has run :data:`SWITCH_SECONDS` in this process. The
 choice is made between calls, never within one.
+
+The threshold T is about the specialised compilation time C (ski rental). With the generic
+kernel s ~ 1.2 times slower, the tiers lose against compiling at once at most the extra run
+time before the switch, T (1 - 1/s) ~ 0.2 C (about 0.4 s), once per model, method and cache
+directory; against never compiling, at most C (a process that ends right after the switch);
+and any model used for more than a few seconds ends on the fast kernel, kept on disk.
 """
 
 from __future__ import annotations
