@@ -13,8 +13,8 @@ Baseline: scipy solve_ivp RK45 with a terminal event, restarted after each impac
 tolerance TOL, searched over rtol x 10^(k/2)) whose error is no larger than scipy's: the
 speed-up at equal error of the Runge-Kutta kernels. Rows "auto (M)" are what a user gets by
 default, vi.simulate(..., rtol=rtol) with method="auto", M the method it chose (exact stitching
-for P1, whose flights are linear; dopri5 or dop853 for P2). JIT time (first call in a fresh
-cache) is reported apart.
+for P1, whose flights are linear; dopri5 or dop853 for P2). JIT times (defined in
+bench_overhead.py) are reported apart, beside the revision 838325a.
 
 Exact-stitching throughput (last lines): impacts/s of the API call vi.simulate(method="stitch")
 and of the numba kernel alone, on the same long no-decay case (beta = 0, R = 1, t in

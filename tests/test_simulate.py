@@ -316,11 +316,11 @@ def test_kernels_are_cached_on_disk_for_a_new_process(tmp_path):
     import sys
 
     code = ("import vibroimpact as vi\n"
-            "from vibroimpact.simulate.codegen import kernel_module\n"
+            "from vibroimpact.simulate._backends import kernels\n"
             "m = vi.model('friction-stop')\n"
             "vi.simulate(m, 0.0, 0.1, 5.0)\n"
-            "k = kernel_module(m, 8).integrate\n"  # auto at rtol 1e-10: dop853
-            "print(k.stats.cache_hits.get(next(iter(k.signatures)), 0) if k.signatures else -1)\n")
+            "used = kernels(m, 8).dispatchers()\n"  # auto at rtol 1e-10: dop853
+            "print(min(sum(d.stats.cache_hits.values()) for d in used))\n")
     env = dict(os.environ, VIBROIMPACT_CACHE_DIR=str(tmp_path))
     out = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                           check=True).stdout.split()[-1] for _ in range(2)]

@@ -56,14 +56,14 @@ def crash_always(model, x, **_):
 
 
 def kernel_cache_use(model, x, **_):
-    """Simulates in the worker and reports how its integrator kernel was obtained."""
-    from vibroimpact.simulate.codegen import kernel_module
+    """Simulates in the worker and reports how its integrator kernels were obtained."""
+    from vibroimpact.simulate._backends import kernels
 
     m = vi.model("friction-stop", Delta=0.05 + 0.01 * x)
     vi.simulate(m, 0.0, 0.1, 20.0, method="dopri5", rtol=1e-8)
-    k = kernel_module(m).integrate
-    sig = next(iter(k.signatures))
-    return {"hits": k.stats.cache_hits.get(sig, 0), "misses": k.stats.cache_misses.get(sig, 0)}
+    used = kernels(m, 5).dispatchers()  # the generic kernel and rhs, rate; or the model's own
+    return {"hits": min(sum(d.stats.cache_hits.values()) for d in used),
+            "misses": sum(sum(d.stats.cache_misses.values()) for d in used)}
 
 
 def nap(model, x, **_):

@@ -3,8 +3,8 @@
 A backend takes a validated :class:`Problem` and returns a :class:`Trajectory`:
 
 - :class:`StitchBackend`: exact closed-form flights (``_stitching.stitch``),
-- :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel of the model
-  (``_kernels.integrate``, generated per model by ``codegen``),
+- :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel (the template
+  ``_kernels.py``: a generic kernel per method, then the model's own, chosen by ``_tiers``),
 - :class:`ScipyBackend`: ``solve_ivp`` with terminal events (``reference``), for cross-checks.
 
 The two compiled kernels share one calling convention (packed arrays, see ``_layout``) and
@@ -290,7 +290,7 @@ class Prepared:
         self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
         self.iopt: dict[tuple[int, int], np.ndarray] = {}  # integrator options (read only)
         self.provenance: dict[str, Provenance] = {}  # the model's part, by method
-        self.kernels: dict = {}  # the compiled kernel modules by order, at first use
+        self.kernels: dict = {}  # the kernels (``_tiers.Tier``) by order, at first use
 
 
 # by id of a live model (a weak reference drops the entry with the model); not in the model's

@@ -5,12 +5,14 @@ numba only: float64 scalars and arrays in, no Python objects. This file is a *te
 model's right-hand side ``rhs(t, s, v, p)`` is generated from its sympy form and appended to a
 copy of this text in the user's cache directory (see ``codegen.py``), with the method (the
 lines after ``_step = _step5`` below, replaced for DOP853), so that the kernel is compiled and
-cached on disk once per model and method, with the model inlined into the steps (one kernel
-compiled once for all models, taking ``rhs`` and ``rate`` as first-class functions, is cached as
-well, but its indirect calls make a run 10-20 % slower). The placeholders ``rhs`` and ``rate``
-are replaced there, and the DOPRI5 coefficients ``PA[i, j]`` ... are written as literals (they
-compile faster). The event location on the dense output does not depend on the model: it is
-compiled once, in ``_events.py``.
+cached on disk once per model and method, with the model inlined into the steps. The same
+text, rewritten by ``codegen.with_model_arguments`` to take the addresses of the model's
+compiled ``rhs`` and ``rate``, is the generic kernel of each method, compiled once for every
+model: a new model runs on it (about a fifth slower) until its own kernel pays (``_tiers``).
+Call ``rhs`` and ``rate`` only directly, by name (the rewrite refuses any other use). The
+placeholders ``rhs`` and ``rate`` are replaced there, and the DOPRI5 coefficients
+``PA[i, j]`` ... are written as literals (they compile faster). The event location on the
+dense output does not depend on the model: it is compiled once, in ``_events.py``.
 
 Impacts are events ``g_i = sign_i (s - pos_i) = 0`` located on the dense output (Hairer's
 quartic continuous extension of DOPRI5, the 7th-order one of DOP853), then re-stepped exactly
