@@ -39,8 +39,8 @@ DENSE_BYTES = {5: 8 * 8, 8: 14 * 8}
 
 
 class Problem(NamedTuple):
-    """A validated simulation request (built by :func:`vibroimpact.simulate` only); a named
-    tuple, immutable and cheap to build (it is built once per call)."""
+    """A validated simulation request (built by :func:`solve` only); a named tuple, immutable
+    and cheap to build (it is built once per call)."""
 
     model: ImpactOscillator
     s0: float
@@ -182,16 +182,18 @@ class KernelBackend(Backend):
             rec[3, 0] = force(pb.model, t0, s0, v0)
         if pre_impact is not None:
             rec[3, 1] = force(pb.model, t0, s0, pre_impact[2])
-        impacts = Impacts._of(imp[:, :n_imp].copy())
+        imp = imp[:, :n_imp].copy()
+        impacts = Impacts._of(imp, imp[3].astype(int))
         message, sticking = describe(status, rec, impacts, pb.model, pb,
                                      REC_BYTES + 8 * dco.shape[0])
         t, s, v, a, rest = rec[0], rec[1], rec[2], rec[3], rec[4]  # (unpacking is slower)
-        return Trajectory._deferred(_Provenance(pb, method, created), {
+        return Trajectory._deferred({
             "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
             "message": message, "method": self.name, "sticking": sticking,
             "counters": {"steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
                          "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
-            "_interp": self.interpolant(prep, t, s, v, a, rest, dco)})
+            "_interp": self.interpolant(prep, t, s, v, a, rest, dco),
+            "_pending": _Provenance(pb, method, created)})
 
 
 class _Provenance:
@@ -209,23 +211,41 @@ class _Provenance:
         return {"provenance": provenance(self.pb, self.method, self.created)}
 
 
-class StitchBackend(KernelBackend):
+class StitchBackend(Backend):
+    """Exact stitching: the whole run (initial impact or rest, flights, buffer growth,
+    trimming) is one compiled call, ``_stitching.run``."""
+
     name = "stitch"
 
-    def kernel(self, model):
-        global _STITCH
-        if _STITCH is None:
-            from . import _impact, _stitching
+    def solve(self, pb: Problem, method: str) -> Trajectory:
+        created = _now()
+        prep = pb.prep
+        run, modules = _STITCH if _STITCH is not None else _stitch_kernel()
+        rec, imp, stop, code, steps, n_rest = call_repairing_cache(
+            run, modules, prep.lin, prep.stops, prep.kind[0], pb.t0, pb.s0, pb.v0, pb.t_end,
+            prep.v_limit, pb.chatter_v, _NO_BOUND if pb.max_impacts is None else pb.max_impacts,
+            pb.max_records)
+        status = _STATUS[code]
+        n_imp = stop.shape[0]
+        impacts = Impacts._of(imp, stop)
+        sticking = _rest_intervals(rec, pb.model) if n_rest else []
+        return Trajectory._deferred({
+            "t": rec[0], "s": rec[1], "v": rec[2], "a": rec[3], "impacts": impacts,
+            "status": _LABEL[status],
+            "message": _message(status, rec, n_imp, sticking, pb, REC_BYTES),
+            "method": "stitch", "sticking": sticking,
+            "counters": {"steps": steps, "rejected": 0, "rhs_evaluations": 0, "impacts": n_imp,
+                         "records": rec.shape[1]},
+            "_interp": LinearFlight(rec, prep.kind), "_pending": _Provenance(pb, method, created)})
 
-            _STITCH = _stitching.stitch, (_stitching, _impact)
-        return _STITCH
 
-    def setup(self, pb, prep):
-        return prep.lin, prep.stitch_iopt, 1024, 0.0
+def _stitch_kernel():
+    """(``_stitching.run``, the modules whose numba cache it uses), imported at first use."""
+    global _STITCH
+    from . import _impact, _stitching
 
-    def interpolant(self, prep, t, s, v, a, rest, dco):
-        _, f0, k, c = prep.kind
-        return LinearFlight(t, s, v, rest, f0, k, c)
+    _STITCH = _stitching.run, (_stitching, _impact)
+    return _STITCH
 
 
 class RungeKuttaBackend(KernelBackend):
@@ -272,7 +292,7 @@ class Prepared:
     """What the kernels need of a model, in their types, computed once per (immutable) model."""
 
     __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
-                 "stitch_iopt", "iopt", "pos_scale", "provenance", "kernels")
+                 "stitch_iopt", "iopt", "pos_scale", "s_min", "s_max", "provenance", "kernels")
 
     def __init__(self, model: ImpactOscillator):
         num = model.numeric
@@ -289,6 +309,11 @@ class Prepared:
         if self.kind is not None:
             self.stitch_iopt[L.I_KIND] = self.kind[0]
         self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
+        # the admissible s: above every lower stop (sign +1), below every upper one
+        self.s_min = max([d for d, g in zip(num.pos, num.sign, strict=True) if g > 0],
+                         default=-math.inf)
+        self.s_max = min([d for d, g in zip(num.pos, num.sign, strict=True) if g < 0],
+                         default=math.inf)
         self.iopt: dict[tuple[int, int], np.ndarray] = {}  # integrator options (read only)
         self.provenance: dict[str, Provenance] = {}  # the model's part, by method
         self.kernels: dict = {}  # the compiled kernel modules by order, at first use
@@ -347,17 +372,25 @@ def force(model, t, s, v=0.0):
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
     """Message and sticking intervals of a run that ended with ``status``."""
-    t, t_end, vlim = rec[0], pb.t_end, model.numeric.v_limit
     sticking = _rest_intervals(rec, model) if np.count_nonzero(rec[4]) else []
-    if status == _DONE:
-        msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
+    return _message(status, rec, len(impacts), sticking, pb, bytes_per_record), sticking
+
+
+def _message(status: Status, rec, n_imp: int, sticking, pb: Problem,
+             bytes_per_record: int) -> str:
+    """The message of a run that ended with ``status`` (records ``rec``, ``n_imp`` impacts)."""
+    t_end = pb.t_end
+    if status is _DONE:
+        msg = f"reached t_end = {t_end:g} with {n_imp} impacts"
         if sticking:
             msg += f"; rested on a stop during {len(sticking)} interval(s)"
-    elif status == _MAX_IMPACTS:
-        msg = f"stopped after max_impacts = {len(impacts)} impacts at t = {t[-1]:.6g}"
+        return msg
+    t_last = rec[0, -1]
+    if status == _MAX_IMPACTS:
+        msg = f"stopped after max_impacts = {n_imp} impacts at t = {t_last:.6g}"
     elif status == _MAX_RECORDS:
-        msg = (f"stopped after max_records = {pb.max_records} records at t = {t[-1]:.6g} of "
-               f"t_end = {t_end:g} ({len(impacts)} impacts): raise max_records (about "
+        msg = (f"stopped after max_records = {pb.max_records} records at t = {t_last:.6g} of "
+               f"t_end = {t_end:g} ({n_imp} impacts): raise max_records (about "
                f"{bytes_per_record} bytes each) or shorten t_end")
         if bytes_per_record > REC_BYTES:
             msg += f", or pass dense_output=False ({REC_BYTES} bytes per record)"
@@ -367,17 +400,17 @@ def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record:
                f"(s = {rec[1, -1]:g}) from then until t_end = {t_end:g}, the force pressing it "
                "against the stop")
     elif status == _SLIP_LIMIT:
-        msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
-               f"{model.name!r} holds only for pure slip (s' < v_b); stick-slip is not modelled, "
-               "so the simulation ends here")
+        msg = (f"s' reached v_limit = {pb.model.numeric.v_limit:g} at t = {t_last:.10g}: the "
+               f"friction law of model {pb.model.name!r} holds only for pure slip (s' < v_b); "
+               "stick-slip is not modelled, so the simulation ends here")
     elif status == _MAX_STEPS:
-        msg = f"step budget exhausted at t = {t[-1]:.6g}; raise max_steps or loosen rtol"
+        msg = f"step budget exhausted at t = {t_last:.6g}; raise max_steps or loosen rtol"
     elif status == _STEP_TOO_SMALL:
-        msg = (f"step size underflow at t = {t[-1]:.10g}: the equation is too stiff or singular "
-               "there")
+        msg = (f"step size underflow at t = {t_last:.10g}: the equation is too stiff or "
+               "singular there")
     else:
-        msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
-    return msg, sticking
+        msg = f"non-finite state at t = {t_last:.10g}: the solution blows up"
+    return msg
 
 
 def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
@@ -401,6 +434,7 @@ _MAX_STEPS, _STEP_TOO_SMALL = Status.MAX_STEPS, Status.STEP_TOO_SMALL
 _MAX_IMPACTS, _MAX_RECORDS = Status.MAX_IMPACTS, Status.MAX_RECORDS
 _NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
 _NO_COUNTS = np.zeros(L.N_COUNTERS, dtype=np.int64)  # copied: faster than np.zeros
+_NO_BOUND = 1 << 62  # max_impacts = None
 
 
 
@@ -440,9 +474,11 @@ def _now() -> str:
     return _CLOCK[1]
 
 
-def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velocity,
-            max_impacts, max_steps, max_records, scipy_method, dense_output):
-    """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
+def solve(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velocity,
+          max_impacts, max_steps, max_records, scipy_method, dense_output) -> Trajectory:
+    """:func:`vibroimpact.simulate` (same arguments, positional): the request validated into
+    a :class:`Problem` (a one-line :class:`SimulationError` on bad input), "auto" resolved,
+    and solved by the backend of its method."""
     if not isinstance(model, ImpactOscillator):
         from ..catalog.multibody import MultibodyOscillator
 
@@ -453,8 +489,16 @@ def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velo
                               f"got {type(model).__name__}{hint}")
     if method not in METHODS:
         raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
-    # the checks of check_range, with a fast path for the usual finite floats in range
-    s0, v0, t0, t_end = _real("s0", s0), _real("v0", v0), _real("t0", t0), _real("t_end", t_end)
+    # the checks of check_range, inline for the usual finite floats in range (x - x == 0.0:
+    # finite); anything else goes through check_range for its one-line message
+    if not (type(s0) is float and s0 - s0 == 0.0):
+        s0 = _real("s0", s0)
+    if not (type(v0) is float and v0 - v0 == 0.0):
+        v0 = _real("v0", v0)
+    if not (type(t0) is float and t0 - t0 == 0.0):
+        t0 = _real("t0", t0)
+    if not (type(t_end) is float and t_end - t_end == 0.0):
+        t_end = _real("t_end", t_end)
     if t_end <= t0:
         raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
     if not (type(rtol) is float and 1e-14 <= rtol <= 1e-2):
@@ -465,31 +509,43 @@ def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velo
         atol = check_range("atol", atol, 0.0, 1.0, low_open=True, error=SimulationError)
     h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
                                                           low_open=True, error=SimulationError)
-    prep = prepared(model)
-    for pos, sign, _ in prep.stop_list:
-        if sign * (s0 - pos) < 0.0:  # beyond a stop: the model's message
-            try:
-                model.check_state(s0, v0)
-            except VibroImpactError as exc:
-                raise SimulationError(str(exc)) from None
+    prep = _PREPARED.get(id(model)) or prepared(model)
+    if not prep.s_min <= s0 <= prep.s_max:  # beyond a stop: the model's message
+        try:
+            model.check_state(s0, v0)
+        except VibroImpactError as exc:
+            raise SimulationError(str(exc)) from None
     if v0 >= prep.v_limit:
         raise SimulationError(f"v0 = {v0:g} must be below v_limit = {prep.v_limit:g} (the "
                               "model's law holds only while s' < v_limit)")
-    scale = max(abs(s0), abs(v0), prep.pos_scale)
-    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
-                 else check_range("chatter_velocity", chatter_velocity, CHATTER_REL_MIN * scale,
-                                  None, error=SimulationError))
-    max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
-    max_steps = _count("max_steps", max_steps, 1)
-    max_records = _count("max_records", max_records, 16)
+    if chatter_velocity is None:
+        chatter_v = 1e-6 * max(abs(s0), abs(v0), prep.pos_scale)
+        if chatter_v < 10.0 * atol:
+            chatter_v = 10.0 * atol
+    else:
+        chatter_v = check_range("chatter_velocity", chatter_velocity,
+                                CHATTER_REL_MIN * max(abs(s0), abs(v0), prep.pos_scale), None,
+                                error=SimulationError)
+    if max_impacts is not None and not (type(max_impacts) is int and max_impacts >= 1):
+        max_impacts = _count("max_impacts", max_impacts, 1)
+    if not (type(max_steps) is int and max_steps >= 1):
+        max_steps = _count("max_steps", max_steps, 1)
+    if not (type(max_records) is int and max_records >= 16):
+        max_records = _count("max_records", max_records, 16)
     if method == "auto":
         method = "stitch" if prep.kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
     elif method == "stitch" and prep.kind is None:
         raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
                               f"coefficients (damped oscillator or free mass); model "
                               f"{model.name!r} has F = {model.F}; use method='dopri5'")
-    return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
-                   max_steps, max_records, bool(dense_output), scipy_method, prep), method
+    # tuple.__new__: the named tuple's own __new__ is a Python function
+    return BACKENDS[method].solve(
+        _new_tuple(Problem, (model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
+                             max_steps, max_records, bool(dense_output), scipy_method, prep)),
+        method)
+
+
+_new_tuple = tuple.__new__
 
 
 def _real(name: str, x) -> float:

@@ -75,18 +75,23 @@ class RKDense:
 
 
 class LinearFlight:
-    """Exact evaluation for stitched linear flights: closed form from the preceding record."""
+    """Exact evaluation for stitched linear flights: closed form from the preceding record.
 
-    def __init__(self, t, s, v, rest, f0, k, c):
-        self.t, self.s, self.v, self.rest = t, s, v, rest
-        self.f0, self.k, self.c = f0, k, c
+    ``rec``: the records (rows t, s, v, a, rest); ``kind``: (flight kind, f0, k, c) of the
+    flight ``s'' = f0 - k s - c s'``.
+    """
+
+    __slots__ = ("rec", "kind")
+
+    def __init__(self, rec, kind):
+        self.rec, self.kind = rec, kind
 
     def __call__(self, tq):
-        t = self.t
+        t, s, v, _, rest = self.rec
         i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.shape[0] - 1)
         tau = np.maximum(tq - t[i], 0.0)
-        s0, v0 = self.s[i], self.v[i]
-        f0, k, c = self.f0, self.k, self.c
+        s0, v0 = s[i], v[i]
+        _, f0, k, c = self.kind
         if k == 0.0 and c == 0.0:
             s = s0 + v0 * tau + 0.5 * f0 * tau * tau
             v = v0 + f0 * tau
@@ -98,5 +103,5 @@ class LinearFlight:
             e, co, si = np.exp(-beta * tau), np.cos(wd * tau), np.sin(wd * tau)
             s = seq + e * (x0 * co + (v0 + beta * x0) / wd * si)
             v = e * (v0 * co - (k * x0 + beta * v0) / wd * si)
-        rest = self.rest[i] > 0
-        return np.where(rest, s0, s), np.where(rest, 0.0, v)
+        at_rest = rest[i] > 0
+        return np.where(at_rest, s0, s), np.where(at_rest, 0.0, v)

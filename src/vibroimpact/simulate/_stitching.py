@@ -10,6 +10,7 @@ can be missed, grazing ones included.
 
 import math
 
+import numpy as np
 from numba import njit
 
 from vibroimpact.simulate._impact import (
@@ -26,6 +27,8 @@ from vibroimpact.simulate._layout import (
     IMPACTS_FULL,
     KIND_CONSTANT,
     KIND_OSCILLATOR,
+    MAX_IMPACTS,
+    MAX_RECORDS,
     O_CHATTER,
     O_T_END,
     O_VLIM,
@@ -282,3 +285,110 @@ def stitch(state, lin, stops, fopt, iopt, rec, imp, cnt, dco):
     state[S_H] = 0.0
     state[S_STUCK] = stuck
     return status
+
+
+@njit(cache=True, error_model="numpy")
+def _capacity(cap, n, done):
+    """The driver's growth rule (``_backends._capacity``, the same arithmetic): n / done
+    projected to the end plus 1/8, at least doubled, at most x16."""
+    want = 1.125 * n / done + 64.0 if done > 0.0 else math.inf
+    return int(min(max(want, 2.0 * cap), 16.0 * cap))
+
+
+@njit(cache=True, error_model="numpy")
+def _grow(buf, n, cap):
+    """A larger copy of buf with its first n columns."""
+    new = np.empty((buf.shape[0], cap))
+    new[:, :n] = buf[:, :n]
+    return new
+
+
+@njit(cache=True, error_model="numpy")
+def run(lin, stops, kind, t0, s0, v0, t_end, vlim, chatter_v, imp_cap, max_rec):
+    """A whole stitched run in one call: the initial state (an impact or a rest on a stop at
+    t0), the flights of :func:`stitch` in buffers grown as ``KernelBackend.solve`` grows them
+    (``imp_cap``: max_impacts, or 2**62; ``max_rec``: max_records), the trimming.
+
+    Returns ``(rec, imp, stop, status, steps, n_rest)``: the records (5, n) (t, s, v, a,
+    rest), the impacts (3, m) (t, v-, v+) and their stops (m,), the final status, the flights
+    counted, and the number of resting records.
+    """
+    f0, k, c = lin[0], lin[1], lin[2]
+    state = np.empty(5)
+    state[S_T] = t0
+    state[S_S] = s0
+    state[S_V] = v0
+    state[S_H] = 0.0
+    state[S_STUCK] = -1.0
+    fopt = np.zeros(6)
+    fopt[O_T_END] = t_end
+    fopt[O_VLIM] = vlim
+    fopt[O_CHATTER] = chatter_v
+    iopt = np.zeros(3, dtype=np.int64)
+    iopt[I_KIND] = kind
+    # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
+    pre = -1
+    vp0 = 0.0
+    stuck = False
+    for i in range(stops.shape[1]):
+        pos, sign, R = stops[P_POS, i], stops[P_SIGN, i], stops[P_R, i]
+        if s0 == pos and sign * v0 <= 0.0:
+            a_away = sign * (f0 - k * pos - c * 0.0)
+            if sign * v0 < 0.0:
+                vp0 = -R * v0
+                state[S_V] = vp0
+                pre = i
+                break
+            if a_away < 0.0:
+                state[S_STUCK] = i
+                stuck = True
+    rec = np.empty((5, min(1024, max_rec)))
+    imp = np.empty((4, min(256, imp_cap)))
+    cnt = np.zeros(5, dtype=np.int64)
+    dco = np.empty((0, 0))
+    record(rec, 0, t0, s0, v0, 0.0, 1.0 if stuck else 0.0)
+    cnt[C_RECORDS] = 1
+    if pre >= 0:
+        record(rec, 1, t0, s0, vp0, 0.0, 0.0)
+        record_impact(imp, 0, t0, v0, vp0, pre)
+        cnt[C_RECORDS] = 2
+        cnt[C_IMPACTS] = 1
+    while True:
+        state[S_H] = 0.0
+        code = stitch(state, lin, stops, fopt, iopt, rec, imp, cnt, dco)
+        if code != RECORDS_FULL and code != IMPACTS_FULL:
+            status = code
+            break
+        done = (state[S_T] - t0) / (t_end - t0)  # fraction of the run behind
+        if code == RECORDS_FULL:
+            if rec.shape[1] >= max_rec:
+                status = MAX_RECORDS
+                break
+            rec = _grow(rec, cnt[C_RECORDS],
+                        min(_capacity(rec.shape[1], cnt[C_RECORDS], done), max_rec))
+        else:
+            if cnt[C_IMPACTS] >= imp_cap:
+                status = MAX_IMPACTS
+                break
+            imp = _grow(imp, cnt[C_IMPACTS],
+                        min(_capacity(imp.shape[1], cnt[C_IMPACTS], done), imp_cap))
+    n, m = cnt[C_RECORDS], cnt[C_IMPACTS]
+    if status == MAX_IMPACTS:
+        # keep the records up to the last impact (its two records)
+        n = np.searchsorted(rec[0, :n], imp[0, m - 1], side="right")
+    # accelerations at the initial record(s), before and after an impact at t0 (a record
+    # resting on the stop keeps a = 0)
+    if not stuck:
+        rec[3, 0] = f0 - k * s0 - c * v0
+    if pre >= 0:
+        rec[3, 1] = f0 - k * s0 - c * vp0
+    n_rest = 0
+    for j in range(n):
+        if rec[4, j] != 0.0:
+            n_rest += 1
+    # trimmed: a copy unless the buffer is at least half full
+    out = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
+    stop = np.empty(m, dtype=np.int64)
+    for j in range(m):
+        stop[j] = int(imp[3, j])
+    return out, imp[:3, :m].copy(), stop, status, cnt[C_STEPS], n_rest

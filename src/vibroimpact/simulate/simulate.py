@@ -1,8 +1,8 @@
 """``simulate(model, s0, v0, t_end)``: the event-driven reference simulation.
 
-A thin driver in the manner of scipy's ``OdeSolver``: the input is validated once into a
-``Problem``, a backend is picked by ``method`` (exact stitching, the compiled Runge-Kutta
-kernels, or scipy), and the backend builds the :class:`Trajectory` (see ``_backends``).
+A thin driver in the manner of scipy's ``OdeSolver``: ``_backends.solve`` validates the input
+once into a ``Problem`` and picks a backend by ``method`` (exact stitching, the compiled
+Runge-Kutta kernels, or scipy), which builds the :class:`Trajectory`.
 """
 
 from __future__ import annotations
@@ -81,23 +81,20 @@ def simulate(model: ImpactOscillator, s0: float, v0: float, t_end: float, *, t0:
     -------
     Trajectory
     """
-    if _DRIVER is None:
-        _import_driver()
-    backends, problem = _DRIVER
-    pb, method = problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step,
-                         chatter_velocity, max_impacts, max_steps, max_records, scipy_method,
-                         dense_output)
-    return backends[method].solve(pb, method)
+    return (_SOLVE or _import_solve())(model, s0, v0, t_end, t0, rtol, atol, method, max_step,
+                                       chatter_velocity, max_impacts, max_steps, max_records,
+                                       scipy_method, dense_output)
 
 
-_DRIVER = None  # (BACKENDS, problem) of ._backends, at the first call
+_SOLVE = None  # ._backends.solve, imported at the first call
 
 
-def _import_driver() -> None:
-    global _DRIVER
-    from ._backends import BACKENDS, problem
+def _import_solve():
+    global _SOLVE
+    from ._backends import solve
 
-    _DRIVER = BACKENDS, problem
+    _SOLVE = solve
+    return solve
 
 
 __all__ = ["simulate", "MAX_RECORDS"]

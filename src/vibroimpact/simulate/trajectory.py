@@ -12,6 +12,9 @@ from .._json import dumps
 from ..errors import SimulationError
 from ..results import Provenance, Result, frame
 
+# a frozen dataclass built without its __init__: a new object given its __dict__ whole
+_new, _set = object.__new__, object.__setattr__
+
 
 @dataclass(frozen=True)
 class Impacts:
@@ -27,11 +30,12 @@ class Impacts:
     stop: np.ndarray
 
     @classmethod
-    def _of(cls, imp: np.ndarray) -> Impacts:
-        """The impacts of the rows (t, v-, v+, stop) of ``imp``, its fields set as the generated
-        ``__init__`` sets them, without its ``object.__setattr__`` per field."""
-        obj = object.__new__(cls)
-        obj.__dict__.update(t=imp[0], v_minus=imp[1], v_plus=imp[2], stop=imp[3].astype(int))
+    def _of(cls, imp: np.ndarray, stop: np.ndarray) -> Impacts:
+        """The impacts of the rows (t, v-, v+) of ``imp`` and the stop indices ``stop``, the
+        fields set as the generated ``__init__`` sets them, without its ``object.__setattr__``
+        per field."""
+        obj = _new(cls)
+        _set(obj, "__dict__", {"t": imp[0], "v_minus": imp[1], "v_plus": imp[2], "stop": stop})
         return obj
 
     def __len__(self) -> int:
@@ -90,14 +94,13 @@ class Trajectory(Result):
     _interp: Any = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def _deferred(cls, pending, built: dict) -> Trajectory:
-        """A trajectory with the fields ``built``, whose other fields ``pending.build(name)``
-        makes at the first read of one of them (a dict of the fields it made, ``name``'s among
-        them; ``pending.complete`` once all are made)."""
-        obj = object.__new__(cls)
-        d = obj.__dict__
-        d.update(built)
-        d["_pending"] = pending
+    def _deferred(cls, built: dict) -> Trajectory:
+        """A trajectory with the fields ``built`` (taken as its ``__dict__``), whose other
+        fields ``built["_pending"].build(name)`` makes at the first read of one of them (a dict
+        of the fields it made, ``name``'s among them; ``pending.complete`` once all are
+        made)."""
+        obj = _new(cls)
+        _set(obj, "__dict__", built)
         return obj
 
     def __getstate__(self):
