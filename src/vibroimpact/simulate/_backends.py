@@ -96,9 +96,6 @@ class KernelBackend(Backend):
         ``prep`` is prepared from."""
         raise NotImplementedError  # pragma: no cover
 
-    def interpolant(self, prep: Prepared, t, s, v, a, rest, dco):
-        raise NotImplementedError  # pragma: no cover
-
     def solve(self, pb: Problem, method: str) -> Trajectory:
         created = _now()
         t0, t_end, s0, v0, prep = pb.t0, pb.t_end, pb.s0, pb.v0, pb.prep
@@ -111,88 +108,87 @@ class KernelBackend(Backend):
         # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
         pre_impact = None
         stuck = False
-        for i, (pos, sign, R) in enumerate(prep.stop_list):
-            if s0 == pos and sign * v0 <= 0.0:
-                a_away = sign * force(pb.model, t0, pos)
-                if sign * v0 < 0.0:
-                    state[L.S_V] = -R * v0
-                    pre_impact = (t0, v0, state[L.S_V], i)
-                    break
-                if a_away < 0.0:
-                    state[L.S_STUCK] = i
-                    stuck = True
-        imp_cap = pb.max_impacts if pb.max_impacts is not None else 1 << 62
+        if s0 in prep.stop_pos:
+            for i, (pos, sign, R) in enumerate(prep.stop_list):
+                if s0 == pos and sign * v0 <= 0.0:
+                    a_away = sign * force(pb.model, t0, pos)
+                    if sign * v0 < 0.0:
+                        state[L.S_V] = -R * v0
+                        pre_impact = (t0, v0, state[L.S_V], i)
+                        break
+                    if a_away < 0.0:
+                        state[L.S_STUCK] = i
+                        stuck = True
+        imp_cap = pb.max_impacts if pb.max_impacts is not None else _NO_BOUND
         max_rec = pb.max_records
         n_cap = min(n_cap, max_rec)
-        # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
-        m = self.m_dense
-        if m and pb.dense_output:
-            # records and dense coefficients: row blocks of one allocation (the kernel writes
-            # column n of dco for every record n >= 1 it makes; 0, 1: set here)
-            block = np.empty((5 + 2 * m, n_cap))
-            rec, dco = block[:5], block[5:]
-            dco[:, :2] = 0.0
-        else:
-            rec = np.empty((5, n_cap))
-            dco = _NO_DENSE[m]
+        # one growing buffer for the records and the dense coefficients (rows t, s, v, a, rest,
+        # then 2 m coefficients), zeroed: the rest flags and the coefficients of records 0 and 1,
+        # which the kernel leaves alone
+        m = self.m_dense if pb.dense_output else 0
+        block = np.zeros((5 + 2 * m, n_cap))
+        block[0, 0] = t0
+        block[1, 0] = s0
+        block[2, 0] = v0
         imp = np.empty((4, min(256, imp_cap)))
-        cnt = _NO_COUNTS.copy()
-        rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if stuck else 0.0)
-        cnt[L.C_RECORDS] = 1
+        cnt = _ONE_RECORD.copy()
+        if stuck:
+            block[4, 0] = 1.0
         if pre_impact is not None:
-            rec[:, 1] = (t0, s0, state[L.S_V], 0.0, 0.0)
+            block[:3, 1] = (t0, s0, state[L.S_V])
             imp[:, 0] = pre_impact
             cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
         stops = prep.stops
         while True:
             state[L.S_H] = h
-            code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec, imp,
-                                        cnt, dco)
+            rec, dco = (block[:5], block[5:]) if m else (block, _NO_DENSE[self.m_dense])
+            try:
+                code = kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)
+            except Exception:  # a damaged numba cache: repaired there, or raised again
+                code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec,
+                                            imp, cnt, dco)
             if code != L.RECORDS_FULL and code != L.IMPACTS_FULL:
                 status = _STATUS[code]
                 break
             h = state[L.S_H] if state[L.S_H] > 0 else h
             done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
             if code == L.RECORDS_FULL:
-                if rec.shape[1] >= max_rec:
+                if block.shape[1] >= max_rec:
                     status = _MAX_RECORDS
                     break
-                cap = min(_capacity(rec.shape[1], cnt[L.C_RECORDS], done), max_rec)
-                if dco.shape[1]:
-                    dco = _grow(dco, cnt[L.C_RECORDS], cap)
-                rec = _grow(rec, cnt[L.C_RECORDS], cap)
+                block = _grow(block, cnt[L.C_RECORDS],
+                              min(_capacity(block.shape[1], cnt[L.C_RECORDS], done), max_rec))
             else:
                 if cnt[L.C_IMPACTS] >= imp_cap:
                     status = _MAX_IMPACTS
                     break
                 imp = _grow(imp, cnt[L.C_IMPACTS],
                             int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
-        counts = cnt.tolist()
-        n, n_imp = counts[L.C_RECORDS], counts[L.C_IMPACTS]
-        if status == _MAX_IMPACTS:
+        n, n_imp, steps, rejected, rhs = cnt.tolist()  # the order of _layout's C_* counters
+        if status is _MAX_IMPACTS:
             # the integrators stop at the start of the step that holds the next impact: keep the
             # records up to the last impact (its two records), as stitching and scipy do
-            n = int(np.searchsorted(rec[0, :n], imp[0, n_imp - 1], side="right"))
-        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
-        if dco.shape[1]:
-            dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+            n = int(np.searchsorted(block[0, :n], imp[0, n_imp - 1], side="right"))
+        block = block[:, :n].copy() if n < block.shape[1] // 2 else block[:, :n]
         # accelerations at the initial record(s), before and after an impact at t0 (a record
         # resting on the stop keeps a = 0)
         if not stuck:
-            rec[3, 0] = force(pb.model, t0, s0, v0)
+            block[3, 0] = force(pb.model, t0, s0, v0)
         if pre_impact is not None:
-            rec[3, 1] = force(pb.model, t0, s0, pre_impact[2])
+            block[3, 1] = force(pb.model, t0, s0, pre_impact[2])
         imp = imp[:, :n_imp].copy()
         impacts = Impacts._of(imp, imp[3].astype(int))
-        message, sticking = describe(status, rec, impacts, pb.model, pb,
-                                     REC_BYTES + 8 * dco.shape[0])
-        t, s, v, a, rest = rec[0], rec[1], rec[2], rec[3], rec[4]  # (unpacking is slower)
+        rest = block[4]
+        sticking = _rest_intervals(block, pb.model) if np.count_nonzero(rest) else []
+        t, s, v, a = block[0], block[1], block[2], block[3]
         return Trajectory._deferred({
             "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
-            "message": message, "method": self.name, "sticking": sticking,
-            "counters": {"steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
-                         "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
-            "_interp": self.interpolant(prep, t, s, v, a, rest, dco),
+            "message": _message(status, block, n_imp, sticking, pb,
+                                REC_BYTES + 16 * self.m_dense),
+            "method": self.name, "sticking": sticking,
+            "counters": {"steps": steps, "rejected": rejected, "rhs_evaluations": rhs,
+                         "impacts": n_imp, "records": n},
+            "_interp": RKDense(block, m) if m else Hermite(t, s, v, a, rest),
             "_pending": _Provenance(pb, method, created)})
 
 
@@ -271,9 +267,6 @@ class RungeKuttaBackend(KernelBackend):
         h = min(pb.h_max, 0.5 * tq)  # first trial step
         return prep.par, iopt, n_cap, h
 
-    def interpolant(self, prep, t, s, v, a, rest, dco):
-        return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
-
 
 def stitch_kind(model: ImpactOscillator):
     """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
@@ -292,7 +285,8 @@ class Prepared:
     """What the kernels need of a model, in their types, computed once per (immutable) model."""
 
     __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
-                 "stitch_iopt", "iopt", "pos_scale", "s_min", "s_max", "provenance", "kernels")
+                 "stitch_iopt", "iopt", "pos_scale", "stop_pos", "s_min", "s_max", "provenance",
+                 "kernels")
 
     def __init__(self, model: ImpactOscillator):
         num = model.numeric
@@ -300,6 +294,7 @@ class Prepared:
         #: (3, n) float64: stop positions, signs (+1: lower), restitution coefficients
         self.stops = np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, n)
         self.stop_list = tuple(zip(num.pos, num.sign, num.R, strict=True))
+        self.stop_pos = tuple(num.pos)
         self.par = np.array(num.p, dtype=float)
         self.v_limit = num.v_limit
         self.autonomous = num.autonomous
@@ -433,7 +428,8 @@ _DONE, _STICKING, _SLIP_LIMIT = Status.DONE, Status.STICKING, Status.SLIP_LIMIT
 _MAX_STEPS, _STEP_TOO_SMALL = Status.MAX_STEPS, Status.STEP_TOO_SMALL
 _MAX_IMPACTS, _MAX_RECORDS = Status.MAX_IMPACTS, Status.MAX_RECORDS
 _NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
-_NO_COUNTS = np.zeros(L.N_COUNTERS, dtype=np.int64)  # copied: faster than np.zeros
+_ONE_RECORD = np.zeros(L.N_COUNTERS, dtype=np.int64)  # counters with the initial record
+_ONE_RECORD[L.C_RECORDS] = 1  # (copied: faster than np.zeros and a write)
 _NO_BOUND = 1 << 62  # max_impacts = None
 
 

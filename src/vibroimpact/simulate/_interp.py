@@ -48,29 +48,32 @@ class Hermite:
 
 
 class RKDense:
-    """The integrator's own dense output: column n of ``dco`` holds the m coefficients of s and
-    the m of v for the step that ends at record n; y(th) = y0 + th (c0 + (1-th)(c1 + th(...)))."""
+    """The integrator's own dense output. ``block``: the records (rows t, s, v, a, rest), then
+    2 m rows of coefficients: column n holds the m coefficients of s and the m of v for the step
+    that ends at record n; y(th) = y0 + th (c0 + (1-th)(c1 + th(...)))."""
 
-    def __init__(self, t, s, v, rest, dco):
-        self.t, self.s, self.v, self.rest, self.dco = t, s, v, rest, dco
-        self.m = dco.shape[0] // 2
+    __slots__ = ("block", "m")
+
+    def __init__(self, block, m):
+        self.block, self.m = block, m
 
     def __call__(self, tq):
-        t, n, m = self.t, self.t.shape[0], self.m
+        block, m = self.block, self.m
+        t, n = block[0], block.shape[1]
         i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, max(n - 2, 0))
         j = np.minimum(i + 1, n - 1)
         h = t[j] - t[i]
         th = np.clip((tq - t[i]) / np.where(h > 0, h, 1.0), 0.0, 1.0)
-        c = self.dco[:, j]
+        c = block[5:, j]
         vs = c[m - 1]
         vv = c[2 * m - 1]
         for k in range(m - 2, -1, -1):
             f = (1.0 - th) if k % 2 == 0 else th
             vs = c[k] + f * vs
             vv = c[m + k] + f * vv
-        flat = (h <= 0) | (self.rest[i] > 0)
-        s = np.where(flat, self.s[i], self.s[i] + th * vs)
-        v = np.where(flat, self.v[i], self.v[i] + th * vv)
+        flat = (h <= 0) | (block[4, i] > 0)
+        s = np.where(flat, block[1, i], block[1, i] + th * vs)
+        v = np.where(flat, block[2, i], block[2, i] + th * vv)
         return s, v
 
 
