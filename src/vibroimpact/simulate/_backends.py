@@ -97,7 +97,7 @@ class KernelBackend(Backend):
         raise NotImplementedError  # pragma: no cover
 
     def solve(self, pb: Problem, method: str) -> Trajectory:
-        created = _now()
+        created = _time()
         t0, t_end, s0, v0, prep = pb.t0, pb.t_end, pb.s0, pb.v0, pb.prep
         kernel, modules = self.kernel(pb.model)
         par, iopt, n_cap, h = self.setup(pb, prep)
@@ -194,17 +194,18 @@ class KernelBackend(Backend):
 
 class _Provenance:
     """The provenance of a run, built at its first read (see ``Trajectory._deferred``): the
-    callers of many runs seldom read it, and it costs about a tenth of a short run."""
+    callers of many runs seldom read it, and it costs more than a short run. ``created``: the
+    run's ``time.time()``."""
 
     __slots__ = ("pb", "method", "created")
 
     complete = True  # the one field left to build
 
-    def __init__(self, pb, method, created):
+    def __init__(self, pb, method, created: float):
         self.pb, self.method, self.created = pb, method, created
 
     def build(self, name: str) -> dict:
-        return {"provenance": provenance(self.pb, self.method, self.created)}
+        return {"provenance": provenance(self.pb, self.method, _iso(self.created))}
 
 
 class StitchBackend(Backend):
@@ -214,22 +215,30 @@ class StitchBackend(Backend):
     name = "stitch"
 
     def solve(self, pb: Problem, method: str) -> Trajectory:
-        created = _now()
+        created = _time()
         prep = pb.prep
         run, modules = _STITCH if _STITCH is not None else _stitch_kernel()
-        rec, imp, stop, code, steps, n_rest = call_repairing_cache(
-            run, modules, prep.lin, prep.stops, prep.kind[0], pb.t0, pb.s0, pb.v0, pb.t_end,
-            prep.v_limit, pb.chatter_v, _NO_BOUND if pb.max_impacts is None else pb.max_impacts,
-            pb.max_records)
+        args = (prep.lin, prep.stops, prep.kind[0], pb.t0, pb.s0, pb.v0, pb.t_end, prep.v_limit,
+                pb.chatter_v, _NO_BOUND if pb.max_impacts is None else pb.max_impacts,
+                pb.max_records)
+        try:
+            rec, imp, stop, code, steps, n_rest = run(*args)
+        except Exception:  # a damaged numba cache: repaired there, or raised again
+            rec, imp, stop, code, steps, n_rest = call_repairing_cache(run, modules, *args)
         status = _STATUS[code]
         n_imp = stop.shape[0]
         impacts = Impacts._of(imp, stop)
-        sticking = _rest_intervals(rec, pb.model) if n_rest else []
+        if n_rest:
+            sticking = _rest_intervals(rec, pb.model)
+            message = _message(status, rec, n_imp, sticking, pb, REC_BYTES)
+        else:
+            sticking = []
+            message = (f"reached t_end = {pb.t_end:g} with {n_imp} impacts" if status is _DONE
+                       else _message(status, rec, n_imp, sticking, pb, REC_BYTES))
         return Trajectory._deferred({
             "t": rec[0], "s": rec[1], "v": rec[2], "a": rec[3], "impacts": impacts,
-            "status": _LABEL[status],
-            "message": _message(status, rec, n_imp, sticking, pb, REC_BYTES),
-            "method": "stitch", "sticking": sticking,
+            "status": _LABEL[status], "message": message, "method": "stitch",
+            "sticking": sticking,
             "counters": {"steps": steps, "rejected": 0, "rhs_evaluations": 0, "impacts": n_imp,
                          "records": rec.shape[1]},
             "_interp": LinearFlight(rec, prep.kind), "_pending": _Provenance(pb, method, created)})
@@ -459,11 +468,18 @@ def provenance(pb: Problem, method: str, created: str) -> Provenance:
 
 
 _CLOCK = [-1, ""]  # the last second formatted, and its text
+_time = time.time
 
 
 def _now() -> str:
-    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
-    sec = int(time.time())
+    """The current UTC time to the second, ISO 8601."""
+    return _iso(time.time())
+
+
+def _iso(when: float) -> str:
+    """The UTC time ``when`` (seconds since the epoch) to the second, ISO 8601 (formatted once
+    per second)."""
+    sec = int(when)
     if sec != _CLOCK[0]:
         _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
         _CLOCK[0] = sec
