@@ -179,13 +179,12 @@ class KernelBackend(Backend):
         imp = imp[:, :n_imp].copy()
         impacts = Impacts._of(imp, imp[3].astype(int))
         rest = block[4]
-        sticking = _rest_intervals(block, pb.model) if np.count_nonzero(rest) else []
+        message, sticking = _outcome(status, block, n_imp, np.count_nonzero(rest), pb,
+                                     REC_BYTES + 16 * self.m_dense)
         t, s, v, a = block[0], block[1], block[2], block[3]
         return Trajectory._deferred({
             "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
-            "message": _message(status, block, n_imp, sticking, pb,
-                                REC_BYTES + 16 * self.m_dense),
-            "method": self.name, "sticking": sticking,
+            "message": message, "method": self.name, "sticking": sticking,
             "counters": {"steps": steps, "rejected": rejected, "rhs_evaluations": rhs,
                          "impacts": n_imp, "records": n},
             "_interp": RKDense(block, m) if m else Hermite(t, s, v, a, rest),
@@ -228,13 +227,7 @@ class StitchBackend(Backend):
         status = _STATUS[code]
         n_imp = stop.shape[0]
         impacts = Impacts._of(imp, stop)
-        if n_rest:
-            sticking = _rest_intervals(rec, pb.model)
-            message = _message(status, rec, n_imp, sticking, pb, REC_BYTES)
-        else:
-            sticking = []
-            message = (f"reached t_end = {pb.t_end:g} with {n_imp} impacts" if status is _DONE
-                       else _message(status, rec, n_imp, sticking, pb, REC_BYTES))
+        message, sticking = _outcome(status, rec, n_imp, n_rest, pb, REC_BYTES)
         return Trajectory._deferred({
             "t": rec[0], "s": rec[1], "v": rec[2], "a": rec[3], "impacts": impacts,
             "status": _LABEL[status], "message": message, "method": "stitch",
@@ -375,20 +368,22 @@ def force(model, t, s, v=0.0):
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
-    """Message and sticking intervals of a run that ended with ``status``."""
-    sticking = _rest_intervals(rec, model) if np.count_nonzero(rec[4]) else []
-    return _message(status, rec, len(impacts), sticking, pb, bytes_per_record), sticking
+    """Message and sticking intervals of a run that ended with ``status`` (``model`` is
+    ``pb.model``; the interface of ``reference.simulate_scipy``)."""
+    return _outcome(status, rec, len(impacts), np.count_nonzero(rec[4]), pb, bytes_per_record)
 
 
-def _message(status: Status, rec, n_imp: int, sticking, pb: Problem,
-             bytes_per_record: int) -> str:
-    """The message of a run that ended with ``status`` (records ``rec``, ``n_imp`` impacts)."""
+def _outcome(status: Status, rec, n_imp: int, resting: int, pb: Problem,
+             bytes_per_record: int):
+    """Message and sticking intervals of a run that ended with ``status``: records ``rec``
+    (rows t, s, v, a, rest; ``resting`` of them at rest on a stop), ``n_imp`` impacts."""
+    sticking = _rest_intervals(rec, pb.model) if resting else []
     t_end = pb.t_end
     if status is _DONE:
         msg = f"reached t_end = {t_end:g} with {n_imp} impacts"
         if sticking:
             msg += f"; rested on a stop during {len(sticking)} interval(s)"
-        return msg
+        return msg, sticking
     t_last = rec[0, -1]
     if status == _MAX_IMPACTS:
         msg = f"stopped after max_impacts = {n_imp} impacts at t = {t_last:.6g}"
@@ -414,7 +409,7 @@ def _message(status: Status, rec, n_imp: int, sticking, pb: Problem,
                "singular there")
     else:
         msg = f"non-finite state at t = {t_last:.10g}: the solution blows up"
-    return msg
+    return msg, sticking
 
 
 def _rest_intervals(rec, model) -> list[tuple[float, float, int]]:
