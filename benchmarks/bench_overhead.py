@@ -2,7 +2,7 @@
 
 Rows:
   call   the fixed cost of one ``vi.simulate`` call: a short run (t in [0, 1]) of
-         oscillator-stop (stitch) and of friction-stop (dopri5, 19 steps and an impact),
+         oscillator-stop (stitch) and of friction-stop (dopri5, 19 steps and an impact; dop853),
          kernels warm; best of rounds of the mean time per call. "+ read" also reads
          ``.impacts`` and ``.message`` of the result, and "+ all" reads every field
          (``to_dict()`` and ``.t``; the provenance is built at its first read)
@@ -49,7 +49,8 @@ def read(m, method):
 def read_all(m, method):
     tr = vi.simulate(m, 0.0, 0.1, 1.0, method=method)
     return tr.to_dict(), tr.t
-for name, method in (("oscillator-stop", "stitch"), ("friction-stop", "dopri5")):
+for name, method in (("oscillator-stop", "stitch"), ("friction-stop", "dopri5"),
+                     ("friction-stop", "dop853")):
     m = vi.model(name)
     vi.simulate(m, 0.0, 0.1, 1.0, method=method)
     for label, fn in (("", call), (" + read", read), (" + all", read_all)):

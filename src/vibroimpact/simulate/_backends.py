@@ -1,17 +1,19 @@
 """The backends of :func:`vibroimpact.simulate`: one small interface, three implementations.
 
-A backend takes a validated :class:`Problem` and returns a :class:`Trajectory`:
+A backend takes a validated :class:`Problem` (built by :func:`solve`, the entry point) and
+returns a :class:`Trajectory`:
 
-- :class:`StitchBackend`: exact closed-form flights (``_stitching.stitch``),
+- :class:`StitchBackend`: exact closed-form flights, the whole run one compiled call
+  (``_stitching.run``: the start on a stop, the flights, the buffer growth and the trimming),
 - :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel of the model
   (``_kernels.integrate``, generated per model by ``codegen``),
 - :class:`ScipyBackend`: ``solve_ivp`` with terminal events (``reference``), for cross-checks.
 
-The two compiled kernels share one calling convention (packed arrays, see ``_layout``) and
-one driver, :meth:`KernelBackend.solve`, which owns the record buffers: it grows them when a
-kernel returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up
-to ``max_records`` records. The kernels are imported at first use, so that importing this module
-loads neither numba nor the generated code.
+The kernels share one calling convention (packed arrays, see ``_layout``). The Runge-Kutta
+driver, :meth:`KernelBackend.solve`, owns the record buffers: it grows them when the kernel
+returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up to
+``max_records`` records (the stitching driver grows its own by the same rule). The kernels are
+imported at first use, so that importing this module loads neither numba nor the generated code.
 """
 
 from __future__ import annotations
@@ -35,7 +37,6 @@ from .trajectory import Impacts, Trajectory
 
 #: bytes per record of the buffers: (t, s, v, a, rest) plus the dense coefficients kept
 REC_BYTES = 5 * 8
-DENSE_BYTES = {5: 8 * 8, 8: 14 * 8}
 
 
 class Problem(NamedTuple):
@@ -152,18 +153,20 @@ class KernelBackend(Backend):
                 break
             h = state[L.S_H] if state[L.S_H] > 0 else h
             done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
+            from ._impact import capacity, grow  # (numba: imported with the first growth)
+
             if code == L.RECORDS_FULL:
                 if block.shape[1] >= max_rec:
                     status = _MAX_RECORDS
                     break
-                block = _grow(block, cnt[L.C_RECORDS],
-                              min(_capacity(block.shape[1], cnt[L.C_RECORDS], done), max_rec))
+                block = grow(block, cnt[L.C_RECORDS],
+                             min(capacity(block.shape[1], cnt[L.C_RECORDS], done), max_rec))
             else:
                 if cnt[L.C_IMPACTS] >= imp_cap:
                     status = _MAX_IMPACTS
                     break
-                imp = _grow(imp, cnt[L.C_IMPACTS],
-                            int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
+                imp = grow(imp, cnt[L.C_IMPACTS],
+                           min(capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap))
         n, n_imp, steps, rejected, rhs = cnt.tolist()  # the order of _layout's C_* counters
         if status is _MAX_IMPACTS:
             # the integrators stop at the start of the step that holds the next impact: keep the
@@ -287,8 +290,7 @@ class Prepared:
     """What the kernels need of a model, in their types, computed once per (immutable) model."""
 
     __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
-                 "stitch_iopt", "iopt", "pos_scale", "stop_pos", "s_min", "s_max", "provenance",
-                 "kernels")
+                 "iopt", "pos_scale", "stop_pos", "s_min", "s_max", "provenance", "kernels")
 
     def __init__(self, model: ImpactOscillator):
         num = model.numeric
@@ -302,9 +304,6 @@ class Prepared:
         self.autonomous = num.autonomous
         self.kind = stitch_kind(model)
         self.lin = np.array(self.kind[1:]) if self.kind is not None else None
-        self.stitch_iopt = np.zeros(L.N_IOPT, dtype=np.int64)
-        if self.kind is not None:
-            self.stitch_iopt[L.I_KIND] = self.kind[0]
         self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
         # the admissible s: above every lower stop (sign +1), below every upper one
         self.s_min = max([d for d, g in zip(num.pos, num.sign, strict=True) if g > 0],
@@ -328,21 +327,6 @@ def prepared(model: ImpactOscillator) -> Prepared:
         prep = _PREPARED[id(model)] = Prepared(model)
         weakref.finalize(model, _PREPARED.pop, id(model), None)
     return prep
-
-
-def _capacity(cap, n, done):
-    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
-    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
-    at least doubled (geometric growth when the rate rises), at most x16."""
-    want = 1.125 * n / done + 64 if done > 0.0 else math.inf
-    return int(min(max(want, 2 * cap), 16 * cap))
-
-
-def _grow(buf, n, cap):
-    """A larger copy of buf with its first n columns."""
-    new = np.empty((buf.shape[0], cap))
-    new[:, :n] = buf[:, :n]
-    return new
 
 
 def kernels(model, order: int = 5):
@@ -431,7 +415,7 @@ _LABEL = {s: s.label for s in Status}
 _DONE, _STICKING, _SLIP_LIMIT = Status.DONE, Status.STICKING, Status.SLIP_LIMIT
 _MAX_STEPS, _STEP_TOO_SMALL = Status.MAX_STEPS, Status.STEP_TOO_SMALL
 _MAX_IMPACTS, _MAX_RECORDS = Status.MAX_IMPACTS, Status.MAX_RECORDS
-_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
+_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (4, 7)}  # no dense output kept
 _ONE_RECORD = np.zeros(L.N_COUNTERS, dtype=np.int64)  # counters with the initial record
 _ONE_RECORD[L.C_RECORDS] = 1  # (copied: faster than np.zeros and a write)
 _NO_BOUND = 1 << 62  # max_impacts = None
@@ -557,15 +541,11 @@ _new_tuple = tuple.__new__
 
 def _real(name: str, x) -> float:
     """``check_range(name, x)``: ``float(x)`` if finite, else a one-line SimulationError."""
-    if type(x) is float and x - x == 0.0:
-        return x
     return check_range(name, x, error=SimulationError)
 
 
 def _count(name: str, value, low: int) -> int:
     """``int(value)`` if it is an integer >= low, else a one-line SimulationError."""
-    if type(value) is int and value >= low:
-        return value
     try:
         n = int(value)
         ok = n == value

@@ -1,10 +1,12 @@
-"""Numba helpers shared by the integrating and the stitching kernels (no Python objects):
-the chatter (Zeno) extrapolation and the record writers (layouts in ``_layout``)."""
+"""Numba helpers shared by the integrating and the stitching kernels and their drivers (no
+Python objects): the chatter (Zeno) extrapolation, the record writers (layouts in ``_layout``)
+and the growth of the record buffers."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -45,3 +47,20 @@ def record_impact(imp, n, t, v_minus, v_plus, stop):
     imp[1, n] = v_minus
     imp[2, n] = v_plus
     imp[3, n] = stop
+
+
+@njit(cache=True, error_model="numpy")
+def capacity(cap, n, done):
+    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
+    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
+    at least doubled (geometric growth when the rate rises), at most x16."""
+    want = 1.125 * n / done + 64.0 if done > 0.0 else math.inf
+    return int(min(max(want, 2.0 * cap), 16.0 * cap))
+
+
+@njit(cache=True, error_model="numpy")
+def grow(buf, n, cap):
+    """A larger copy (cap columns) of the 2-d buf with its first n columns."""
+    new = np.empty((buf.shape[0], cap))
+    new[:, :n] = buf[:, :n]
+    return new

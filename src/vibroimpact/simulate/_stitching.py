@@ -14,7 +14,9 @@ import numpy as np
 from numba import njit
 
 from vibroimpact.simulate._impact import (
+    capacity,
     chatter_accumulation_time,
+    grow,
     record,
     record_impact,
 )
@@ -288,26 +290,11 @@ def stitch(state, lin, stops, fopt, iopt, rec, imp, cnt, dco):
 
 
 @njit(cache=True, error_model="numpy")
-def _capacity(cap, n, done):
-    """The driver's growth rule (``_backends._capacity``, the same arithmetic): n / done
-    projected to the end plus 1/8, at least doubled, at most x16."""
-    want = 1.125 * n / done + 64.0 if done > 0.0 else math.inf
-    return int(min(max(want, 2.0 * cap), 16.0 * cap))
-
-
-@njit(cache=True, error_model="numpy")
-def _grow(buf, n, cap):
-    """A larger copy of buf with its first n columns."""
-    new = np.empty((buf.shape[0], cap))
-    new[:, :n] = buf[:, :n]
-    return new
-
-
-@njit(cache=True, error_model="numpy")
 def run(lin, stops, kind, t0, s0, v0, t_end, vlim, chatter_v, imp_cap, max_rec):
     """A whole stitched run in one call: the initial state (an impact or a rest on a stop at
-    t0), the flights of :func:`stitch` in buffers grown as ``KernelBackend.solve`` grows them
-    (``imp_cap``: max_impacts, or 2**62; ``max_rec``: max_records), the trimming.
+    t0), the flights of :func:`stitch` in buffers grown by ``capacity`` as the Runge-Kutta
+    driver grows them (``imp_cap``: max_impacts, or 2**62; ``max_rec``: max_records), the
+    trimming.
 
     Returns ``(rec, imp, stop, status, steps, n_rest)``: the records (5, n) (t, s, v, a,
     rest), the impacts (3, m) (t, v-, v+) and their stops (m,), the final status, the flights
@@ -364,14 +351,14 @@ def run(lin, stops, kind, t0, s0, v0, t_end, vlim, chatter_v, imp_cap, max_rec):
             if rec.shape[1] >= max_rec:
                 status = MAX_RECORDS
                 break
-            rec = _grow(rec, cnt[C_RECORDS],
-                        min(_capacity(rec.shape[1], cnt[C_RECORDS], done), max_rec))
+            rec = grow(rec, cnt[C_RECORDS],
+                        min(capacity(rec.shape[1], cnt[C_RECORDS], done), max_rec))
         else:
             if cnt[C_IMPACTS] >= imp_cap:
                 status = MAX_IMPACTS
                 break
-            imp = _grow(imp, cnt[C_IMPACTS],
-                        min(_capacity(imp.shape[1], cnt[C_IMPACTS], done), imp_cap))
+            imp = grow(imp, cnt[C_IMPACTS],
+                        min(capacity(imp.shape[1], cnt[C_IMPACTS], done), imp_cap))
     n, m = cnt[C_RECORDS], cnt[C_IMPACTS]
     if status == MAX_IMPACTS:
         # keep the records up to the last impact (its two records)
