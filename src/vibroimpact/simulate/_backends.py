@@ -124,10 +124,15 @@ class KernelBackend(Backend):
         max_rec = pb.max_records
         n_cap = min(n_cap, max_rec)
         # one growing buffer for the records and the dense coefficients (rows t, s, v, a, rest,
-        # then 2 m coefficients), zeroed: the rest flags and the coefficients of records 0 and 1,
-        # which the kernel leaves alone
+        # then 2 m coefficients); its first two columns zeroed (the kernel leaves the dense
+        # coefficients of records 0 and 1 alone): a small one zeroed whole (as fast), a large
+        # one not (calloc of reused memory would clear it all)
         m = self.m_dense if pb.dense_output else 0
-        block = np.zeros((5 + 2 * m, n_cap))
+        if n_cap <= _ZEROED:
+            block = np.zeros((5 + 2 * m, n_cap))
+        else:
+            block = np.empty((5 + 2 * m, n_cap))
+            block[:, :2] = 0.0
         block[0, 0] = t0
         block[1, 0] = s0
         block[2, 0] = v0
@@ -419,6 +424,7 @@ _NO_DENSE = {m: np.empty((2 * m, 0)) for m in (4, 7)}  # no dense output kept
 _ONE_RECORD = np.zeros(L.N_COUNTERS, dtype=np.int64)  # counters with the initial record
 _ONE_RECORD[L.C_RECORDS] = 1  # (copied: faster than np.zeros and a write)
 _NO_BOUND = 1 << 62  # max_impacts = None
+_ZEROED = 4096  # records of a block small enough to be allocated zeroed
 
 
 
