@@ -1,17 +1,19 @@
 """The backends of :func:`vibroimpact.simulate`: one small interface, three implementations.
 
-A backend takes a validated :class:`Problem` and returns a :class:`Trajectory`:
+A backend takes a validated :class:`Problem` (built by :func:`solve`, the entry point) and
+returns a :class:`Trajectory`:
 
-- :class:`StitchBackend`: exact closed-form flights (``_stitching.stitch``),
+- :class:`StitchBackend`: exact closed-form flights, the whole run one compiled call
+  (``_stitching.run``: the start on a stop, the flights, the buffer growth and the trimming),
 - :class:`RungeKuttaBackend`: the compiled event-driven DOPRI5 / DOP853 kernel (the template
   ``_kernels.py``: a generic kernel per method, then the model's own, chosen by ``_tiers``),
 - :class:`ScipyBackend`: ``solve_ivp`` with terminal events (``reference``), for cross-checks.
 
-The two compiled kernels share one calling convention (packed arrays, see ``_layout``) and
-one driver, :meth:`KernelBackend.solve`, which owns the record buffers: it grows them when a
-kernel returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up
-to ``max_records`` records. The kernels are imported at first use, so that importing this module
-loads neither numba nor the generated code.
+The kernels share one calling convention (packed arrays, see ``_layout``). The Runge-Kutta
+driver, :meth:`KernelBackend.solve`, owns the record buffers: it grows them when the kernel
+returns ``RECORDS_FULL`` / ``IMPACTS_FULL`` and resumes the kernel where it stopped, up to
+``max_records`` records (the stitching driver grows its own by the same rule). The kernels are
+imported at first use, so that importing this module loads neither numba nor the generated code.
 """
 
 from __future__ import annotations
@@ -35,12 +37,11 @@ from .trajectory import Impacts, Trajectory
 
 #: bytes per record of the buffers: (t, s, v, a, rest) plus the dense coefficients kept
 REC_BYTES = 5 * 8
-DENSE_BYTES = {5: 8 * 8, 8: 14 * 8}
 
 
 class Problem(NamedTuple):
-    """A validated simulation request (built by :func:`vibroimpact.simulate` only); a named
-    tuple, immutable and cheap to build (it is built once per call)."""
+    """A validated simulation request (built by :func:`solve` only); a named tuple, immutable
+    and cheap to build (it is built once per call)."""
 
     model: ImpactOscillator
     s0: float
@@ -96,11 +97,8 @@ class KernelBackend(Backend):
         ``prep`` is prepared from."""
         raise NotImplementedError  # pragma: no cover
 
-    def interpolant(self, prep: Prepared, t, s, v, a, rest, dco):
-        raise NotImplementedError  # pragma: no cover
-
     def solve(self, pb: Problem, method: str) -> Trajectory:
-        created = _now()
+        created = _time()
         t0, t_end, s0, v0, prep = pb.t0, pb.t_end, pb.s0, pb.v0, pb.prep
         kernel, modules = self.kernel(pb.model)
         par, iopt, n_cap, h = self.setup(pb, prep)
@@ -111,121 +109,149 @@ class KernelBackend(Backend):
         # an initial state on a stop, moving into it (or resting while pushed): impact / rest now
         pre_impact = None
         stuck = False
-        for i, (pos, sign, R) in enumerate(prep.stop_list):
-            if s0 == pos and sign * v0 <= 0.0:
-                a_away = sign * force(pb.model, t0, pos)
-                if sign * v0 < 0.0:
-                    state[L.S_V] = -R * v0
-                    pre_impact = (t0, v0, state[L.S_V], i)
-                    break
-                if a_away < 0.0:
-                    state[L.S_STUCK] = i
-                    stuck = True
-        imp_cap = pb.max_impacts if pb.max_impacts is not None else 1 << 62
+        if s0 in prep.stop_pos:
+            for i, (pos, sign, R) in enumerate(prep.stop_list):
+                if s0 == pos and sign * v0 <= 0.0:
+                    a_away = sign * force(pb.model, t0, pos)
+                    if sign * v0 < 0.0:
+                        state[L.S_V] = -R * v0
+                        pre_impact = (t0, v0, state[L.S_V], i)
+                        break
+                    if a_away < 0.0:
+                        state[L.S_STUCK] = i
+                        stuck = True
+        imp_cap = pb.max_impacts if pb.max_impacts is not None else _NO_BOUND
         max_rec = pb.max_records
         n_cap = min(n_cap, max_rec)
-        # one growing buffer per output, columns = records (rows contiguous: t, s, v, a, rest)
-        m = self.m_dense
-        if m and pb.dense_output:
-            # records and dense coefficients: row blocks of one allocation (the kernel writes
-            # column n of dco for every record n >= 1 it makes; 0, 1: set here)
-            block = np.empty((5 + 2 * m, n_cap))
-            rec, dco = block[:5], block[5:]
-            dco[:, :2] = 0.0
+        # one growing buffer for the records and the dense coefficients (rows t, s, v, a, rest,
+        # then 2 m coefficients); its first two columns zeroed (the kernel leaves the dense
+        # coefficients of records 0 and 1 alone): a small one zeroed whole (as fast), a large
+        # one not (calloc of reused memory would clear it all)
+        m = self.m_dense if pb.dense_output else 0
+        if n_cap <= _ZEROED:
+            block = np.zeros((5 + 2 * m, n_cap))
         else:
-            rec = np.empty((5, n_cap))
-            dco = _NO_DENSE[m]
+            block = np.empty((5 + 2 * m, n_cap))
+            block[:, :2] = 0.0
+        block[0, 0] = t0
+        block[1, 0] = s0
+        block[2, 0] = v0
         imp = np.empty((4, min(256, imp_cap)))
-        cnt = _NO_COUNTS.copy()
-        rec[:, 0] = (t0, s0, v0, 0.0, 1.0 if stuck else 0.0)
-        cnt[L.C_RECORDS] = 1
+        cnt = _ONE_RECORD.copy()
+        if stuck:
+            block[4, 0] = 1.0
         if pre_impact is not None:
-            rec[:, 1] = (t0, s0, state[L.S_V], 0.0, 0.0)
+            block[:3, 1] = (t0, s0, state[L.S_V])
             imp[:, 0] = pre_impact
             cnt[L.C_RECORDS], cnt[L.C_IMPACTS] = 2, 1
         stops = prep.stops
         while True:
             state[L.S_H] = h
-            code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec, imp,
-                                        cnt, dco)
+            rec, dco = (block[:5], block[5:]) if m else (block, _NO_DENSE[self.m_dense])
+            try:
+                code = kernel(state, par, stops, fopt, iopt, rec, imp, cnt, dco)
+            except Exception:  # a damaged numba cache: repaired there, or raised again
+                code = call_repairing_cache(kernel, modules, state, par, stops, fopt, iopt, rec,
+                                            imp, cnt, dco)
             if code != L.RECORDS_FULL and code != L.IMPACTS_FULL:
                 status = _STATUS[code]
                 break
             h = state[L.S_H] if state[L.S_H] > 0 else h
             done = (state[L.S_T] - t0) / (t_end - t0)  # fraction of the run behind
+            from ._impact import capacity, grow  # (numba: imported with the first growth)
+
             if code == L.RECORDS_FULL:
-                if rec.shape[1] >= max_rec:
+                if block.shape[1] >= max_rec:
                     status = _MAX_RECORDS
                     break
-                cap = min(_capacity(rec.shape[1], cnt[L.C_RECORDS], done), max_rec)
-                if dco.shape[1]:
-                    dco = _grow(dco, cnt[L.C_RECORDS], cap)
-                rec = _grow(rec, cnt[L.C_RECORDS], cap)
+                block = grow(block, cnt[L.C_RECORDS],
+                             min(capacity(block.shape[1], cnt[L.C_RECORDS], done), max_rec))
             else:
                 if cnt[L.C_IMPACTS] >= imp_cap:
                     status = _MAX_IMPACTS
                     break
-                imp = _grow(imp, cnt[L.C_IMPACTS],
-                            int(min(_capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap)))
-        counts = cnt.tolist()
-        n, n_imp = counts[L.C_RECORDS], counts[L.C_IMPACTS]
-        if status == _MAX_IMPACTS:
+                imp = grow(imp, cnt[L.C_IMPACTS],
+                           min(capacity(imp.shape[1], cnt[L.C_IMPACTS], done), imp_cap))
+        n, n_imp, steps, rejected, rhs = cnt.tolist()  # the order of _layout's C_* counters
+        if status is _MAX_IMPACTS:
             # the integrators stop at the start of the step that holds the next impact: keep the
             # records up to the last impact (its two records), as stitching and scipy do
-            n = int(np.searchsorted(rec[0, :n], imp[0, n_imp - 1], side="right"))
-        rec = rec[:, :n].copy() if n < rec.shape[1] // 2 else rec[:, :n]
-        if dco.shape[1]:
-            dco = dco[:, :n].copy() if n < dco.shape[1] // 2 else dco[:, :n]
+            n = int(np.searchsorted(block[0, :n], imp[0, n_imp - 1], side="right"))
+        block = block[:, :n].copy() if n < block.shape[1] // 2 else block[:, :n]
         # accelerations at the initial record(s), before and after an impact at t0 (a record
         # resting on the stop keeps a = 0)
         if not stuck:
-            rec[3, 0] = force(pb.model, t0, s0, v0)
+            block[3, 0] = force(pb.model, t0, s0, v0)
         if pre_impact is not None:
-            rec[3, 1] = force(pb.model, t0, s0, pre_impact[2])
-        impacts = Impacts._of(imp[:, :n_imp].copy())
-        message, sticking = describe(status, rec, impacts, pb.model, pb,
-                                     REC_BYTES + 8 * dco.shape[0])
-        t, s, v, a, rest = rec[0], rec[1], rec[2], rec[3], rec[4]  # (unpacking is slower)
-        return Trajectory._deferred(_Provenance(pb, method, created), {
+            block[3, 1] = force(pb.model, t0, s0, pre_impact[2])
+        imp = imp[:, :n_imp].copy()
+        impacts = Impacts._of(imp, imp[3].astype(int))
+        rest = block[4]
+        message, sticking = _outcome(status, block, n_imp, np.count_nonzero(rest), pb,
+                                     REC_BYTES + 16 * self.m_dense)
+        t, s, v, a = block[0], block[1], block[2], block[3]
+        return Trajectory._deferred({
             "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
             "message": message, "method": self.name, "sticking": sticking,
-            "counters": {"steps": counts[L.C_STEPS], "rejected": counts[L.C_REJECTED],
-                         "rhs_evaluations": counts[L.C_RHS], "impacts": n_imp, "records": n},
-            "_interp": self.interpolant(prep, t, s, v, a, rest, dco)})
+            "counters": {"steps": steps, "rejected": rejected, "rhs_evaluations": rhs,
+                         "impacts": n_imp, "records": n},
+            "_interp": RKDense(block, m) if m else Hermite(t, s, v, a, rest),
+            "_pending": _Provenance(pb, method, created)})
 
 
 class _Provenance:
     """The provenance of a run, built at its first read (see ``Trajectory._deferred``): the
-    callers of many runs seldom read it, and it costs about a tenth of a short run."""
+    callers of many runs seldom read it, and it costs more than a short run. ``created``: the
+    run's ``time.time()``."""
 
     __slots__ = ("pb", "method", "created")
 
     complete = True  # the one field left to build
 
-    def __init__(self, pb, method, created):
+    def __init__(self, pb, method, created: float):
         self.pb, self.method, self.created = pb, method, created
 
     def build(self, name: str) -> dict:
-        return {"provenance": provenance(self.pb, self.method, self.created)}
+        return {"provenance": provenance(self.pb, self.method, _iso(self.created))}
 
 
-class StitchBackend(KernelBackend):
+class StitchBackend(Backend):
+    """Exact stitching: the whole run (initial impact or rest, flights, buffer growth,
+    trimming) is one compiled call, ``_stitching.run``."""
+
     name = "stitch"
 
-    def kernel(self, model):
-        global _STITCH
-        if _STITCH is None:
-            from . import _impact, _stitching
+    def solve(self, pb: Problem, method: str) -> Trajectory:
+        created = _time()
+        prep = pb.prep
+        run, modules = _STITCH if _STITCH is not None else _stitch_kernel()
+        args = (prep.lin, prep.stops, prep.kind[0], pb.t0, pb.s0, pb.v0, pb.t_end, prep.v_limit,
+                pb.chatter_v, _NO_BOUND if pb.max_impacts is None else pb.max_impacts,
+                pb.max_records)
+        try:
+            rec, imp, stop, code, steps, n_rest = run(*args)
+        except Exception:  # a damaged numba cache: repaired there, or raised again
+            rec, imp, stop, code, steps, n_rest = call_repairing_cache(run, modules, *args)
+        status = _STATUS[code]
+        n_imp = stop.shape[0]
+        impacts = Impacts._of(imp, stop)
+        message, sticking = _outcome(status, rec, n_imp, n_rest, pb, REC_BYTES)
+        return Trajectory._deferred({
+            "t": rec[0], "s": rec[1], "v": rec[2], "a": rec[3], "impacts": impacts,
+            "status": _LABEL[status], "message": message, "method": "stitch",
+            "sticking": sticking,
+            "counters": {"steps": steps, "rejected": 0, "rhs_evaluations": 0, "impacts": n_imp,
+                         "records": rec.shape[1]},
+            "_interp": LinearFlight(rec, prep.kind), "_pending": _Provenance(pb, method, created)})
 
-            _STITCH = _stitching.stitch, (_stitching, _impact)
-        return _STITCH
 
-    def setup(self, pb, prep):
-        return prep.lin, prep.stitch_iopt, 1024, 0.0
+def _stitch_kernel():
+    """(``_stitching.run``, the modules whose numba cache it uses), imported at first use."""
+    global _STITCH
+    from . import _impact, _stitching
 
-    def interpolant(self, prep, t, s, v, a, rest, dco):
-        _, f0, k, c = prep.kind
-        return LinearFlight(t, s, v, rest, f0, k, c)
+    _STITCH = _stitching.run, (_stitching, _impact)
+    return _STITCH
 
 
 class RungeKuttaBackend(KernelBackend):
@@ -250,9 +276,6 @@ class RungeKuttaBackend(KernelBackend):
         h = min(pb.h_max, 0.5 * tq)  # first trial step
         return prep.par, iopt, n_cap, h
 
-    def interpolant(self, prep, t, s, v, a, rest, dco):
-        return RKDense(t, s, v, rest, dco) if dco.shape[1] else Hermite(t, s, v, a, rest)
-
 
 def stitch_kind(model: ImpactOscillator):
     """(kind, f0, k, c) if the flights have a closed form handled by stitching, else None."""
@@ -271,7 +294,7 @@ class Prepared:
     """What the kernels need of a model, in their types, computed once per (immutable) model."""
 
     __slots__ = ("stops", "stop_list", "par", "v_limit", "autonomous", "kind", "lin",
-                 "stitch_iopt", "iopt", "pos_scale", "provenance", "kernels")
+                 "iopt", "pos_scale", "stop_pos", "s_min", "s_max", "provenance", "kernels")
 
     def __init__(self, model: ImpactOscillator):
         num = model.numeric
@@ -279,15 +302,18 @@ class Prepared:
         #: (3, n) float64: stop positions, signs (+1: lower), restitution coefficients
         self.stops = np.array([num.pos, num.sign, num.R], dtype=float).reshape(3, n)
         self.stop_list = tuple(zip(num.pos, num.sign, num.R, strict=True))
+        self.stop_pos = tuple(num.pos)
         self.par = np.array(num.p, dtype=float)
         self.v_limit = num.v_limit
         self.autonomous = num.autonomous
         self.kind = stitch_kind(model)
         self.lin = np.array(self.kind[1:]) if self.kind is not None else None
-        self.stitch_iopt = np.zeros(L.N_IOPT, dtype=np.int64)
-        if self.kind is not None:
-            self.stitch_iopt[L.I_KIND] = self.kind[0]
         self.pos_scale = max([abs(d) for d in num.pos] + [1e-3])
+        # the admissible s: above every lower stop (sign +1), below every upper one
+        self.s_min = max([d for d, g in zip(num.pos, num.sign, strict=True) if g > 0],
+                         default=-math.inf)
+        self.s_max = min([d for d, g in zip(num.pos, num.sign, strict=True) if g < 0],
+                         default=math.inf)
         self.iopt: dict[tuple[int, int], np.ndarray] = {}  # integrator options (read only)
         self.provenance: dict[str, Provenance] = {}  # the model's part, by method
         self.kernels: dict = {}  # the kernels (``_tiers.Tier``) by order, at first use
@@ -305,21 +331,6 @@ def prepared(model: ImpactOscillator) -> Prepared:
         prep = _PREPARED[id(model)] = Prepared(model)
         weakref.finalize(model, _PREPARED.pop, id(model), None)
     return prep
-
-
-def _capacity(cap, n, done):
-    """New size of a full buffer of size cap holding n entries after a fraction done of the run:
-    n / done projected to the end plus 1/8 (one growth, no final copy, for steady rates),
-    at least doubled (geometric growth when the rate rises), at most x16."""
-    want = 1.125 * n / done + 64 if done > 0.0 else math.inf
-    return int(min(max(want, 2 * cap), 16 * cap))
-
-
-def _grow(buf, n, cap):
-    """A larger copy of buf with its first n columns."""
-    new = np.empty((buf.shape[0], cap))
-    new[:, :n] = buf[:, :n]
-    return new
 
 
 def kernels(model, order: int = 5):
@@ -345,18 +356,28 @@ def force(model, t, s, v=0.0):
 
 
 def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record: int):
-    """Message and sticking intervals of a run that ended with ``status``."""
-    t, t_end, vlim = rec[0], pb.t_end, model.numeric.v_limit
-    sticking = _rest_intervals(rec, model) if np.count_nonzero(rec[4]) else []
-    if status == _DONE:
-        msg = f"reached t_end = {t_end:g} with {len(impacts)} impacts"
+    """Message and sticking intervals of a run that ended with ``status`` (``model`` is
+    ``pb.model``; the interface of ``reference.simulate_scipy``)."""
+    return _outcome(status, rec, len(impacts), np.count_nonzero(rec[4]), pb, bytes_per_record)
+
+
+def _outcome(status: Status, rec, n_imp: int, resting: int, pb: Problem,
+             bytes_per_record: int):
+    """Message and sticking intervals of a run that ended with ``status``: records ``rec``
+    (rows t, s, v, a, rest; ``resting`` of them at rest on a stop), ``n_imp`` impacts."""
+    sticking = _rest_intervals(rec, pb.model) if resting else []
+    t_end = pb.t_end
+    if status is _DONE:
+        msg = f"reached t_end = {t_end:g} with {n_imp} impacts"
         if sticking:
             msg += f"; rested on a stop during {len(sticking)} interval(s)"
-    elif status == _MAX_IMPACTS:
-        msg = f"stopped after max_impacts = {len(impacts)} impacts at t = {t[-1]:.6g}"
+        return msg, sticking
+    t_last = rec[0, -1]
+    if status == _MAX_IMPACTS:
+        msg = f"stopped after max_impacts = {n_imp} impacts at t = {t_last:.6g}"
     elif status == _MAX_RECORDS:
-        msg = (f"stopped after max_records = {pb.max_records} records at t = {t[-1]:.6g} of "
-               f"t_end = {t_end:g} ({len(impacts)} impacts): raise max_records (about "
+        msg = (f"stopped after max_records = {pb.max_records} records at t = {t_last:.6g} of "
+               f"t_end = {t_end:g} ({n_imp} impacts): raise max_records (about "
                f"{bytes_per_record} bytes each) or shorten t_end")
         if bytes_per_record > REC_BYTES:
             msg += f", or pass dense_output=False ({REC_BYTES} bytes per record)"
@@ -366,16 +387,16 @@ def describe(status: Status, rec, impacts, model, pb: Problem, bytes_per_record:
                f"(s = {rec[1, -1]:g}) from then until t_end = {t_end:g}, the force pressing it "
                "against the stop")
     elif status == _SLIP_LIMIT:
-        msg = (f"s' reached v_limit = {vlim:g} at t = {t[-1]:.10g}: the friction law of model "
-               f"{model.name!r} holds only for pure slip (s' < v_b); stick-slip is not modelled, "
-               "so the simulation ends here")
+        msg = (f"s' reached v_limit = {pb.model.numeric.v_limit:g} at t = {t_last:.10g}: the "
+               f"friction law of model {pb.model.name!r} holds only for pure slip (s' < v_b); "
+               "stick-slip is not modelled, so the simulation ends here")
     elif status == _MAX_STEPS:
-        msg = f"step budget exhausted at t = {t[-1]:.6g}; raise max_steps or loosen rtol"
+        msg = f"step budget exhausted at t = {t_last:.6g}; raise max_steps or loosen rtol"
     elif status == _STEP_TOO_SMALL:
-        msg = (f"step size underflow at t = {t[-1]:.10g}: the equation is too stiff or singular "
-               "there")
+        msg = (f"step size underflow at t = {t_last:.10g}: the equation is too stiff or "
+               "singular there")
     else:
-        msg = f"non-finite state at t = {t[-1]:.10g}: the solution blows up"
+        msg = f"non-finite state at t = {t_last:.10g}: the solution blows up"
     return msg, sticking
 
 
@@ -398,8 +419,11 @@ _LABEL = {s: s.label for s in Status}
 _DONE, _STICKING, _SLIP_LIMIT = Status.DONE, Status.STICKING, Status.SLIP_LIMIT
 _MAX_STEPS, _STEP_TOO_SMALL = Status.MAX_STEPS, Status.STEP_TOO_SMALL
 _MAX_IMPACTS, _MAX_RECORDS = Status.MAX_IMPACTS, Status.MAX_RECORDS
-_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (0, 4, 7)}  # no dense output kept
-_NO_COUNTS = np.zeros(L.N_COUNTERS, dtype=np.int64)  # copied: faster than np.zeros
+_NO_DENSE = {m: np.empty((2 * m, 0)) for m in (4, 7)}  # no dense output kept
+_ONE_RECORD = np.zeros(L.N_COUNTERS, dtype=np.int64)  # counters with the initial record
+_ONE_RECORD[L.C_RECORDS] = 1  # (copied: faster than np.zeros and a write)
+_NO_BOUND = 1 << 62  # max_impacts = None
+_ZEROED = 4096  # records of a block small enough to be allocated zeroed
 
 
 
@@ -428,20 +452,29 @@ def provenance(pb: Problem, method: str, created: str) -> Provenance:
 
 
 _CLOCK = [-1, ""]  # the last second formatted, and its text
+_time = time.time
 
 
 def _now() -> str:
-    """The current UTC time to the second, ISO 8601 (formatted once per second)."""
-    sec = int(time.time())
+    """The current UTC time to the second, ISO 8601."""
+    return _iso(time.time())
+
+
+def _iso(when: float) -> str:
+    """The UTC time ``when`` (seconds since the epoch) to the second, ISO 8601 (formatted once
+    per second)."""
+    sec = int(when)
     if sec != _CLOCK[0]:
         _CLOCK[1] = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc).isoformat()
         _CLOCK[0] = sec
     return _CLOCK[1]
 
 
-def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velocity,
-            max_impacts, max_steps, max_records, scipy_method, dense_output):
-    """The validated :class:`Problem` (one-line :class:`SimulationError` on bad input)."""
+def solve(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velocity,
+          max_impacts, max_steps, max_records, scipy_method, dense_output) -> Trajectory:
+    """:func:`vibroimpact.simulate` (same arguments, positional): the request validated into
+    a :class:`Problem` (a one-line :class:`SimulationError` on bad input), "auto" resolved,
+    and solved by the backend of its method."""
     if not isinstance(model, ImpactOscillator):
         from ..catalog.multibody import MultibodyOscillator
 
@@ -452,8 +485,16 @@ def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velo
                               f"got {type(model).__name__}{hint}")
     if method not in METHODS:
         raise SimulationError(f"method = {method!r} is not one of {', '.join(METHODS)}")
-    # the checks of check_range, with a fast path for the usual finite floats in range
-    s0, v0, t0, t_end = _real("s0", s0), _real("v0", v0), _real("t0", t0), _real("t_end", t_end)
+    # the checks of check_range, inline for the usual finite floats in range (x - x == 0.0:
+    # finite); anything else goes through check_range for its one-line message
+    if not (type(s0) is float and s0 - s0 == 0.0):
+        s0 = _real("s0", s0)
+    if not (type(v0) is float and v0 - v0 == 0.0):
+        v0 = _real("v0", v0)
+    if not (type(t0) is float and t0 - t0 == 0.0):
+        t0 = _real("t0", t0)
+    if not (type(t_end) is float and t_end - t_end == 0.0):
+        t_end = _real("t_end", t_end)
     if t_end <= t0:
         raise SimulationError(f"t_end = {t_end:g} must be greater than t0 = {t0:g}")
     if not (type(rtol) is float and 1e-14 <= rtol <= 1e-2):
@@ -464,44 +505,52 @@ def problem(model, s0, v0, t_end, t0, rtol, atol, method, max_step, chatter_velo
         atol = check_range("atol", atol, 0.0, 1.0, low_open=True, error=SimulationError)
     h_max = math.inf if max_step is None else check_range("max_step", max_step, 0.0, None,
                                                           low_open=True, error=SimulationError)
-    prep = prepared(model)
-    for pos, sign, _ in prep.stop_list:
-        if sign * (s0 - pos) < 0.0:  # beyond a stop: the model's message
-            try:
-                model.check_state(s0, v0)
-            except VibroImpactError as exc:
-                raise SimulationError(str(exc)) from None
+    prep = _PREPARED.get(id(model)) or prepared(model)
+    if not prep.s_min <= s0 <= prep.s_max:  # beyond a stop: the model's message
+        try:
+            model.check_state(s0, v0)
+        except VibroImpactError as exc:
+            raise SimulationError(str(exc)) from None
     if v0 >= prep.v_limit:
         raise SimulationError(f"v0 = {v0:g} must be below v_limit = {prep.v_limit:g} (the "
                               "model's law holds only while s' < v_limit)")
-    scale = max(abs(s0), abs(v0), prep.pos_scale)
-    chatter_v = (max(1e-6 * scale, 10.0 * atol) if chatter_velocity is None
-                 else check_range("chatter_velocity", chatter_velocity, CHATTER_REL_MIN * scale,
-                                  None, error=SimulationError))
-    max_impacts = None if max_impacts is None else _count("max_impacts", max_impacts, 1)
-    max_steps = _count("max_steps", max_steps, 1)
-    max_records = _count("max_records", max_records, 16)
+    if chatter_velocity is None:
+        chatter_v = 1e-6 * max(abs(s0), abs(v0), prep.pos_scale)
+        if chatter_v < 10.0 * atol:
+            chatter_v = 10.0 * atol
+    else:
+        chatter_v = check_range("chatter_velocity", chatter_velocity,
+                                CHATTER_REL_MIN * max(abs(s0), abs(v0), prep.pos_scale), None,
+                                error=SimulationError)
+    if max_impacts is not None and not (type(max_impacts) is int and max_impacts >= 1):
+        max_impacts = _count("max_impacts", max_impacts, 1)
+    if not (type(max_steps) is int and max_steps >= 1):
+        max_steps = _count("max_steps", max_steps, 1)
+    if not (type(max_records) is int and max_records >= 16):
+        max_records = _count("max_records", max_records, 16)
     if method == "auto":
         method = "stitch" if prep.kind is not None else ("dop853" if rtol < 1e-8 else "dopri5")
     elif method == "stitch" and prep.kind is None:
         raise SimulationError(f"method 'stitch' needs flights linear in (s, v) with constant "
                               f"coefficients (damped oscillator or free mass); model "
                               f"{model.name!r} has F = {model.F}; use method='dopri5'")
-    return Problem(model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
-                   max_steps, max_records, bool(dense_output), scipy_method, prep), method
+    # tuple.__new__: the named tuple's own __new__ is a Python function
+    return BACKENDS[method].solve(
+        _new_tuple(Problem, (model, s0, v0, t0, t_end, rtol, atol, h_max, chatter_v, max_impacts,
+                             max_steps, max_records, bool(dense_output), scipy_method, prep)),
+        method)
+
+
+_new_tuple = tuple.__new__
 
 
 def _real(name: str, x) -> float:
     """``check_range(name, x)``: ``float(x)`` if finite, else a one-line SimulationError."""
-    if type(x) is float and x - x == 0.0:
-        return x
     return check_range(name, x, error=SimulationError)
 
 
 def _count(name: str, value, low: int) -> int:
     """``int(value)`` if it is an integer >= low, else a one-line SimulationError."""
-    if type(value) is int and value >= low:
-        return value
     try:
         n = int(value)
         ok = n == value
