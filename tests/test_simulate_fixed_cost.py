@@ -88,6 +88,18 @@ def test_max_records_bounds_the_records_kept(method):
     assert len(tr.impacts) == tr.counters["impacts"]
 
 
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
+def test_max_records_message_states_the_bytes_of_the_records_kept(method):
+    # t, s, v, a, rest: 5 float64 = 40 bytes a record, plus 2 m dense coefficients (m = 4 for
+    # dopri5, 7 for dop853) unless dense_output=False, which the message then does not suggest
+    m = 4 if method == "dopri5" else 7
+    for dense, size in ((True, 40 + 16 * m), (False, 40)):
+        tr = vi.simulate(osc(beta=0.0, R=1.0), 0.5, 0.5, 3000.0, method=method,
+                         max_records=1500, dense_output=dense)
+        assert tr.status == "max_records" and f"about {size} bytes each" in tr.message
+        assert ("pass dense_output=False" in tr.message) == dense
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_a_short_run_keeps_no_larger_buffer(method):
     tr = vi.simulate(osc(), 0.0, 0.1, 1.0, method=method)

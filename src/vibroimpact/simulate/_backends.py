@@ -188,7 +188,7 @@ class KernelBackend(Backend):
         impacts = Impacts._of(imp, imp[3].astype(int))
         rest = block[4]
         message, sticking = _outcome(status, block, n_imp, np.count_nonzero(rest), pb,
-                                     REC_BYTES + 16 * self.m_dense)
+                                     REC_BYTES + 16 * m)
         t, s, v, a = block[0], block[1], block[2], block[3]
         return Trajectory._deferred({
             "t": t, "s": s, "v": v, "a": a, "impacts": impacts, "status": _LABEL[status],
