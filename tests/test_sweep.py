@@ -208,6 +208,16 @@ def test_both_task_compares_like_with_like_off_centre():
     assert errors[0] < 0.01 * r["sim_impact_speed"]
 
 
+def test_stationary_task_of_a_ballistic_flight_is_not_applicable_with_the_reason():
+    # stationary() of the bouncing ball gives BallisticStationary (xi, chi, take-off and impact
+    # speeds), which the order{k}_* columns do not describe: a status that says so, not an
+    # AttributeError
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "bouncing_ball.toml")
+    cols, failed = task_mod.stationary_columns(vi.load_model(path), {"orders": (1,)})
+    assert cols["order1_status"] == "not_applicable" and not failed
+    assert "ballistic flight" in cols["order1_message"] and math.isnan(cols["order1_amplitude"])
+
+
 # ------------------------------------------------------------------------------------ resume
 calls: list[float] = []
 

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.ballistic_flow import BallisticStationary
 from ..analysis.measure import simulate_to_stationarity
 from ..analysis.stationary import stationary
 from ..catalog import model as catalog_model
@@ -234,6 +235,13 @@ def stationary_columns(model: ImpactOscillator, opts: Mapping[str, Any]
                      p + "n_solutions": 0})
         try:
             res = stationary(model, order=k)
+            if isinstance(res, BallisticStationary):
+                # its orbits are (xi, chi, take-off and impact speeds), not these columns
+                cols[p + "status"] = "not_applicable"
+                cols[p + "message"] = (f"model {model.name!r} has a ballistic flight: its "
+                                       "period-n motions (BallisticStationary) have no columns "
+                                       "here; call vibroimpact.stationary on it directly")
+                continue
             status, message = str(res.status), str(res.message)
             sol, n = pick_solution(res)
             cols[p + "n_solutions"] = n
